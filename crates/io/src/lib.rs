@@ -1,1 +1,48 @@
-//! tephra-io.
+//! tephra-io: the data files of tephra, written atomically and read with precise errors.
+//!
+//! It knows no physics and no other tephra crate: every function takes plain slices.
+//! [`vtk`] writes ParaView files (`.vtp`, `.vtu`, `.pvd`), [`csv`] time series, tables and
+//! particle beds, [`stl`] triangle meshes, [`json`] summaries; all writers go through
+//! [`atomic::write_atomic`], so no partially written output is ever visible. When to write
+//! (the output schedule) is the caller's choice.
+//!
+//! ```
+//! use tephra_io::prelude::*;
+//! let dir = std::env::temp_dir().join(format!("tephra-io-doc-lib-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+//! let pressure = [2.5e3];
+//! write_unstructured_vtu(
+//!     &dir.join("wall.vtu"),
+//!     &points,
+//!     &Cells::Triangle(&[[0, 1, 2]]),
+//!     &[],
+//!     &[NamedField::scalar("pressure", &pressure)],
+//! )?;
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//! # Ok::<(), IoError>(())
+//! ```
+
+pub mod atomic;
+pub mod csv;
+mod error;
+pub mod json;
+mod num;
+pub mod stl;
+#[cfg(test)]
+mod test_util;
+pub mod vtk;
+
+pub use error::{IoError, Result};
+
+/// The commonly used items, for `use tephra_io::prelude::*`.
+pub mod prelude {
+    pub use crate::atomic::write_atomic;
+    pub use crate::csv::{read_particle_csv, write_csv, CsvSeries, ParticleTable};
+    pub use crate::json::write_json_atomic;
+    pub use crate::stl::{read_stl, write_stl_ascii, TriangleMesh};
+    pub use crate::vtk::{
+        write_points_vtp, write_unstructured_vtu, Cells, Field, NamedField, PvdSeries,
+    };
+    pub use crate::{IoError, Result};
+}

@@ -1,0 +1,519 @@
+//! CSV: time series written on the caller's schedule, one-shot tables, and particle beds.
+//!
+//! ```
+//! use tephra_io::csv::CsvSeries;
+//! let path = std::env::temp_dir().join(format!("tephra-io-doc-csv-{}.csv", std::process::id()));
+//! let mut energy = CsvSeries::new(&path, &["time", "kinetic"])?;
+//! energy.push(&[0.0, 1.5e-3])?;
+//! energy.flush()?;
+//! assert_eq!(std::fs::read_to_string(&path).unwrap(), "time,kinetic\n0,0.0015\n");
+//! # std::fs::remove_file(&path).unwrap();
+//! # Ok::<(), tephra_io::IoError>(())
+//! ```
+
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+
+use flate2::bufread::MultiGzDecoder;
+
+use crate::atomic::write_atomic;
+use crate::num::push_f64;
+use crate::{IoError, Result};
+
+/// A time-series CSV (header plus rows of `f64`) that is never left corrupted on disk.
+///
+/// Rows are kept in memory (as formatted text, about 20 bytes per value) and
+/// [`flush`](CsvSeries::flush) rewrites the whole file atomically. Appending to an open file
+/// was rejected: a crash or a full disk could leave a torn last line, whereas the atomic
+/// rewrite always leaves the last complete flush; its cost, linear in the file size per
+/// flush, is negligible at output-schedule rates. Dropping the series flushes unflushed rows
+/// as a best effort (errors are ignored there; call `flush` to see them).
+#[derive(Debug)]
+pub struct CsvSeries {
+    path: PathBuf,
+    columns: usize,
+    text: String,
+    rows: usize,
+    dirty: bool,
+}
+
+impl CsvSeries {
+    /// Starts a series at `path` with the given column names, writing (and so replacing) a
+    /// header-only file.
+    pub fn new(path: impl Into<PathBuf>, header: &[&str]) -> Result<Self> {
+        let path = path.into();
+        let text = header_line(&path, header)?;
+        write_atomic(&path, text.as_bytes())?;
+        Ok(CsvSeries {
+            path,
+            columns: header.len(),
+            text,
+            rows: 0,
+            dirty: false,
+        })
+    }
+
+    /// Appends one row in memory; it must have one value per column.
+    pub fn push(&mut self, row: &[f64]) -> Result<()> {
+        if row.len() != self.columns {
+            return Err(IoError::invalid(
+                &self.path,
+                format!(
+                    "row {} has {} values, the header has {} columns",
+                    self.rows + 1,
+                    row.len(),
+                    self.columns
+                ),
+            ));
+        }
+        push_row(&mut self.text, row);
+        self.rows += 1;
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// Rewrites the file atomically with the header and every row pushed so far (a no-op if
+    /// nothing was pushed since the last flush).
+    pub fn flush(&mut self) -> Result<()> {
+        if self.dirty {
+            write_atomic(&self.path, self.text.as_bytes())?;
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// The CSV path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for CsvSeries {
+    fn drop(&mut self) {
+        // Best effort, like `BufWriter`: errors cannot be reported from `drop`.
+        let _ = self.flush();
+    }
+}
+
+/// Writes a whole table (header plus rows, each with one value per column) atomically.
+pub fn write_csv<R: AsRef<[f64]>>(path: &Path, header: &[&str], rows: &[R]) -> Result<()> {
+    let mut text = header_line(path, header)?;
+    for (i, row) in rows.iter().enumerate() {
+        let row = row.as_ref();
+        if row.len() != header.len() {
+            return Err(IoError::invalid(
+                path,
+                format!(
+                    "row {} has {} values, the header has {} columns",
+                    i + 1,
+                    row.len(),
+                    header.len()
+                ),
+            ));
+        }
+        push_row(&mut text, row);
+    }
+    write_atomic(path, text.as_bytes())
+}
+
+/// The header line for `header`, whose names must be non-empty and free of `,"` and line
+/// breaks.
+fn header_line(path: &Path, header: &[&str]) -> Result<String> {
+    if header.is_empty() {
+        return Err(IoError::invalid(path, "the CSV header has no columns"));
+    }
+    if let Some(bad) = header
+        .iter()
+        .find(|n| n.is_empty() || n.contains([',', '"', '\n', '\r']))
+    {
+        return Err(IoError::invalid(
+            path,
+            format!("column name {bad:?} is empty or contains a comma, quote or line break"),
+        ));
+    }
+    let mut line = header.join(",");
+    line.push('\n');
+    Ok(line)
+}
+
+/// Appends `row` as one comma-separated line.
+fn push_row(text: &mut String, row: &[f64]) {
+    for (i, &x) in row.iter().enumerate() {
+        if i > 0 {
+            text.push(',');
+        }
+        push_f64(text, x);
+    }
+    text.push('\n');
+}
+
+/// Particles read from a CSV file, one entry per data row, in file order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParticleTable {
+    /// Centre positions `x, y, z` \[m\].
+    pub position: Vec<[f64; 3]>,
+    /// Radii \[m\], all positive.
+    pub radius: Vec<f64>,
+    /// Velocities `vx, vy, vz` \[m/s\], if the file has those columns.
+    pub velocity: Option<Vec<[f64; 3]>>,
+    /// Material indices (non-negative integers), if the file has a `material` column.
+    pub material: Option<Vec<u32>>,
+}
+
+impl ParticleTable {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.radius.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.radius.is_empty()
+    }
+}
+
+/// Reads particles from a CSV file, plain or gzip-compressed (detected by its magic bytes,
+/// so `.csv` and `.csv.gz` both work).
+///
+/// The header names the columns, in any order and case: `x`, `y`, `z` and `radius` (or `r`)
+/// are required; `vx`, `vy`, `vz` (all three or none) and `material` are optional; other
+/// columns are ignored. Blank lines and lines starting with `#` are skipped. Every value
+/// must be finite and every radius positive; errors name the file, line and column.
+pub fn read_particle_csv(path: &Path) -> Result<ParticleTable> {
+    let file = File::open(path).map_err(|e| IoError::os(path, e))?;
+    let mut plain = BufReader::new(file);
+    let gzip = plain
+        .fill_buf()
+        .map_err(|e| IoError::os(path, e))?
+        .starts_with(&[0x1f, 0x8b]);
+    let reader: Box<dyn BufRead> = if gzip {
+        Box::new(BufReader::new(MultiGzDecoder::new(plain)))
+    } else {
+        Box::new(plain)
+    };
+    parse_particles(path, reader)
+}
+
+/// Column indices of the particle fields in a header.
+struct ParticleColumns {
+    count: usize,
+    position: [usize; 3],
+    radius: usize,
+    velocity: Option<[usize; 3]>,
+    material: Option<usize>,
+}
+
+impl ParticleColumns {
+    /// Locates the particle columns in `header` (line `line` of `path`).
+    fn find(path: &Path, line: usize, header: &str) -> Result<Self> {
+        let names: Vec<String> = header
+            .split(',')
+            .map(|n| n.trim().trim_matches('"').to_ascii_lowercase())
+            .collect();
+        for (i, n) in names.iter().enumerate() {
+            if !n.is_empty() && names[..i].contains(n) {
+                return Err(IoError::CsvLine {
+                    path: path.to_path_buf(),
+                    line,
+                    reason: format!("column `{n}` appears twice in the header"),
+                });
+            }
+        }
+        let col = |name: &str| names.iter().position(|n| n == name);
+        let required = |name: &'static str, hint: &'static str| {
+            col(name).ok_or_else(|| IoError::CsvMissingColumn {
+                path: path.to_path_buf(),
+                line,
+                column: name,
+                hint,
+            })
+        };
+        let position = [required("x", "")?, required("y", "")?, required("z", "")?];
+        let radius = match (col("radius"), col("r")) {
+            (Some(_), Some(_)) => {
+                return Err(IoError::CsvLine {
+                    path: path.to_path_buf(),
+                    line,
+                    reason: "both `radius` and `r` columns are present".to_string(),
+                })
+            }
+            (Some(i), None) | (None, Some(i)) => i,
+            (None, None) => required("radius", " (or `r`)")?,
+        };
+        let velocity = match (col("vx"), col("vy"), col("vz")) {
+            (None, None, None) => None,
+            (Some(_), _, _) | (_, Some(_), _) | (_, _, Some(_)) => Some([
+                required("vx", " (vx, vy, vz come together)")?,
+                required("vy", " (vx, vy, vz come together)")?,
+                required("vz", " (vx, vy, vz come together)")?,
+            ]),
+        };
+        Ok(ParticleColumns {
+            count: names.len(),
+            position,
+            radius,
+            velocity,
+            material: col("material"),
+        })
+    }
+}
+
+/// Parses a particle CSV from `reader`; `path` is for error messages.
+fn parse_particles(path: &Path, mut reader: impl BufRead) -> Result<ParticleTable> {
+    let mut table = ParticleTable::default();
+    let mut columns: Option<(ParticleColumns, Vec<String>)> = None;
+    let mut buf = String::new();
+    let mut line_no = 0;
+    loop {
+        buf.clear();
+        if reader
+            .read_line(&mut buf)
+            .map_err(|e| IoError::os(path, e))?
+            == 0
+        {
+            break;
+        }
+        line_no += 1;
+        let line = buf.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let Some((cols, names)) = &columns else {
+            let cols = ParticleColumns::find(path, line_no, line)?;
+            if cols.velocity.is_some() {
+                table.velocity = Some(Vec::new());
+            }
+            if cols.material.is_some() {
+                table.material = Some(Vec::new());
+            }
+            let names = line.split(',').map(|n| n.trim().to_string()).collect();
+            columns = Some((cols, names));
+            continue;
+        };
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != cols.count {
+            return Err(IoError::CsvLine {
+                path: path.to_path_buf(),
+                line: line_no,
+                reason: format!(
+                    "{} fields, but the header has {} columns",
+                    fields.len(),
+                    cols.count
+                ),
+            });
+        }
+        let field_err = |i: usize, reason: String| IoError::CsvField {
+            path: path.to_path_buf(),
+            line: line_no,
+            column: names[i].clone(),
+            reason,
+        };
+        let number = |i: usize| -> Result<f64> {
+            let s = fields[i];
+            let v: f64 = s
+                .parse()
+                .map_err(|_| field_err(i, format!("`{s}` is not a number")))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(field_err(i, format!("`{s}` is not finite")))
+            }
+        };
+        let [ix, iy, iz] = cols.position;
+        table.position.push([number(ix)?, number(iy)?, number(iz)?]);
+        let r = number(cols.radius)?;
+        if r <= 0.0 {
+            return Err(field_err(
+                cols.radius,
+                format!("radius must be positive, got {r}"),
+            ));
+        }
+        table.radius.push(r);
+        if let (Some([vx, vy, vz]), Some(v)) = (cols.velocity, table.velocity.as_mut()) {
+            v.push([number(vx)?, number(vy)?, number(vz)?]);
+        }
+        if let (Some(im), Some(m)) = (cols.material, table.material.as_mut()) {
+            let s = fields[im];
+            m.push(s.parse().map_err(|_| {
+                field_err(
+                    im,
+                    format!("`{s}` is not a material index (non-negative integer)"),
+                )
+            })?);
+        }
+    }
+    if columns.is_none() {
+        return Err(IoError::format(path, "the file is empty: no CSV header"));
+    }
+    Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util::TempDir;
+    use std::io::Write;
+
+    /// Writes `text` to `name` in `dir` and parses it as a particle CSV.
+    fn read_text(dir: &TempDir, name: &str, text: &str) -> Result<ParticleTable> {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        read_particle_csv(&path)
+    }
+
+    #[test]
+    fn series_round_trips_values_and_is_valid_between_flushes() {
+        let dir = TempDir::new("csv-series");
+        let path = dir.path().join("energy.csv");
+        let mut s = CsvSeries::new(&path, &["time", "kinetic", "potential"]).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "time,kinetic,potential\n"
+        );
+        let rows = [[0.0, 1.0 / 3.0, -2e-300], [1e-7, f64::MAX, 0.1]];
+        s.push(&rows[0]).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "time,kinetic,potential\n"
+        );
+        s.flush().unwrap();
+        s.push(&rows[1]).unwrap();
+        let err = s.push(&[1.0]).unwrap_err();
+        assert!(err.to_string().contains("row 3 has 1 values"), "{err}");
+        drop(s);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3);
+        for (line, row) in lines[1..].iter().zip(&rows) {
+            let back: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+            assert_eq!(back, row);
+        }
+    }
+
+    #[test]
+    fn write_csv_one_shot_table() {
+        let dir = TempDir::new("csv-table");
+        let path = dir.path().join("pressure.csv");
+        write_csv(
+            &path,
+            &["triangle", "pressure"],
+            &[[0.0, 1.5e5], [1.0, 2.0]],
+        )
+        .unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "triangle,pressure\n0,150000\n1,2\n"
+        );
+        let rows: Vec<Vec<f64>> = vec![vec![1.0]];
+        assert!(write_csv(&path, &["a", "b"], &rows).is_err());
+        assert!(write_csv(&path, &["a,b"], &rows).is_err());
+    }
+
+    #[test]
+    fn reads_columns_by_name_in_any_order() {
+        let dir = TempDir::new("csv-read");
+        let t = read_text(
+            &dir,
+            "p.csv",
+            "# bed\nid, Radius ,z,y,x,vz,vy,vx,material\r\n7,0.002,3,2,1,-1,0,0.5,2\r\n\n8,0.001,6,5,4,0,0,0,0\n",
+        )
+        .unwrap();
+        assert_eq!(t.len(), 2);
+        assert_eq!(t.position, [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+        assert_eq!(t.radius, [0.002, 0.001]);
+        assert_eq!(t.velocity, Some(vec![[0.5, 0.0, -1.0], [0.0; 3]]));
+        assert_eq!(t.material, Some(vec![2, 0]));
+
+        let t = read_text(&dir, "r.csv", "x,y,z,r\n0,0,0,1\n").unwrap();
+        assert_eq!((t.radius, t.velocity, t.material), (vec![1.0], None, None));
+    }
+
+    #[test]
+    fn errors_name_file_line_and_column() {
+        let dir = TempDir::new("csv-errors");
+        let cases = [
+            (
+                "missing.csv",
+                "x,y,radius\n0,0,1\n",
+                "missing.csv: line 1: missing column `z`",
+            ),
+            (
+                "noradius.csv",
+                "x,y,z\n",
+                "line 1: missing column `radius` (or `r`)",
+            ),
+            ("partialv.csv", "x,y,z,r,vx\n", "missing column `vy`"),
+            ("dup.csv", "x,y,z,r,x\n", "line 1: column `x` appears twice"),
+            (
+                "nan.csv",
+                "x,y,z,r\n0,0,0,1\n0,NaN,0,1\n",
+                "nan.csv: line 3, column `y`: `NaN` is not finite",
+            ),
+            (
+                "text.csv",
+                "x,y,z,r\n0,0,abc,1\n",
+                "line 2, column `z`: `abc` is not a number",
+            ),
+            (
+                "neg.csv",
+                "x,y,z,radius\n0,0,0,0\n",
+                "line 2, column `radius`: radius must be positive, got 0",
+            ),
+            (
+                "count.csv",
+                "x,y,z,r\n\n0,0,0\n",
+                "line 3: 3 fields, but the header has 4 columns",
+            ),
+            (
+                "mat.csv",
+                "x,y,z,r,material\n0,0,0,1,-1\n",
+                "column `material`: `-1` is not a material index",
+            ),
+            (
+                "empty.csv",
+                "\n# nothing\n",
+                "empty.csv: cannot read: the file is empty",
+            ),
+        ];
+        for (name, text, expected) in cases {
+            let err = read_text(&dir, name, text).unwrap_err().to_string();
+            assert!(err.contains(expected), "{name}: {err}");
+        }
+        let err = read_particle_csv(&dir.path().join("absent.csv")).unwrap_err();
+        assert!(err.to_string().contains("absent.csv"), "{err}");
+    }
+
+    #[test]
+    fn reads_gzip() {
+        let dir = TempDir::new("csv-gz");
+        let path = dir.path().join("p.csv.gz");
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        gz.write_all(b"x,y,z,radius\n1,2,3,0.5\n").unwrap();
+        std::fs::write(&path, gz.finish().unwrap()).unwrap();
+        let t = read_particle_csv(&path).unwrap();
+        assert_eq!((t.position, t.radius), (vec![[1.0, 2.0, 3.0]], vec![0.5]));
+    }
+
+    #[test]
+    fn reads_the_liggghts_benchmark_bed() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/bench/liggghts/bed/bed_N10k.csv.gz");
+        if !path.exists() {
+            eprintln!("skipped: {} not found", path.display());
+            return;
+        }
+        let t = read_particle_csv(&path).unwrap();
+        assert_eq!(t.len(), 10_000);
+        assert!(t.radius.iter().all(|&r| r == 0.002));
+        assert_eq!(
+            t.position[0],
+            [
+                0.0022265790884003554,
+                0.001997550848559257,
+                0.001994488585308185
+            ]
+        );
+        assert_eq!((t.velocity, t.material), (None, None));
+    }
+}
