@@ -1,0 +1,165 @@
+//! The contact law, composed of sub-models in LAMMPS' fixed order: normal (elastic plus
+//! damping, resolved within the step, optionally clamped to no attraction), then tangential
+//! (Coulomb-limited). Each family is a trait; "off" models are zero-sized.
+//!
+//! # Time integration of the contact
+//! The forces at step n+1 are evaluated with the velocity predicted at t_{n+1}
+//! (`v_half + Δt/2 · a_n`), not with the half-step velocity that LIGGGHTS uses: the damping
+//! force is then second-order accurate instead of lagging by half a step. A contact that
+//! starts or ends within the kick interval [t − Δt/2, t + Δt/2] receives the average of its
+//! force over the part of the interval in which it is closed, integrated in closed form along
+//! the linear overlap trajectory δ(s) = δ + u s. Together these return the input restitution
+//! within 1 % at Δt = t_c/50 (physics.md §8; `tests/restitution_table.rs`).
+pub mod calibration;
+pub mod normal;
+pub mod tangential;
+
+pub use normal::{Hertz, Hooke, NormalModel, NormalResponse};
+pub use tangential::{Frictionless, MindlinHistory, TangentialModel, TangentialResponse};
+
+use crate::materials::{restitution_beta, MaterialTable};
+use crate::error::DemError;
+
+/// The normal sub-model chosen by a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum NormalChoice {
+    /// Hertz with δ^{1/4} damping (LIGGGHTS `hertz`), physics.md §2.
+    #[default]
+    Hertz,
+    /// Linear spring–dashpot (LIGGGHTS `hooke`), physics.md §3, stiffness derived from a
+    /// characteristic impact speed [m/s].
+    Hooke {
+        /// Characteristic impact speed v_c [m/s].
+        characteristic_velocity: f64,
+    },
+}
+
+/// The tangential sub-model chosen by a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TangentialChoice {
+    /// No tangential force.
+    None,
+    /// Mindlin spring with history and Coulomb limit (LIGGGHTS `tangential history`).
+    #[default]
+    History,
+}
+
+/// The full contact-law choice of a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactChoice {
+    /// Normal sub-model.
+    pub normal: NormalChoice,
+    /// Tangential sub-model.
+    pub tangential: TangentialChoice,
+    /// Clamp the normal force to F_n ≥ 0 (no attraction, LIGGGHTS `limitForce on`); the
+    /// damping is then recalibrated so that the input restitution is still returned.
+    pub no_attraction: bool,
+}
+
+/// Per material-pair coefficients, precomputed once.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairCoefficients {
+    /// Effective Young's modulus Y* [Pa].
+    pub youngs_eff: f64,
+    /// Effective shear modulus G* [Pa].
+    pub shear_eff: f64,
+    /// Normal damping ratio ζ_n = −β (recalibrated when the force is clamped) [-].
+    pub damping_ratio_normal: f64,
+    /// Tangential damping ratio ζ_t = −β(e) [-].
+    pub damping_ratio_tangential: f64,
+    /// Coulomb friction coefficient μ [-].
+    pub friction: f64,
+}
+
+impl PairCoefficients {
+    /// Coefficients for moduli compliances `(normal_i + normal_j)`, `(shear_i + shear_j)` and
+    /// the pair's restitution and friction, under the given contact choice.
+    pub fn new(
+        normal_compliance: f64,
+        shear_compliance: f64,
+        restitution: f64,
+        friction: f64,
+        choice: &ContactChoice,
+    ) -> Self {
+        let zeta = -restitution_beta(restitution);
+        let zeta_n = if choice.no_attraction {
+            calibration::clamped_damping_ratio(restitution, choice.normal.ode_law())
+        } else {
+            zeta
+        };
+        PairCoefficients {
+            youngs_eff: 1.0 / normal_compliance,
+            shear_eff: 1.0 / shear_compliance,
+            damping_ratio_normal: zeta_n,
+            damping_ratio_tangential: zeta,
+            friction,
+        }
+    }
+}
+
+impl NormalChoice {
+    /// The dimensionless contact law of this model (for calibration).
+    pub fn ode_law(&self) -> calibration::OdeLaw {
+        match self {
+            NormalChoice::Hertz => calibration::OdeLaw::Hertz,
+            NormalChoice::Hooke { .. } => calibration::OdeLaw::Hooke,
+        }
+    }
+}
+
+/// Square table of [`PairCoefficients`] for all particle material pairs.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PairTable {
+    n: usize,
+    table: Vec<PairCoefficients>,
+}
+
+impl PairTable {
+    /// Builds the table for every pair of materials that has its properties set; pairs
+    /// without properties are rejected if they are `used`.
+    pub fn build(materials: &MaterialTable, choice: &ContactChoice) -> Result<Self, DemError> {
+        let n = materials.len();
+        let mut table = vec![PairCoefficients::default(); n * n];
+        for a in 0..n {
+            for b in 0..n {
+                let (ia, ib) = (crate::materials::MaterialId(a as u16), crate::materials::MaterialId(b as u16));
+                if let Some(p) = materials.pair(ia, ib) {
+                    let (ma, mb) = (materials.material(ia), materials.material(ib));
+                    table[a * n + b] = PairCoefficients::new(
+                        ma.normal_compliance() + mb.normal_compliance(),
+                        ma.shear_compliance() + mb.shear_compliance(),
+                        p.restitution,
+                        p.friction,
+                        choice,
+                    );
+                }
+            }
+        }
+        Ok(PairTable { n, table })
+    }
+
+    /// Coefficients of the material pair (a, b).
+    #[inline]
+    pub fn get(&self, a: u16, b: u16) -> &PairCoefficients {
+        &self.table[a as usize * self.n + b as usize]
+    }
+}
+
+/// What one contact evaluation produced, for the energy ledger.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactEnergy {
+    /// Elastic energy stored in the contact (normal plus tangential spring) [J].
+    pub elastic: f64,
+    /// Energy dissipated by normal damping during this step [J].
+    pub damping: f64,
+    /// Energy dissipated by the tangential sub-model (damping and Coulomb slip) [J].
+    pub friction: f64,
+}
+
+impl std::ops::AddAssign for ContactEnergy {
+    fn add_assign(&mut self, o: Self) {
+        self.elastic += o.elastic;
+        self.damping += o.damping;
+        self.friction += o.friction;
+    }
+}

@@ -1,0 +1,213 @@
+//! Normal sub-models: Hertz (physics.md §2) and Hooke (physics.md §3).
+//!
+//! Both return the force averaged over the kick interval [t − Δt/2, t + Δt/2] when the
+//! contact opens or closes inside it (see the [module docs](super)); otherwise the point value.
+use super::PairCoefficients;
+
+/// √(5/6), the factor of LIGGGHTS' damping coefficient.
+const SQRT_5_6: f64 = 0.912_870_929_175_276_8;
+
+/// The normal response of one contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NormalResponse {
+    /// Normal force magnitude applied, repulsive positive [N].
+    pub force: f64,
+    /// Elastic part of the force at the current overlap (zero if open) [N].
+    pub elastic_force: f64,
+    /// Elastic energy stored at the current overlap [J].
+    pub elastic_energy: f64,
+    /// Tangential spring stiffness k_t [N/m] (zero if open).
+    pub tangential_stiffness: f64,
+    /// Tangential damping coefficient γ_t [kg/s] (zero if open).
+    pub tangential_damping: f64,
+}
+
+/// A normal contact law.
+pub trait NormalModel: Copy + Send + Sync + 'static {
+    /// Response at overlap δ [m] (negative: gap), approach rate u = dδ/dt [m/s], effective
+    /// radius R* [m] and mass m* [kg], over a step Δt [s]. Returns `None` if the contact is
+    /// open during the whole kick interval.
+    fn response(
+        &self,
+        c: &PairCoefficients,
+        overlap: f64,
+        approach_rate: f64,
+        r_eff: f64,
+        m_eff: f64,
+        dt: f64,
+    ) -> Option<NormalResponse>;
+}
+
+/// Where the contact is during the kick interval.
+enum Window {
+    /// Closed throughout: use point values.
+    Closed,
+    /// Closed for part of it; `hi` is the largest overlap reached in it [m].
+    Partial { hi: f64 },
+}
+
+#[inline]
+fn window(overlap: f64, approach_rate: f64, dt: f64) -> Option<Window> {
+    let half = 0.5 * dt * approach_rate.abs();
+    if overlap + half <= 0.0 {
+        None
+    } else if overlap - half >= 0.0 {
+        Some(Window::Closed)
+    } else {
+        Some(Window::Partial { hi: overlap + half })
+    }
+}
+
+#[inline]
+fn clamp(force: f64, no_attraction: bool) -> f64 {
+    if no_attraction {
+        force.max(0.0)
+    } else {
+        force
+    }
+}
+
+/// Hertz elastic law with LIGGGHTS' δ^{1/4} damping: F = (4/3) Y* √R* δ^{3/2} + γ_n u,
+/// γ_n = 2 √(5/6) ζ √(S_n m*), S_n = 2 Y* √(R* δ); k_t = 8 G* √(R* δ).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Hertz {
+    /// Clamp F_n ≥ 0.
+    pub no_attraction: bool,
+}
+
+impl NormalModel for Hertz {
+    #[inline]
+    fn response(
+        &self,
+        c: &PairCoefficients,
+        overlap: f64,
+        u: f64,
+        r_eff: f64,
+        m_eff: f64,
+        dt: f64,
+    ) -> Option<NormalResponse> {
+        let w = window(overlap, u, dt)?;
+        let sqrt_r = r_eff.sqrt();
+        let stiff = 4.0 / 3.0 * c.youngs_eff * sqrt_r; // F_e = stiff δ^{3/2}
+        // γ_n = damp δ^{1/4}
+        let damp = 2.0 * SQRT_5_6 * c.damping_ratio_normal * (2.0 * c.youngs_eff * sqrt_r * m_eff).sqrt();
+        let mut r = NormalResponse::default();
+        if overlap > 0.0 {
+            let sqrt_d = overlap.sqrt();
+            r.elastic_force = stiff * overlap * sqrt_d;
+            r.elastic_energy = 0.4 * r.elastic_force * overlap;
+            r.tangential_stiffness = 8.0 * c.shear_eff * sqrt_r * sqrt_d;
+            r.tangential_damping =
+                2.0 * SQRT_5_6 * c.damping_ratio_tangential * (r.tangential_stiffness * m_eff).sqrt();
+        }
+        let force = match w {
+            Window::Closed => r.elastic_force + damp * overlap.sqrt().sqrt() * u,
+            Window::Partial { hi } => {
+                let sqrt_hi = hi.sqrt();
+                let elastic = stiff * hi * hi * sqrt_hi / (2.5 * u.abs() * dt);
+                let damping = damp * u.signum() * hi * sqrt_hi.sqrt() / (1.25 * dt);
+                elastic + damping
+            }
+        };
+        r.force = clamp(force, self.no_attraction);
+        Some(r)
+    }
+}
+
+/// Linear spring–dashpot: k_n = (16/15) √R* Y* (15 m* v_c² / (16 √R* Y*))^{1/5},
+/// γ_n = 2 ζ √(m* k_n) (equal to LIGGGHTS' √(4 m* k_n / (1 + (π/ln e)²))), k_t = k_n,
+/// γ_t = γ_n (LIGGGHTS' `hooke` defaults).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Hooke {
+    /// Characteristic impact speed v_c [m/s].
+    pub characteristic_velocity: f64,
+    /// Clamp F_n ≥ 0.
+    pub no_attraction: bool,
+}
+
+impl Hooke {
+    /// Normal stiffness k_n [N/m] for effective Y* [Pa], R* [m], m* [kg].
+    #[inline]
+    pub fn stiffness(&self, youngs_eff: f64, r_eff: f64, m_eff: f64) -> f64 {
+        let sy = r_eff.sqrt() * youngs_eff;
+        let vc = self.characteristic_velocity;
+        16.0 / 15.0 * sy * (15.0 * m_eff * vc * vc / (16.0 * sy)).powf(0.2)
+    }
+}
+
+impl NormalModel for Hooke {
+    #[inline]
+    fn response(
+        &self,
+        c: &PairCoefficients,
+        overlap: f64,
+        u: f64,
+        r_eff: f64,
+        m_eff: f64,
+        dt: f64,
+    ) -> Option<NormalResponse> {
+        let w = window(overlap, u, dt)?;
+        let k = self.stiffness(c.youngs_eff, r_eff, m_eff);
+        let gamma = 2.0 * c.damping_ratio_normal * (m_eff * k).sqrt();
+        let mut r = NormalResponse::default();
+        if overlap > 0.0 {
+            r.elastic_force = k * overlap;
+            r.elastic_energy = 0.5 * k * overlap * overlap;
+            r.tangential_stiffness = k;
+            r.tangential_damping = 2.0 * c.damping_ratio_tangential * (m_eff * k).sqrt();
+        }
+        let force = match w {
+            Window::Closed => r.elastic_force + gamma * u,
+            Window::Partial { hi } => k * hi * hi / (2.0 * u.abs() * dt) + gamma * u.signum() * hi / dt,
+        };
+        r.force = clamp(force, self.no_attraction);
+        Some(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coeffs() -> PairCoefficients {
+        PairCoefficients {
+            youngs_eff: 3.7333e10,
+            shear_eff: 1.0e10,
+            damping_ratio_normal: 0.0,
+            damping_ratio_tangential: 0.0,
+            friction: 0.0,
+        }
+    }
+
+    /// physics.md §2: the elastic Hertz force is (4/3) Y* √R* δ^{3/2}.
+    #[test]
+    fn hertz_point_force_matches_formula() {
+        let c = coeffs();
+        let d = 1e-6;
+        let r = Hertz::default().response(&c, d, 0.0, 1.25e-3, 1e-4, 1e-9).unwrap();
+        let expected = 4.0 / 3.0 * c.youngs_eff * (1.25e-3f64).sqrt() * d.powf(1.5);
+        assert!((r.force - expected).abs() / expected < 1e-14);
+        assert!((r.tangential_stiffness - 8.0 * c.shear_eff * (1.25e-3 * d).sqrt()).abs() < 1e-3);
+    }
+
+    /// The averaged force over a window that the contact just enters is the exact mean of
+    /// the elastic law along the linear trajectory.
+    #[test]
+    fn partial_window_is_exact_mean() {
+        let c = coeffs();
+        let (u, dt) = (1.0, 1e-7);
+        let overlap = 0.2 * u * dt; // closed from s = -0.2 dt to +0.5 dt
+        let r = Hertz::default().response(&c, overlap, u, 1e-3, 1e-4, dt).unwrap();
+        let stiff = 4.0 / 3.0 * c.youngs_eff * (1e-3f64).sqrt();
+        // numeric mean by the midpoint rule over the closed part
+        let n = 200_000;
+        let (a, b) = (-0.2 * dt, 0.5 * dt);
+        let mut sum = 0.0;
+        for k in 0..n {
+            let s = a + (k as f64 + 0.5) * (b - a) / n as f64;
+            sum += stiff * (overlap + u * s).powf(1.5);
+        }
+        let mean = sum * (b - a) / n as f64 / dt;
+        assert!((r.force - mean).abs() / mean < 1e-8);
+    }
+}

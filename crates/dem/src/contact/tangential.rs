@@ -1,0 +1,99 @@
+//! Tangential sub-models: none, or the Mindlin spring with history and Coulomb limit of
+//! physics.md §2 (LIGGGHTS `tangential history`).
+use nalgebra::Vector3;
+
+/// The tangential response of one contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TangentialResponse {
+    /// Tangential force on particle i [N].
+    pub force: Vector3<f64>,
+    /// Elastic energy in the tangential spring [J].
+    pub elastic_energy: f64,
+    /// Energy dissipated during this step by tangential damping and Coulomb slip [J].
+    pub dissipated: f64,
+}
+
+/// A tangential contact law with its per-contact history.
+pub trait TangentialModel: Copy + Send + Sync + 'static {
+    /// Per-contact state (`()` when stateless); `Default` is "no contact".
+    type History: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug;
+    /// Whether the model produces any force (lets the pipeline skip the kinematics).
+    const ACTIVE: bool;
+
+    /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
+    /// at the contact, unit normal `n`, stiffness k_t [N/m], damping γ_t [kg/s], Coulomb limit
+    /// `limit` = μ |F_n| [N] and step `dt` [s] (zero: evaluate without advancing the spring).
+    fn response(
+        &self,
+        history: &mut Self::History,
+        v_t: Vector3<f64>,
+        n: Vector3<f64>,
+        k_t: f64,
+        gamma_t: f64,
+        limit: f64,
+        dt: f64,
+    ) -> TangentialResponse;
+}
+
+/// No tangential force.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Frictionless;
+
+impl TangentialModel for Frictionless {
+    type History = ();
+    const ACTIVE: bool = false;
+
+    #[inline]
+    fn response(
+        &self,
+        _: &mut (),
+        _: Vector3<f64>,
+        _: Vector3<f64>,
+        _: f64,
+        _: f64,
+        _: f64,
+        _: f64,
+    ) -> TangentialResponse {
+        TangentialResponse::default()
+    }
+}
+
+/// Mindlin spring ξ, the integral of the tangential relative velocity over the contact's
+/// lifetime, kept in the current tangent plane: F_t = −k_t ξ − γ_t v_t, limited to μ|F_n| by
+/// rescaling ξ.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MindlinHistory;
+
+impl TangentialModel for MindlinHistory {
+    type History = [f64; 3];
+    const ACTIVE: bool = true;
+
+    #[inline]
+    fn response(
+        &self,
+        history: &mut [f64; 3],
+        v_t: Vector3<f64>,
+        n: Vector3<f64>,
+        k_t: f64,
+        gamma_t: f64,
+        limit: f64,
+        dt: f64,
+    ) -> TangentialResponse {
+        let mut xi = Vector3::from(*history);
+        xi -= n * xi.dot(&n);
+        xi += v_t * dt;
+        let mut force = -k_t * xi - gamma_t * v_t;
+        let mut dissipated = gamma_t * v_t.norm_squared() * dt;
+        let magnitude = force.norm();
+        if magnitude > limit {
+            let before = 0.5 * k_t * xi.norm_squared();
+            force *= limit / magnitude;
+            xi = if k_t > 0.0 { -(force + gamma_t * v_t) / k_t } else { Vector3::zeros() };
+            // slip releases the spring energy above the Coulomb limit; the viscous part of the
+            // scaled force only dissipates in proportion
+            dissipated = before - 0.5 * k_t * xi.norm_squared() + dissipated * limit / magnitude;
+        }
+        *history = xi.into();
+        TangentialResponse { force, elastic_energy: 0.5 * k_t * xi.norm_squared(), dissipated }
+    }
+}

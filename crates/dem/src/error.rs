@@ -1,0 +1,55 @@
+//! Errors of the DEM core.
+use thiserror::Error;
+
+/// What can go wrong in building or advancing a DEM simulation.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DemError {
+    /// A material parameter is out of its physical range.
+    #[error("material {material}: {reason}")]
+    InvalidMaterial {
+        /// Index of the material.
+        material: usize,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A pair property (restitution, friction) is out of range or missing.
+    #[error("pair ({a}, {b}): {reason}")]
+    InvalidPair {
+        /// First material index.
+        a: usize,
+        /// Second material index.
+        b: usize,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A parameter of the simulation is invalid.
+    #[error("{0}")]
+    InvalidParameter(String),
+    /// The time step exceeds the stability bound.
+    #[error("time step {dt:e} s is beyond stability: Rayleigh time {rayleigh:e} s, Hertz time {hertz:e} s ({reason})")]
+    TimeStepTooLarge {
+        /// Requested step [s].
+        dt: f64,
+        /// Rayleigh time of the smallest particle [s].
+        rayleigh: f64,
+        /// Hertz contact time at the largest expected speed [s].
+        hertz: f64,
+        /// Which bound is violated.
+        reason: String,
+    },
+    /// The simulation became unstable: a state turned non-finite or a contact overlapped past
+    /// half a radius.
+    #[error("unstable at step {step}: particle {particle} ({reason}); contact {contact}; critical time step {critical_dt:e} s")]
+    Unstable {
+        /// Step at which the blow-up was detected.
+        step: u64,
+        /// Stable id of the offending particle.
+        particle: u32,
+        /// Description of the offending contact (partner and overlap), if any.
+        contact: String,
+        /// What was detected.
+        reason: String,
+        /// Rayleigh-time bound of the scene [s].
+        critical_dt: f64,
+    },
+}

@@ -1,0 +1,237 @@
+//! Cell-grid neighbour search with a Verlet skin.
+//!
+//! At every rebuild the particles are sorted by cell, with the longest axis of the grid as the
+//! slowest index. Cells are at least one cutoff wide, so a pair (i, j > i) of the half list
+//! lies in one cell layer ("slab") or in two adjacent ones. The force loop exploits this: it
+//! processes even slabs in parallel, then odd slabs, each writing only to its own slab and the
+//! next one, so that forces are summed in a fixed order whatever the thread count.
+//!
+//! Contact history (tangential springs) is carried across rebuilds: every pair whose history
+//! is not the default is looked up in the new list by its particle ids.
+use crate::particles::Particles;
+use crate::walls::WallShape;
+use nalgebra::Vector3;
+
+/// Half neighbour list in compressed rows, with one history slot per pair.
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList<H> {
+    /// Verlet skin [m].
+    pub skin: f64,
+    /// Row i holds pairs `row_start[i] .. row_start[i + 1]`.
+    pub row_start: Vec<u32>,
+    /// Partner j > i of each pair, ascending within a row.
+    pub partner: Vec<u32>,
+    /// Contact history of each pair.
+    pub history: Vec<H>,
+    /// Slab k holds particles `slab_start[k] .. slab_start[k + 1]`.
+    pub slab_start: Vec<u32>,
+    /// Positions at the last rebuild [m].
+    pub build_position: Vec<Vector3<f64>>,
+    /// Number of rebuilds so far.
+    pub builds: u64,
+}
+
+/// Candidate particles of one wall (those within the skin at the last rebuild) and their
+/// contact history.
+#[derive(Debug, Clone, Default)]
+pub struct WallCandidates<H> {
+    /// Particle indices, ascending.
+    pub particle: Vec<u32>,
+    /// Contact history of each candidate.
+    pub history: Vec<H>,
+}
+
+struct Grid {
+    origin: Vector3<f64>,
+    cell: Vector3<f64>,
+    /// Cells along (major, middle, minor) axes.
+    dims: [usize; 3],
+    /// World axis of the major, middle and minor grid axes.
+    axes: [usize; 3],
+}
+
+impl Grid {
+    fn new(particles: &Particles, cutoff: f64) -> Grid {
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for x in &particles.position {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+        }
+        let extent = hi - lo;
+        let mut cell = cutoff;
+        let cap = 4 * particles.len() + 64;
+        let count = |c: f64| -> [usize; 3] {
+            [0, 1, 2].map(|a| ((extent[a] / c).floor() as usize).max(1))
+        };
+        let mut n = count(cell);
+        while n[0].saturating_mul(n[1]).saturating_mul(n[2]) > cap {
+            cell *= 1.26;
+            n = count(cell);
+        }
+        let mut axes = [0usize, 1, 2];
+        axes.sort_by_key(|&a| std::cmp::Reverse(n[a]));
+        let cellv = Vector3::from_fn(|a, _| extent[a].max(cutoff) / n[a] as f64);
+        Grid { origin: lo, cell: cellv, dims: axes.map(|a| n[a]), axes }
+    }
+
+    /// Grid coordinates (major, middle, minor) of a position.
+    #[inline]
+    fn coords(&self, x: &Vector3<f64>) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let a = self.axes[k];
+            let v = ((x[a] - self.origin[a]) / self.cell[a]) as usize;
+            c[k] = v.min(self.dims[k] - 1);
+        }
+        c
+    }
+
+    #[inline]
+    fn linear(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+}
+
+impl<H: Copy + Default + PartialEq> NeighborList<H> {
+    /// An empty list with the given skin [m].
+    pub fn new(skin: f64) -> Self {
+        NeighborList { skin, ..Default::default() }
+    }
+
+    /// Largest displacement [m] of any particle since the last rebuild.
+    pub fn max_displacement(&self, particles: &Particles) -> f64 {
+        use rayon::prelude::*;
+        particles
+            .position
+            .par_iter()
+            .zip(self.build_position.par_iter())
+            .map(|(x, x0)| (x - x0).norm_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
+    /// carries every non-default history over to the new lists.
+    pub fn rebuild(
+        &mut self,
+        particles: &mut Particles,
+        walls: &[WallShape],
+        wall_candidates: &mut [WallCandidates<H>],
+    ) {
+        let n = particles.len();
+        self.builds += 1;
+        // histories to carry, keyed by stable particle ids
+        let mut carried: Vec<(u32, u32, H)> = Vec::new();
+        for i in 0..self.row_start.len().saturating_sub(1) {
+            for k in self.row_start[i] as usize..self.row_start[i + 1] as usize {
+                if self.history[k] != H::default() {
+                    let j = self.partner[k] as usize;
+                    carried.push((particles.id[i], particles.id[j], self.history[k]));
+                }
+            }
+        }
+        let mut carried_walls: Vec<Vec<(u32, H)>> = wall_candidates
+            .iter()
+            .map(|w| {
+                w.particle
+                    .iter()
+                    .zip(&w.history)
+                    .filter(|(_, h)| **h != H::default())
+                    .map(|(&p, &h)| (particles.id[p as usize], h))
+                    .collect()
+            })
+            .collect();
+
+        let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+        let cutoff = 2.0 * r_max + self.skin;
+        let grid = Grid::new(particles, cutoff);
+        let mut keys: Vec<u64> = (0..n)
+            .map(|i| ((grid.linear(grid.coords(&particles.position[i])) as u64) << 32) | i as u64)
+            .collect();
+        keys.sort_unstable();
+        let order: Vec<u32> = keys.iter().map(|k| *k as u32).collect();
+        particles.permute(&order);
+        let cells: Vec<usize> = keys.iter().map(|k| (k >> 32) as usize).collect();
+        drop(keys);
+        drop(order);
+
+        let n_cells = grid.dims[0] * grid.dims[1] * grid.dims[2];
+        let mut cell_start = vec![0u32; n_cells + 1];
+        for &c in &cells {
+            cell_start[c + 1] += 1;
+        }
+        for c in 0..n_cells {
+            cell_start[c + 1] += cell_start[c];
+        }
+        self.slab_start = (0..=grid.dims[0])
+            .map(|s| cell_start[(s * grid.dims[1] * grid.dims[2]).min(n_cells)])
+            .collect();
+
+        self.row_start.clear();
+        self.partner.clear();
+        self.row_start.reserve(n + 1);
+        self.row_start.push(0);
+        let pos = &particles.position;
+        let rad = &particles.radius;
+        for i in 0..n {
+            let c = grid.coords(&pos[i]);
+            for d0 in -1i64..=1 {
+                let c0 = c[0] as i64 + d0;
+                if c0 < 0 || c0 >= grid.dims[0] as i64 {
+                    continue;
+                }
+                for d1 in -1i64..=1 {
+                    let c1 = c[1] as i64 + d1;
+                    if c1 < 0 || c1 >= grid.dims[1] as i64 {
+                        continue;
+                    }
+                    for d2 in -1i64..=1 {
+                        let c2 = c[2] as i64 + d2;
+                        if c2 < 0 || c2 >= grid.dims[2] as i64 {
+                            continue;
+                        }
+                        let cell = grid.linear([c0 as usize, c1 as usize, c2 as usize]);
+                        let (a, b) = (cell_start[cell] as usize, cell_start[cell + 1] as usize);
+                        for j in a.max(i + 1)..b {
+                            let reach = rad[i] + rad[j] + self.skin;
+                            if (pos[i] - pos[j]).norm_squared() < reach * reach {
+                                self.partner.push(j as u32);
+                            }
+                        }
+                    }
+                }
+            }
+            self.row_start.push(self.partner.len() as u32);
+        }
+        self.history.clear();
+        self.history.resize(self.partner.len(), H::default());
+        self.build_position.clone_from(&particles.position);
+
+        let index_of = particles.index_of_id();
+        for (a, b, h) in carried {
+            let (ia, ib) = (index_of[a as usize], index_of[b as usize]);
+            let (i, j) = (ia.min(ib) as usize, ia.max(ib));
+            let row = &self.partner[self.row_start[i] as usize..self.row_start[i + 1] as usize];
+            if let Ok(k) = row.binary_search(&j) {
+                self.history[self.row_start[i] as usize + k] = h;
+            }
+        }
+
+        for ((shape, cand), carried) in walls.iter().zip(wall_candidates.iter_mut()).zip(carried_walls.iter_mut()) {
+            cand.particle.clear();
+            for i in 0..n {
+                if shape.distance(&pos[i]).0 < rad[i] + self.skin {
+                    cand.particle.push(i as u32);
+                }
+            }
+            cand.history.clear();
+            cand.history.resize(cand.particle.len(), H::default());
+            for (id, h) in carried.drain(..) {
+                if let Ok(k) = cand.particle.binary_search(&index_of[id as usize]) {
+                    cand.history[k] = h;
+                }
+            }
+        }
+    }
+}

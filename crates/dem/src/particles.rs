@@ -1,0 +1,100 @@
+//! The particle store: spheres in structure-of-arrays.
+use crate::materials::{MaterialId, MaterialTable};
+use nalgebra::Vector3;
+
+/// Spheres in structure-of-arrays. Index order changes when the neighbour search sorts the
+/// particles spatially; `id` is the stable identity used for output.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Particles {
+    /// Stable particle id.
+    pub id: Vec<u32>,
+    /// Centre position x [m].
+    pub position: Vec<Vector3<f64>>,
+    /// Velocity v [m/s] (during the force evaluation: the velocity predicted at the new time).
+    pub velocity: Vec<Vector3<f64>>,
+    /// Angular velocity ω [rad/s].
+    pub angular_velocity: Vec<Vector3<f64>>,
+    /// Total force of the last evaluation, gravity included [N].
+    pub force: Vec<Vector3<f64>>,
+    /// Total torque of the last evaluation [N m].
+    pub torque: Vec<Vector3<f64>>,
+    /// Radius R [m].
+    pub radius: Vec<f64>,
+    /// Inverse mass 1/m [1/kg].
+    pub inverse_mass: Vec<f64>,
+    /// Material of the particle.
+    pub material: Vec<MaterialId>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Adds a sphere at `position` [m] with `velocity` [m/s], `radius` [m] and material, with
+    /// mass from the material's density; returns its id.
+    pub fn push(
+        &mut self,
+        position: Vector3<f64>,
+        velocity: Vector3<f64>,
+        radius: f64,
+        material: MaterialId,
+        materials: &MaterialTable,
+    ) -> u32 {
+        let mass = materials.material(material).density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let id = self.id.len() as u32;
+        self.id.push(id);
+        self.position.push(position);
+        self.velocity.push(velocity);
+        self.angular_velocity.push(Vector3::zeros());
+        self.force.push(Vector3::zeros());
+        self.torque.push(Vector3::zeros());
+        self.radius.push(radius);
+        self.inverse_mass.push(1.0 / mass);
+        self.material.push(material);
+        id
+    }
+
+    /// Mass m [kg] of particle `i`.
+    #[inline]
+    pub fn mass(&self, i: usize) -> f64 {
+        1.0 / self.inverse_mass[i]
+    }
+
+    /// Moment of inertia of a solid sphere, (2/5) m R² [kg m²], of particle `i`.
+    #[inline]
+    pub fn inertia(&self, i: usize) -> f64 {
+        0.4 * self.mass(i) * self.radius[i] * self.radius[i]
+    }
+
+    /// Reorders every array so that new index k holds old index `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&k| v[k as usize]).collect();
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.position, order);
+        apply(&mut self.velocity, order);
+        apply(&mut self.angular_velocity, order);
+        apply(&mut self.force, order);
+        apply(&mut self.torque, order);
+        apply(&mut self.radius, order);
+        apply(&mut self.inverse_mass, order);
+        apply(&mut self.material, order);
+    }
+
+    /// Index of each id: `index_of_id()[id] = current index`.
+    pub fn index_of_id(&self) -> Vec<u32> {
+        let mut inv = vec![0u32; self.len()];
+        for (k, &id) in self.id.iter().enumerate() {
+            inv[id as usize] = k as u32;
+        }
+        inv
+    }
+}

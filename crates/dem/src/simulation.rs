@@ -1,0 +1,739 @@
+//! The DEM pipeline: one velocity-Verlet step with forces resolved within the step.
+//!
+//! One step (design.md): drift and predict (x += Δt (v + Δt/2 a), v ← v + Δt a), rebuild the
+//! neighbour list if any particle moved more than the skin allows, evaluate pair then wall
+//! contacts at the new positions with the predicted velocities, then correct the velocities
+//! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
+//! velocity Verlet; the prediction makes the damping force centred in time.
+use crate::contact::{
+    ContactChoice, ContactEnergy, Frictionless, Hertz, Hooke, MindlinHistory, NormalChoice, NormalModel,
+    PairCoefficients, PairTable, TangentialChoice, TangentialModel,
+};
+use crate::diagnostics::{rayleigh_time, EnergyLedger};
+use crate::error::DemError;
+use crate::materials::{MaterialId, MaterialTable};
+use crate::neighbor::{NeighborList, WallCandidates};
+use crate::particles::Particles;
+use crate::walls::{WallSet, WallShape};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+type V3 = Vector3<f64>;
+
+/// Parameters of a DEM run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulationConfig {
+    /// Time step Δt [s]. Default 1e-6.
+    pub time_step: f64,
+    /// Gravitational acceleration [m/s²]. Default (0, 0, −9.81).
+    pub gravity: V3,
+    /// Verlet skin [m]; `None` takes 0.4 × the largest radius.
+    pub skin: Option<f64>,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        SimulationConfig { time_step: 1e-6, gravity: V3::new(0.0, 0.0, -9.81), skin: None }
+    }
+}
+
+/// A DEM simulation whose inner loop is monomorphised over the contact sub-models that the
+/// scene chose (a model the scene does not name costs nothing).
+pub struct Simulation {
+    engine: Box<dyn Engine>,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation").field("particles", &self.particles().len()).field("time", &self.time()).finish()
+    }
+}
+
+trait Engine: Send {
+    fn step(&mut self) -> Result<(), DemError>;
+    fn particles(&self) -> &Particles;
+    fn walls(&self) -> &WallSet;
+    fn energy(&self) -> EnergyLedger;
+    fn time(&self) -> f64;
+    fn steps(&self) -> u64;
+    fn neighbor_builds(&self) -> u64;
+    fn pair_count(&self) -> usize;
+}
+
+impl Simulation {
+    /// Builds a simulation from its parts, validating materials, pairs and the step, and
+    /// evaluates the initial forces.
+    pub fn build(
+        config: SimulationConfig,
+        choice: ContactChoice,
+        materials: MaterialTable,
+        particles: Particles,
+        walls: WallSet,
+    ) -> Result<Self, DemError> {
+        let engine: Box<dyn Engine> = match (choice.normal, choice.tangential) {
+            (NormalChoice::Hertz, TangentialChoice::None) => Box::new(EngineImpl::new(
+                Hertz { no_attraction: choice.no_attraction },
+                Frictionless,
+                config,
+                &choice,
+                materials,
+                particles,
+                walls,
+            )?),
+            (NormalChoice::Hertz, TangentialChoice::History) => Box::new(EngineImpl::new(
+                Hertz { no_attraction: choice.no_attraction },
+                MindlinHistory,
+                config,
+                &choice,
+                materials,
+                particles,
+                walls,
+            )?),
+            (NormalChoice::Hooke { characteristic_velocity }, t) => {
+                if !(characteristic_velocity.is_finite() && characteristic_velocity > 0.0) {
+                    return Err(DemError::InvalidParameter(
+                        "Hooke's characteristic velocity must be positive".into(),
+                    ));
+                }
+                let hooke = Hooke { characteristic_velocity, no_attraction: choice.no_attraction };
+                match t {
+                    TangentialChoice::None => Box::new(EngineImpl::new(
+                        hooke, Frictionless, config, &choice, materials, particles, walls,
+                    )?),
+                    TangentialChoice::History => Box::new(EngineImpl::new(
+                        hooke,
+                        MindlinHistory,
+                        config,
+                        &choice,
+                        materials,
+                        particles,
+                        walls,
+                    )?),
+                }
+            }
+        };
+        Ok(Simulation { engine })
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        self.engine.step()
+    }
+
+    /// Advances `n` time steps.
+    pub fn run_steps(&mut self, n: u64) -> Result<(), DemError> {
+        for _ in 0..n {
+            self.engine.step()?;
+        }
+        Ok(())
+    }
+
+    /// The particles (index order may change at neighbour rebuilds; use `id`).
+    pub fn particles(&self) -> &Particles {
+        self.engine.particles()
+    }
+
+    /// The walls with their impulse ledgers.
+    pub fn walls(&self) -> &WallSet {
+        self.engine.walls()
+    }
+
+    /// The energy ledger at the current time.
+    pub fn energy(&self) -> EnergyLedger {
+        self.engine.energy()
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.engine.time()
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.engine.steps()
+    }
+
+    /// Neighbour-list rebuilds so far.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.engine.neighbor_builds()
+    }
+
+    /// Pairs in the half neighbour list.
+    pub fn pair_count(&self) -> usize {
+        self.engine.pair_count()
+    }
+}
+
+/// The contact kinematics handed to the sub-models.
+struct Kinematics {
+    overlap: f64,
+    normal: V3,
+    /// Relative velocity of i with respect to j (or the wall) at the contact point [m/s].
+    relative_velocity: V3,
+    r_eff: f64,
+    m_eff: f64,
+}
+
+/// Force on i of one contact.
+#[derive(Clone, Copy, Default)]
+struct ContactForce {
+    normal: f64,
+    tangential: V3,
+    energy: ContactEnergy,
+}
+
+struct EngineImpl<N: NormalModel, T: TangentialModel> {
+    normal: N,
+    tangential: T,
+    pairs: PairTable,
+    /// `wall_coeffs[w][material]`.
+    wall_coeffs: Vec<Vec<PairCoefficients>>,
+    particles: Particles,
+    walls: WallSet,
+    shapes: Vec<WallShape>,
+    list: NeighborList<T::History>,
+    wall_candidates: Vec<WallCandidates<T::History>>,
+    wall_scratch: Vec<Vec<Option<(V3, V3, f64, ContactEnergy, f64)>>>,
+    acc_force: Vec<V3>,
+    acc_torque: Vec<V3>,
+    dt: f64,
+    gravity: V3,
+    time: f64,
+    step: u64,
+    elastic: f64,
+    dissipated_damping: f64,
+    dissipated_friction: f64,
+    wall_work: f64,
+    /// Largest distance [m] a contact can close within half a step, this step.
+    reach: f64,
+    /// Largest wall surface speed [m/s].
+    wall_speed: f64,
+    critical_dt: f64,
+}
+
+/// Splits `s`, which covers absolute indices `cuts[0]..cuts[last]`, at the interior cuts.
+fn split_mut<'a, X>(mut s: &'a mut [X], cuts: &[usize]) -> Vec<&'a mut [X]> {
+    let mut out = Vec::with_capacity(cuts.len().saturating_sub(1));
+    for w in cuts.windows(2) {
+        let (a, b) = s.split_at_mut(w[1] - w[0]);
+        out.push(a);
+        s = b;
+    }
+    out
+}
+
+#[inline(always)]
+fn resolve<N: NormalModel, T: TangentialModel>(
+    normal: &N,
+    tangential: &T,
+    c: &PairCoefficients,
+    k: &Kinematics,
+    history: &mut T::History,
+    dt: f64,
+    dt_history: f64,
+) -> Option<ContactForce> {
+    let vn = k.relative_velocity.dot(&k.normal);
+    let u = -vn;
+    let Some(r) = normal.response(c, k.overlap, u, k.r_eff, k.m_eff, dt) else {
+        *history = T::History::default();
+        return None;
+    };
+    let mut out = ContactForce { normal: r.force, ..Default::default() };
+    out.energy.elastic = r.elastic_energy;
+    out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
+    if T::ACTIVE {
+        if k.overlap > 0.0 {
+            let v_t = k.relative_velocity - k.normal * vn;
+            let t = tangential.response(
+                history,
+                v_t,
+                k.normal,
+                r.tangential_stiffness,
+                r.tangential_damping,
+                c.friction * r.force.abs(),
+                dt_history,
+            );
+            out.tangential = t.force;
+            out.energy.elastic += t.elastic_energy;
+            out.energy.friction = t.dissipated;
+        } else {
+            *history = T::History::default();
+        }
+    }
+    Some(out)
+}
+
+/// A contact overlapping by more than this fraction of the smaller radius is a blow-up.
+const OVERLAP_LIMIT: f64 = 0.5;
+
+#[derive(Clone, Copy, Debug)]
+struct Blowup {
+    i: usize,
+    j: Option<usize>,
+    overlap: f64,
+}
+
+impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
+    fn new(
+        normal: N,
+        tangential: T,
+        config: SimulationConfig,
+        choice: &ContactChoice,
+        materials: MaterialTable,
+        particles: Particles,
+        walls: WallSet,
+    ) -> Result<Self, DemError> {
+        let dt = config.time_step;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(DemError::InvalidParameter(format!("time step must be positive, got {dt}")));
+        }
+        if !config.gravity.iter().all(|g| g.is_finite()) {
+            return Err(DemError::InvalidParameter("gravity must be finite".into()));
+        }
+        for (i, &r) in particles.radius.iter().enumerate() {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(DemError::InvalidParameter(format!("particle {i}: radius must be positive, got {r}")));
+            }
+            if !particles.position[i].iter().chain(particles.velocity[i].iter()).all(|v| v.is_finite()) {
+                return Err(DemError::InvalidParameter(format!("particle {i}: position and velocity must be finite")));
+            }
+        }
+        let mut used: Vec<MaterialId> = particles.material.clone();
+        used.extend(walls.walls.iter().map(|w| w.material.material));
+        used.sort();
+        used.dedup();
+        for &m in &used {
+            if m.0 as usize >= materials.len() {
+                return Err(DemError::InvalidParameter(format!("material index {} is not defined", m.0)));
+            }
+        }
+        materials.validate(&used)?;
+        let pairs = PairTable::build(&materials, choice)?;
+        let wall_coeffs = walls
+            .walls
+            .iter()
+            .map(|w| {
+                let wm = materials.material(w.material.material);
+                (0..materials.len())
+                    .map(|pm| {
+                        let p = materials.material(MaterialId(pm as u16));
+                        let (cn, cs) = if w.material.rigid { (0.0, 0.0) } else { (wm.normal_compliance(), wm.shear_compliance()) };
+                        match materials.pair(MaterialId(pm as u16), w.material.material) {
+                            Some(pp) => PairCoefficients::new(
+                                p.normal_compliance() + cn,
+                                p.shear_compliance() + cs,
+                                pp.restitution,
+                                pp.friction,
+                                choice,
+                            ),
+                            None => PairCoefficients::default(),
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+        let skin = config.skin.unwrap_or(0.4 * r_max);
+        if !(skin.is_finite() && skin > 0.0) {
+            return Err(DemError::InvalidParameter(format!("skin must be positive, got {skin}")));
+        }
+        let critical_dt = particles
+            .radius
+            .iter()
+            .zip(&particles.material)
+            .map(|(&r, &m)| rayleigh_time(r, materials.material(m)))
+            .fold(f64::INFINITY, f64::min);
+        let shapes: Vec<WallShape> = walls.walls.iter().map(|w| w.shape).collect();
+        let wall_speed = walls
+            .walls
+            .iter()
+            .map(|w| match w.shape {
+                WallShape::Plane(p) => p.velocity.norm(),
+                WallShape::Cylinder(c) => c.angular_velocity.abs() * c.radius,
+            })
+            .fold(0.0, f64::max);
+        let n = particles.len();
+        let nw = walls.walls.len();
+        let mut engine = EngineImpl {
+            normal,
+            tangential,
+            pairs,
+            wall_coeffs,
+            particles,
+            walls,
+            shapes,
+            list: NeighborList::new(skin),
+            wall_candidates: vec![WallCandidates::default(); nw],
+            wall_scratch: vec![Vec::new(); nw],
+            acc_force: vec![V3::zeros(); n],
+            acc_torque: vec![V3::zeros(); n],
+            dt,
+            gravity: config.gravity,
+            time: 0.0,
+            step: 0,
+            elastic: 0.0,
+            dissipated_damping: 0.0,
+            dissipated_friction: 0.0,
+            wall_work: 0.0,
+            reach: 0.0,
+            wall_speed,
+            critical_dt,
+        };
+        engine.rebuild();
+        engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
+        engine.evaluate_forces(0.0)?;
+        for k in 0..n {
+            let f = engine.acc_force[k] + engine.gravity * engine.particles.mass(k);
+            engine.particles.force[k] = f;
+            engine.particles.torque[k] = engine.acc_torque[k];
+        }
+        Ok(engine)
+    }
+
+    fn max_speed(&self) -> f64 {
+        self.particles.velocity.par_iter().map(|v| v.norm_squared()).reduce(|| 0.0, f64::max).sqrt()
+    }
+
+    fn rebuild(&mut self) {
+        self.list.rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
+        for (s, c) in self.wall_scratch.iter_mut().zip(&self.wall_candidates) {
+            s.clear();
+            s.resize(c.particle.len(), None);
+        }
+    }
+
+    /// Drift and predict; returns the largest predicted speed [m/s] and displacement since the
+    /// last rebuild [m].
+    fn drift(&mut self) -> (f64, f64) {
+        let dt = self.dt;
+        let h = 0.5 * dt;
+        let p = &mut self.particles;
+        p.position
+            .par_iter_mut()
+            .zip(p.velocity.par_iter_mut())
+            .zip(p.angular_velocity.par_iter_mut())
+            .zip(p.force.par_iter())
+            .zip(p.torque.par_iter())
+            .zip(p.inverse_mass.par_iter())
+            .zip(p.radius.par_iter())
+            .zip(self.list.build_position.par_iter())
+            .with_min_len(1024)
+            .map(|(((((((x, v), w), f), t), &im), &r), x0)| {
+                let a = f * im;
+                *x += dt * (*v + h * a);
+                *v += dt * a;
+                *w += dt * (2.5 * im / (r * r)) * t;
+                (v.norm_squared(), (*x - x0).norm_squared())
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+            .pipe(|(v2, d2)| (v2.sqrt(), d2.sqrt()))
+    }
+
+    /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers.
+    fn evaluate_forces(&mut self, dt_history: f64) -> Result<(), DemError> {
+        let (energy, blowup) = self.pair_forces(dt_history);
+        let (wall_energy, wall_blowup) = self.wall_forces(dt_history);
+        self.elastic = energy.elastic + wall_energy.elastic;
+        self.dissipated_damping += energy.damping + wall_energy.damping;
+        self.dissipated_friction += energy.friction + wall_energy.friction;
+        if let Some(b) = blowup.or(wall_blowup) {
+            return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
+        }
+        Ok(())
+    }
+
+    fn unstable(&self, i: usize, j: Option<usize>, overlap: f64, reason: &str) -> DemError {
+        let contact = match j {
+            Some(j) => format!("with particle {} at overlap {overlap:e} m", self.particles.id[j]),
+            None if overlap > 0.0 => format!("with a wall at overlap {overlap:e} m"),
+            None => "none".into(),
+        };
+        DemError::Unstable {
+            step: self.step,
+            particle: self.particles.id[i],
+            contact,
+            reason: reason.into(),
+            critical_dt: self.critical_dt,
+        }
+    }
+
+    fn pair_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+        let dt = self.dt;
+        let reach = self.reach;
+        let EngineImpl { normal, tangential, pairs, particles: p, list, acc_force, acc_torque, .. } = self;
+        let (normal, tangential, pairs) = (&*normal, &*tangential, &*pairs);
+        acc_force.par_iter_mut().with_min_len(4096).for_each(|f| *f = V3::zeros());
+        acc_torque.par_iter_mut().with_min_len(4096).for_each(|t| *t = V3::zeros());
+        let slab = &list.slab_start;
+        let ns = slab.len() - 1;
+        let row_start = &list.row_start;
+        let partner = &list.partner;
+        let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s as usize] as usize).collect();
+        let hist_slabs = split_mut(&mut list.history[..], &hist_cuts);
+        let mut by_color: [Vec<(usize, &mut [T::History])>; 2] = [Vec::new(), Vec::new()];
+        for (k, h) in hist_slabs.into_iter().enumerate() {
+            by_color[k % 2].push((k, h));
+        }
+        let mut energy = ContactEnergy::default();
+        let mut blowup: Option<Blowup> = None;
+        for (color, tasks) in by_color.into_iter().enumerate() {
+            if tasks.is_empty() {
+                continue;
+            }
+            let mut cuts: Vec<usize> = (color..ns).step_by(2).map(|k| slab[k] as usize).collect();
+            cuts.push(slab[ns] as usize);
+            let start = cuts[0];
+            let forces = split_mut(&mut acc_force[start..], &cuts);
+            let torques = split_mut(&mut acc_torque[start..], &cuts);
+            let results: Vec<(ContactEnergy, Option<Blowup>)> = tasks
+                .into_par_iter()
+                .zip(forces.into_par_iter())
+                .zip(torques.into_par_iter())
+                .map(|(((k, hist), f), t)| {
+                    let base = slab[k] as usize;
+                    let hist_base = row_start[base] as usize;
+                    let mut e = ContactEnergy::default();
+                    let mut bad: Option<Blowup> = None;
+                    for i in base..slab[k + 1] as usize {
+                        let (xi, vi, wi, ri, imi, mi) =
+                            (p.position[i], p.velocity[i], p.angular_velocity[i], p.radius[i], p.inverse_mass[i], p.material[i].0);
+                        let (mut fi, mut ti) = (V3::zeros(), V3::zeros());
+                        for kp in row_start[i] as usize..row_start[i + 1] as usize {
+                            let j = partner[kp] as usize;
+                            let h = &mut hist[kp - hist_base];
+                            let rj = p.radius[j];
+                            let d = xi - p.position[j];
+                            let dist2 = d.norm_squared();
+                            let sum_r = ri + rj;
+                            if dist2 >= (sum_r + reach) * (sum_r + reach) {
+                                if T::ACTIVE {
+                                    *h = T::History::default();
+                                }
+                                continue;
+                            }
+                            let dist = dist2.sqrt();
+                            let overlap = sum_r - dist;
+                            let n = d / dist;
+                            let ci = -(ri - 0.5 * overlap) * n;
+                            let cj = (rj - 0.5 * overlap) * n;
+                            let imj = p.inverse_mass[j];
+                            let vrel = vi + wi.cross(&ci) - p.velocity[j] - p.angular_velocity[j].cross(&cj);
+                            let kin = Kinematics {
+                                overlap,
+                                normal: n,
+                                relative_velocity: vrel,
+                                r_eff: ri * rj / sum_r,
+                                m_eff: 1.0 / (imi + imj),
+                            };
+                            let c = pairs.get(mi, p.material[j].0);
+                            if let Some(out) = resolve(normal, tangential, c, &kin, h, dt, dt_history) {
+                                let force = out.normal * n + out.tangential;
+                                fi += force;
+                                f[j - base] -= force;
+                                if T::ACTIVE {
+                                    ti += ci.cross(&out.tangential);
+                                    t[j - base] -= cj.cross(&out.tangential);
+                                }
+                                e += out.energy;
+                                if overlap > OVERLAP_LIMIT * ri.min(rj) && bad.is_none() {
+                                    bad = Some(Blowup { i, j: Some(j), overlap });
+                                }
+                            }
+                        }
+                        f[i - base] += fi;
+                        t[i - base] += ti;
+                    }
+                    (e, bad)
+                })
+                .collect();
+            for (e, b) in results {
+                energy += e;
+                blowup = blowup.or(b);
+            }
+        }
+        (energy, blowup)
+    }
+
+    fn wall_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+        let dt = self.dt;
+        let h = 0.5 * dt;
+        let reach = self.reach;
+        let EngineImpl {
+            normal, tangential, wall_coeffs, particles: p, walls, wall_candidates, wall_scratch, acc_force, acc_torque, wall_work, ..
+        } = self;
+        let (normal, tangential) = (&*normal, &*tangential);
+        let mut energy = ContactEnergy::default();
+        let mut blowup = None;
+        for (w, wall) in walls.walls.iter_mut().enumerate() {
+            let shape = wall.shape;
+            let coeffs = &wall_coeffs[w];
+            let cand = &mut wall_candidates[w];
+            let scratch = &mut wall_scratch[w];
+            cand.particle
+                .par_iter()
+                .zip(cand.history.par_iter_mut())
+                .zip(scratch.par_iter_mut())
+                .with_min_len(256)
+                .for_each(|((&i, hist), out)| {
+                    let i = i as usize;
+                    let (x, r) = (p.position[i], p.radius[i]);
+                    let (dist, n) = shape.distance(&x);
+                    let overlap = r - dist;
+                    *out = None;
+                    if overlap + reach <= 0.0 {
+                        if T::ACTIVE {
+                            *hist = T::History::default();
+                        }
+                        return;
+                    }
+                    let ci = -(r - 0.5 * overlap) * n;
+                    let vw = shape.velocity_at(&(x + ci));
+                    let kin = Kinematics {
+                        overlap,
+                        normal: n,
+                        relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
+                        r_eff: r,
+                        m_eff: 1.0 / p.inverse_mass[i],
+                    };
+                    if let Some(c) = resolve(normal, tangential, &coeffs[p.material[i].0 as usize], &kin, hist, dt, dt_history) {
+                        let force = c.normal * n + c.tangential;
+                        let torque = ci.cross(&c.tangential);
+                        *out = Some((force, torque, c.normal, c.energy, force.dot(&vw) * dt_history));
+                    }
+                });
+            let mut wall_force = V3::zeros();
+            let mut wall_normal = 0.0;
+            for (k, out) in scratch.iter().enumerate() {
+                if let Some((f, t, fn_, e, work)) = out {
+                    let i = cand.particle[k] as usize;
+                    acc_force[i] += f;
+                    acc_torque[i] += t;
+                    wall_force -= f;
+                    wall_normal += fn_;
+                    energy += *e;
+                    *wall_work += work;
+                    let overlap = p.radius[i] - shape.distance(&p.position[i]).0;
+                    if overlap > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
+                        blowup = Some(Blowup { i, j: None, overlap });
+                    }
+                }
+            }
+            if dt_history > 0.0 {
+                wall.impulse += h * (wall.force + wall_force);
+                wall.normal_impulse += h * (wall.normal_force + wall_normal);
+            }
+            wall.force = wall_force;
+            wall.normal_force = wall_normal;
+        }
+        (energy, blowup)
+    }
+
+    /// v ← v + Δt/2 (a_new − a_old), ω likewise; F, τ ← new values. Returns the first particle
+    /// whose state is not finite.
+    fn correct(&mut self) -> Option<usize> {
+        let h = 0.5 * self.dt;
+        let g = self.gravity;
+        let p = &mut self.particles;
+        p.velocity
+            .par_iter_mut()
+            .zip(p.angular_velocity.par_iter_mut())
+            .zip(p.force.par_iter_mut())
+            .zip(p.torque.par_iter_mut())
+            .zip(self.acc_force.par_iter())
+            .zip(self.acc_torque.par_iter())
+            .zip(p.inverse_mass.par_iter())
+            .zip(p.radius.par_iter())
+            .with_min_len(1024)
+            .enumerate()
+            .filter_map(|(k, (((((((v, w), f), t), fa), ta), &im), &r))| {
+                let f_new = fa + g / im;
+                *v += h * im * (f_new - *f);
+                *w += h * (2.5 * im / (r * r)) * (ta - *t);
+                *f = f_new;
+                *t = *ta;
+                (!(v.iter().chain(w.iter()).all(|c| c.is_finite()))).then_some(k)
+            })
+            .min()
+    }
+}
+
+trait Pipe: Sized {
+    fn pipe<R>(self, f: impl FnOnce(Self) -> R) -> R {
+        f(self)
+    }
+}
+impl<X> Pipe for X {}
+
+impl<N: NormalModel, T: TangentialModel> Engine for EngineImpl<N, T> {
+    fn step(&mut self) -> Result<(), DemError> {
+        let (v_max, displacement) = self.drift();
+        self.reach = (v_max + self.wall_speed) * self.dt;
+        if 2.0 * (displacement + self.reach) >= self.list.skin {
+            self.rebuild();
+            if 2.0 * self.reach >= self.list.skin {
+                let i = self
+                    .particles
+                    .velocity
+                    .iter()
+                    .enumerate()
+                    .max_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()))
+                    .map_or(0, |(i, _)| i);
+                return Err(self.unstable(
+                    i,
+                    None,
+                    0.0,
+                    &format!("it moves {:e} m per step, more than half the skin {:e} m", v_max * self.dt, self.list.skin),
+                ));
+            }
+        }
+        self.evaluate_forces(self.dt)?;
+        if let Some(i) = self.correct() {
+            return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
+        }
+        self.time += self.dt;
+        self.step += 1;
+        Ok(())
+    }
+
+    fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    fn walls(&self) -> &WallSet {
+        &self.walls
+    }
+
+    fn energy(&self) -> EnergyLedger {
+        let p = &self.particles;
+        let mut e = EnergyLedger {
+            elastic: self.elastic,
+            dissipated_damping: self.dissipated_damping,
+            dissipated_friction: self.dissipated_friction,
+            wall_work: self.wall_work,
+            ..Default::default()
+        };
+        for k in 0..p.len() {
+            let m = p.mass(k);
+            e.kinetic_translational += 0.5 * m * p.velocity[k].norm_squared();
+            e.kinetic_rotational += 0.5 * p.inertia(k) * p.angular_velocity[k].norm_squared();
+            e.potential -= m * self.gravity.dot(&p.position[k]);
+        }
+        e
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.step
+    }
+
+    fn neighbor_builds(&self) -> u64 {
+        self.list.builds
+    }
+
+    fn pair_count(&self) -> usize {
+        self.list.partner.len()
+    }
+}
