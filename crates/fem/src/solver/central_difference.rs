@@ -1,0 +1,153 @@
+//! Explicit central difference (leapfrog) with lumped mass, and its critical time step.
+//!
+//! `v_{n+½} = v_{n−½} + Δt a_n`, `u_{n+1} = u_n + Δt v_{n+½}`,
+//! `a_{n+1} = M_L⁻¹ (f_{n+1} − K u_{n+1} − C v_{n+½})` with `C = α M_L + β K` (damping
+//! lagged by half a step). Stable for `Δt < 2/ω_max` when undamped.
+
+use super::{queue_forces, take_load, RayleighDamping, TimeIntegrator};
+use crate::error::Result;
+use crate::model::FemModel;
+
+/// Critical step `2/√λ_max` [s] of `M_L⁻¹ K` (free DOFs), with λ_max from power iteration
+/// on `M_L^{-½} K M_L^{-½}` until the Rayleigh quotient changes by less than `1e-10`
+/// (at most 5000 iterations). The Rayleigh quotient approaches λ_max from below, so apply a
+/// safety factor (e.g. 0.9) to the result.
+pub fn critical_time_step(model: &FemModel) -> f64 {
+    let m = model.lumped_mass();
+    let inv_sqrt: Vec<f64> = m.iter().map(|v| 1.0 / v.sqrt()).collect();
+    let n = m.len();
+    // deterministic pseudo-random start vector (splitmix64)
+    let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut x: Vec<f64> = (0..n)
+        .map(|_| {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+        .collect();
+    let mut lambda = 0.0;
+    for _ in 0..5000 {
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        x.iter_mut().for_each(|v| *v /= norm);
+        let y: Vec<f64> = x.iter().zip(&inv_sqrt).map(|(a, s)| a * s).collect();
+        let mut ky = model.pattern().sym_mul(model.stiffness_values(), &y);
+        ky.iter_mut().zip(&inv_sqrt).for_each(|(v, s)| *v *= s);
+        let rq: f64 = x.iter().zip(&ky).map(|(a, b)| a * b).sum();
+        x = ky;
+        let done = (rq - lambda).abs() <= 1e-10 * rq;
+        lambda = rq;
+        if done {
+            break;
+        }
+    }
+    2.0 / lambda.sqrt()
+}
+
+/// Explicit central-difference integrator state.
+#[derive(Debug, Clone)]
+pub struct CentralDifference {
+    dt: f64,
+    time: f64,
+    damping: RayleighDamping,
+    u: Vec<f64>,
+    v_half: Vec<f64>,
+    a: Vec<f64>,
+    u_full: Vec<f64>,
+    v_full: Vec<f64>,
+    queue: Vec<f64>,
+}
+
+impl CentralDifference {
+    /// Starts at rest with step `dt` [s] (choose `dt` below [`critical_time_step`]).
+    pub fn new(model: &FemModel, dt: f64, damping: RayleighDamping) -> Self {
+        let n = model.dofs().n_free();
+        let nd = model.dofs().n_dofs();
+        Self {
+            dt,
+            time: 0.0,
+            damping,
+            u: vec![0.0; n],
+            v_half: vec![0.0; n],
+            a: vec![0.0; n],
+            u_full: model.expand_displacement(&vec![0.0; n]),
+            v_full: vec![0.0; nd],
+            queue: vec![0.0; nd],
+        }
+    }
+
+    fn acceleration(&self, model: &FemModel, mut r: Vec<f64>, v: &[f64]) -> Vec<f64> {
+        let p = model.pattern();
+        let k = model.stiffness_values();
+        let mut ku = p.sym_mul(k, &self.u);
+        if self.damping.beta != 0.0 {
+            let kv = p.sym_mul(k, v);
+            ku.iter_mut()
+                .zip(kv)
+                .for_each(|(a, b)| *a += self.damping.beta * b);
+        }
+        let m = model.lumped_mass();
+        for i in 0..r.len() {
+            r[i] = (r[i] - ku[i] - self.damping.alpha * m[i] * v[i]) / m[i];
+        }
+        r
+    }
+
+    /// Sets displacement `u0` [m], velocity `v0` [m/s] and load `f0` [N] at the current time.
+    pub fn set_initial_state(&mut self, model: &FemModel, u0: &[f64], v0: &[f64], f0: &[f64]) {
+        let dofs = model.dofs();
+        self.u = dofs.restrict(u0);
+        let v = dofs.restrict(v0);
+        self.a = self.acceleration(model, model.effective_load(f0), &v);
+        self.v_half = v
+            .iter()
+            .zip(&self.a)
+            .map(|(v, a)| v - 0.5 * self.dt * a)
+            .collect();
+        self.u_full = model.expand_displacement(&self.u);
+        self.v_full = dofs.expand_with(&v, |_| 0.0);
+    }
+}
+
+impl TimeIntegrator for CentralDifference {
+    fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()> {
+        let dt = self.dt;
+        for i in 0..self.u.len() {
+            self.v_half[i] += dt * self.a[i];
+            self.u[i] += dt * self.v_half[i];
+        }
+        let r = take_load(model, f, &mut self.queue);
+        self.a = self.acceleration(model, r, &self.v_half);
+        self.time += dt;
+        let v: Vec<f64> = self
+            .v_half
+            .iter()
+            .zip(&self.a)
+            .map(|(v, a)| v + 0.5 * dt * a)
+            .collect();
+        model.dofs().scatter_into(&self.u, &mut self.u_full);
+        model.dofs().scatter_into(&v, &mut self.v_full);
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn displacement(&self) -> &[f64] {
+        &self.u_full
+    }
+
+    fn velocity(&self) -> &[f64] {
+        &self.v_full
+    }
+
+    fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]) {
+        queue_forces(&mut self.queue, nodes, forces);
+    }
+}
