@@ -1,0 +1,64 @@
+//! Shared set-ups for the physics tests.
+#![allow(dead_code)]
+use tephra_dem::prelude::*;
+use tephra_dem::walls::{Wall, WallShape};
+
+/// One material with one pair entry to itself.
+pub fn single_material(e_mod: f64, nu: f64, rho: f64, restitution: f64, friction: f64) -> MaterialTable {
+    let mut t = MaterialTable::new(vec![Material::new(e_mod, nu, rho).unwrap()]);
+    t.set_pair(MaterialId(0), MaterialId(0), PairProperties { restitution, friction }).unwrap();
+    t
+}
+
+/// A plane wall through `point` with inward `normal`.
+pub fn plane(name: &str, point: [f64; 3], normal: [f64; 3], material: u16, rigid: bool) -> Wall {
+    Wall::new(
+        name,
+        WallShape::Plane(PlaneWall {
+            point: Vector3::from(point),
+            normal: Vector3::from(normal).normalize(),
+            velocity: Vector3::zeros(),
+        }),
+        WallMaterial { material: MaterialId(material), rigid },
+    )
+}
+
+/// Elastic Hertz values of physics.md §7 for effective Y* [Pa], R* [m], m* [kg] and speed v0
+/// [m/s]: (δ_max [m], F_max [N], t_c [s]).
+pub fn hertz_elastic(y: f64, r: f64, m: f64, v0: f64) -> (f64, f64, f64) {
+    let d = (15.0 * m * v0 * v0 / (16.0 * y * r.sqrt())).powf(0.4);
+    let f = 4.0 / 3.0 * y * r.sqrt() * d.powf(1.5);
+    let t = 2.87 * (m * m / (r * y * y * v0)).powf(0.2);
+    (d, f, t)
+}
+
+/// Simple deterministic pseudo-random numbers in [0, 1) (SplitMix64).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A cubic lattice of `n³` spheres of radius `r` at spacing `s`, random velocities of
+/// magnitude up to `v` and random spins up to `w`.
+pub fn cloud(materials: &MaterialTable, n: usize, r: f64, s: f64, v: f64, w: f64, seed: u64) -> Particles {
+    let mut rng = Rng(seed);
+    let mut p = Particles::default();
+    for a in 0..n {
+        for b in 0..n {
+            for c in 0..n {
+                let x = Vector3::new(a as f64, b as f64, c as f64) * s;
+                let vel = Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0 * v;
+                let id = p.push(x, vel, r, MaterialId(0), materials) as usize;
+                p.angular_velocity[id] = Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0 * w;
+            }
+        }
+    }
+    p
+}
