@@ -81,19 +81,18 @@ impl TangentialModel for MindlinHistory {
     ) -> TangentialResponse {
         let mut xi = Vector3::from(*history);
         xi -= n * xi.dot(&n);
+        let stored_before = 0.5 * k_t * xi.norm_squared();
         xi += v_t * dt;
         let mut force = -k_t * xi - gamma_t * v_t;
-        let mut dissipated = gamma_t * v_t.norm_squared() * dt;
         let magnitude = force.norm();
         if magnitude > limit {
-            let before = 0.5 * k_t * xi.norm_squared();
             force *= limit / magnitude;
             xi = if k_t > 0.0 { -(force + gamma_t * v_t) / k_t } else { Vector3::zeros() };
-            // slip releases the spring energy above the Coulomb limit; the viscous part of the
-            // scaled force only dissipates in proportion
-            dissipated = before - 0.5 * k_t * xi.norm_squared() + dissipated * limit / magnitude;
         }
+        let elastic_energy = 0.5 * k_t * xi.norm_squared();
+        // work taken from the relative motion minus what the spring stored: damping plus slip
+        let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
         *history = xi.into();
-        TangentialResponse { force, elastic_energy: 0.5 * k_t * xi.norm_squared(), dissipated }
+        TangentialResponse { force, elastic_energy, dissipated }
     }
 }
