@@ -37,7 +37,7 @@ pub mod prelude {
     pub use crate::material::{von_mises, ElasticMaterial, LameParameters, YoungPoisson};
     pub use crate::mesh::{box_mesh, read_msh, read_msh_file, BoxFace, TetMesh};
     pub use crate::modal::{natural_frequencies, Modes};
-    pub use crate::model::FemModel;
+    pub use crate::model::{FemModel, Probe};
     pub use crate::solver::{
         critical_time_step, solve_static, CentralDifference, Factorization, Newmark,
         RayleighDamping, StaticSolver, TimeIntegrator,

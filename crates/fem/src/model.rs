@@ -179,14 +179,16 @@ impl FemModel {
         f
     }
 
-    /// Interpolates a full nodal vector field (e.g. displacement [m]) at `point` [m];
-    /// `None` if the point lies outside every element (straight-edged elements assumed).
-    pub fn probe(&self, field: &[f64], point: [f64; 3]) -> Option<[f64; 3]> {
+    /// Locates `point` [m] in the mesh for repeated interpolation; `None` if it lies outside
+    /// every element (straight-edged elements assumed).
+    pub fn locate(&self, point: [f64; 3]) -> Option<Probe> {
         let kind = self.mesh.kind();
         let mut best: Option<(f64, usize, [f64; 3])> = None;
         for e in 0..self.mesh.n_elements() {
             let x = self.mesh.element_coords(e);
-            let xi = reference_coordinates(&x, point)?;
+            let Some(xi) = reference_coordinates(&x, point) else {
+                continue;
+            };
             let outside = -[1.0 - xi[0] - xi[1] - xi[2], xi[0], xi[1], xi[2]]
                 .into_iter()
                 .fold(f64::INFINITY, f64::min);
@@ -197,24 +199,53 @@ impl FemModel {
                 break;
             }
         }
-        let (outside, e, xi) = best?;
+        let (outside, element, xi) = best?;
         if outside > 1e-9 {
             return None;
         }
-        let mut s = [0.0; MAX_NODES];
-        kind.shape(xi, &mut s);
-        let mut out = [0.0; 3];
-        for (a, &n) in self.mesh.element(e).iter().enumerate() {
-            for d in 0..3 {
-                out[d] += s[a] * field[3 * n + d];
-            }
-        }
-        Some(out)
+        let mut weights = [0.0; MAX_NODES];
+        kind.shape(xi, &mut weights);
+        let mut nodes = [0; MAX_NODES];
+        nodes[..kind.nodes()].copy_from_slice(self.mesh.element(element));
+        Some(Probe {
+            element,
+            nodes,
+            weights,
+            len: kind.nodes(),
+        })
+    }
+
+    /// Interpolates a full nodal vector field (e.g. displacement [m]) at `point` [m].
+    pub fn probe(&self, field: &[f64], point: [f64; 3]) -> Option<[f64; 3]> {
+        self.locate(point).map(|p| p.value(field))
     }
 
     /// Element type of the mesh.
     pub fn kind(&self) -> ElementKind {
         self.mesh.kind()
+    }
+}
+
+/// A located point: element and shape-function weights of its nodes.
+#[derive(Debug, Clone, Copy)]
+pub struct Probe {
+    /// Element containing the point.
+    pub element: usize,
+    nodes: [usize; MAX_NODES],
+    weights: [f64; MAX_NODES],
+    len: usize,
+}
+
+impl Probe {
+    /// Interpolated value of a full nodal vector field (3 components per node).
+    pub fn value(&self, field: &[f64]) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for a in 0..self.len {
+            for d in 0..3 {
+                out[d] += self.weights[a] * field[3 * self.nodes[a] + d];
+            }
+        }
+        out
     }
 }
 

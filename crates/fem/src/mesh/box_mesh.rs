@@ -9,7 +9,7 @@ use crate::error::{FemError, Result};
 /// per direction, 6 tetrahedra each (TET10 mid-edge nodes shared), and adds the node sets
 /// `x_min` … `z_max` (tolerance 1e-9 × smallest cell size).
 pub fn box_mesh(kind: ElementKind, size: [f64; 3], divisions: [usize; 3]) -> Result<TetMesh> {
-    if divisions.contains(&0) || size.iter().any(|&s| !(s > 0.0)) {
+    if divisions.contains(&0) || size.iter().any(|&s| s.is_nan() || s <= 0.0) {
         return Err(FemError::InvalidInput(
             "box mesh needs positive size and divisions".into(),
         ));

@@ -168,10 +168,8 @@ impl<'a> Parser<'a> {
                             )))
                         }
                     });
-                    if self.binary {
-                        if i32::from_le_bytes(self.bytes()?) != 1 {
-                            return Err(err("big-endian binary msh is not supported"));
-                        }
+                    if self.binary && i32::from_le_bytes(self.bytes()?) != 1 {
+                        return Err(err("big-endian binary msh is not supported"));
                     }
                 }
                 "PhysicalNames" => {

@@ -161,7 +161,7 @@ impl TetMesh {
             for xi in corners.chain(kind.mass_rule().points.iter().copied()) {
                 min_det = min_det.min(physical_gradients(kind, &x, xi, &mut grad));
             }
-            if !(min_det > 1e-12 * lmax.powi(3)) {
+            if min_det.is_nan() || min_det <= 1e-12 * lmax.powi(3) {
                 return Err(FemError::InvertedElement {
                     element: e,
                     jacobian: min_det,

@@ -1,0 +1,105 @@
+//! Suddenly applied pressure on the clamped plate of physics.md §11 ("a suddenly applied
+//! constant pressure gives a peak deflection of about 2× the static one (undamped)"), TET10
+//! 8 × 8 × 1 mesh, implicit Newmark with Δt = T₁/200:
+//! - the load-weighted deflection fᵀu (all modal contributions positive) peaks at 2× its
+//!   static value within 3 %;
+//! - the centre deflection peaks at 2.086× static, 4.3 % above 2: mode 1 alone carries
+//!   1.045 of the static centre deflection and the (1,3)/(3,1)/(3,3) modes are negative
+//!   there, so "about 2×" is the one-mode value. The Newmark peak is checked against modal
+//!   superposition of the 6 lowest modes within 1 %.
+//! - explicit central difference (HRZ lumped mass, Δt = 0.9 Δt_crit) and Newmark
+//!   (consistent mass) centre histories agree over the first period within 1 % of the peak
+//!   (measured 0.2 %): the residual comes from the different mass matrices (slightly
+//!   different f₁, hence a phase drift) and Newmark's period elongation (ωΔt)²/12 ≈ 1e-4.
+
+mod common;
+
+use common::*;
+use tephra_fem::prelude::*;
+
+#[test]
+fn newmark_peak_is_twice_static_and_explicit_agrees() {
+    let (model, f) = clamped_plate(ElementKind::Tet10, 8, 1);
+    let probe = model.locate([A / 2.0, A / 2.0, H / 2.0]).unwrap();
+    let w = |u: &[f64]| -probe.value(u)[2];
+    let w_static = w(&solve_static(&model, &f).unwrap());
+    let modes = natural_frequencies(&model, 6, 1e-8).unwrap();
+    let f1 = modes.frequencies[0];
+    let period = 1.0 / f1;
+    // modal superposition: w(t) = w_s − Σ_i c_i cos(ω_i t), c_i the static centre share of mode i
+    let share: Vec<(f64, f64)> = modes
+        .frequencies
+        .iter()
+        .zip(&modes.shapes)
+        .map(|(fi, phi)| {
+            let omega = 2.0 * std::f64::consts::PI * fi;
+            let p: f64 = phi.iter().zip(&f).map(|(a, b)| a * b).sum::<f64>() / (omega * omega);
+            (omega, w(&phi.iter().map(|v| v * p).collect::<Vec<_>>()))
+        })
+        .collect();
+    let modal_peak = (0..=2000)
+        .map(|k| {
+            let t = period * k as f64 / 2000.0;
+            w_static - share.iter().map(|(om, c)| c * (om * t).cos()).sum::<f64>()
+        })
+        .fold(0.0, f64::max);
+    let zero = vec![0.0; model.dofs().n_dofs()];
+    let fu = |u: &[f64]| u.iter().zip(&f).map(|(a, b)| a * b).sum::<f64>(); // work-conjugate deflection fᵀu [J]
+    let fu_static = fu(&solve_static(&model, &f).unwrap());
+
+    let steps = 200;
+    let mut nm =
+        Newmark::try_new(&model, period / steps as f64, RayleighDamping::default()).unwrap();
+    nm.set_initial_state(&model, &zero, &zero, &f).unwrap();
+    let mut implicit = vec![(0.0, 0.0)];
+    let (mut peak, mut fu_peak): (f64, f64) = (0.0, 0.0);
+    for _ in 0..steps {
+        nm.step(&model, &f).unwrap();
+        let wi = w(nm.displacement());
+        peak = peak.max(wi);
+        fu_peak = fu_peak.max(fu(nm.displacement()));
+        implicit.push((nm.time(), wi));
+    }
+    let ratio = peak / w_static;
+    let fu_ratio = fu_peak / fu_static;
+    println!(
+        "f1 = {f1:.1} Hz, mode-1 share of static centre deflection {:.4}; centre peak / static = {ratio:.4} \
+         (modal superposition, 6 modes: {:.4}); load-weighted deflection peak / static = {fu_ratio:.4}",
+        share[0].1 / w_static,
+        modal_peak / w_static
+    );
+    assert!(
+        (fu_ratio / 2.0 - 1.0).abs() < 0.03,
+        "generalised peak ratio {fu_ratio}"
+    );
+    assert!(
+        (peak / modal_peak - 1.0).abs() < 0.01,
+        "centre peak {peak} vs modal {modal_peak}"
+    );
+
+    let dt_crit = critical_time_step(&model);
+    let dt = 0.9 * dt_crit;
+    let mut cd = CentralDifference::new(&model, dt, RayleighDamping::default());
+    cd.set_initial_state(&model, &zero, &zero, &f);
+    let mut prev = (0.0, 0.0);
+    let mut max_diff: f64 = 0.0;
+    let mut k = 1;
+    while k < implicit.len() {
+        cd.step(&model, &f).unwrap();
+        let now = (cd.time(), w(cd.displacement()));
+        while k < implicit.len() && implicit[k].0 <= now.0 {
+            // linear interpolation of the explicit history at the Newmark sample time
+            let s = (implicit[k].0 - prev.0) / (now.0 - prev.0);
+            let we = prev.1 + s * (now.1 - prev.1);
+            max_diff = max_diff.max((we - implicit[k].1).abs());
+            k += 1;
+        }
+        prev = now;
+    }
+    println!(
+        "explicit: dt_crit = {dt_crit:.3e} s, {} steps; max |w_exp - w_imp| over T1 = {:.2} % of peak",
+        (period / dt).ceil(),
+        100.0 * max_diff / peak
+    );
+    assert!(max_diff < 0.01 * peak);
+}
