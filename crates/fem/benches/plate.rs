@@ -28,7 +28,12 @@ fn plate(kind: ElementKind, n: usize, nz: usize) -> (FemModel, Vec<f64>) {
         bc.fix(mesh.node_set(side).unwrap(), [true; 3]);
     }
     let top = mesh.node_set("z_max").unwrap().to_vec();
-    let model = FemModel::try_new(mesh, ElasticMaterial::try_new(69e9, 0.334, 2700.0).unwrap(), &bc).unwrap();
+    let model = FemModel::try_new(
+        mesh,
+        ElasticMaterial::try_new(69e9, 0.334, 2700.0).unwrap(),
+        &bc,
+    )
+    .unwrap();
     let f = model.pressure_load(&top, Q);
     (model, f)
 }
@@ -104,14 +109,24 @@ fn write_inp(kind: ElementKind, n: usize, nz: usize, path: &str) {
     for (i, p) in mesh.points().iter().enumerate() {
         writeln!(s, "{}, {:.17e}, {:.17e}, {:.17e}", i + 1, p[0], p[1], p[2]).unwrap();
     }
-    let ty = if kind == ElementKind::Tet10 { "C3D10" } else { "C3D4" };
+    let ty = if kind == ElementKind::Tet10 {
+        "C3D10"
+    } else {
+        "C3D4"
+    };
     writeln!(s, "*ELEMENT, TYPE={ty}, ELSET=EALL").unwrap();
     for e in 0..mesh.n_elements() {
-        let ids: Vec<String> = mesh.element(e).iter().map(|n| (n + 1).to_string()).collect();
+        let ids: Vec<String> = mesh
+            .element(e)
+            .iter()
+            .map(|n| (n + 1).to_string())
+            .collect();
         writeln!(s, "{}, {}", e + 1, ids.join(", ")).unwrap();
     }
     s.push_str("*NSET, NSET=FIX\n");
-    let mut fixed: Vec<usize> = (0..mesh.n_nodes()).filter(|&n| model.dofs().is_constrained(3 * n)).collect();
+    let mut fixed: Vec<usize> = (0..mesh.n_nodes())
+        .filter(|&n| model.dofs().is_constrained(3 * n))
+        .collect();
     fixed.sort_unstable();
     for chunk in fixed.chunks(12) {
         let ids: Vec<String> = chunk.iter().map(|n| (n + 1).to_string()).collect();
@@ -120,11 +135,17 @@ fn write_inp(kind: ElementKind, n: usize, nz: usize, path: &str) {
     let centre = mesh
         .points()
         .iter()
-        .position(|p| (p[0] - A / 2.0).abs() < 1e-12 && (p[1] - A / 2.0).abs() < 1e-12 && (p[2] - H / 2.0).abs() < 1e-12)
+        .position(|p| {
+            (p[0] - A / 2.0).abs() < 1e-12
+                && (p[1] - A / 2.0).abs() < 1e-12
+                && (p[2] - H / 2.0).abs() < 1e-12
+        })
         .expect("a mesh node at the mid-plane centre (use an even nz for TET4)");
     writeln!(s, "*NSET, NSET=CENTER\n{}", centre + 1).unwrap();
     s.push_str("*MATERIAL, NAME=AL\n*ELASTIC\n69e9, 0.334\n*DENSITY\n2700.\n");
-    s.push_str("*SOLID SECTION, ELSET=EALL, MATERIAL=AL\n*BOUNDARY\nFIX, 1, 3\n*STEP\n*STATIC\n*DLOAD\n");
+    s.push_str(
+        "*SOLID SECTION, ELSET=EALL, MATERIAL=AL\n*BOUNDARY\nFIX, 1, 3\n*STEP\n*STATIC\n*DLOAD\n",
+    );
     let surface = model.surface();
     for t in surface.triangles_in_set(mesh.node_set("z_max").unwrap()) {
         // Abaqus tet faces 1..4 = (1,2,3), (1,4,2), (2,4,3), (3,4,1) = FACES[0..4]
@@ -145,18 +166,35 @@ fn write_inp(kind: ElementKind, n: usize, nz: usize, path: &str) {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
     match args.first().map(String::as_str) {
-        Some("run") => run(parse_kind(&args[1]), args[2].parse().unwrap(), args[3].parse().unwrap()),
-        Some("inp") => write_inp(parse_kind(&args[1]), args[2].parse().unwrap(), args[3].parse().unwrap(), &args[4]),
+        Some("run") => run(
+            parse_kind(&args[1]),
+            args[2].parse().unwrap(),
+            args[3].parse().unwrap(),
+        ),
+        Some("inp") => write_inp(
+            parse_kind(&args[1]),
+            args[2].parse().unwrap(),
+            args[3].parse().unwrap(),
+            &args[4],
+        ),
         _ => {
             println!("threads: {}", rayon::current_num_threads());
             println!("| element | mesh | DOFs | centre w [m] | error vs 5.046e-5 | assembly K: pattern + fill [s] | factorisation: first (numeric only) [s] | solve [s] | peak RSS [MiB] |");
             println!("|---|---|---|---|---|---|---|---|---|");
             let exe = std::env::current_exe().unwrap();
-            for (kind, n, nz) in
-                [("tet4", 20, 2), ("tet4", 40, 4), ("tet4", 80, 8), ("tet10", 16, 2), ("tet10", 28, 2), ("tet10", 40, 4)]
-            {
+            for (kind, n, nz) in [
+                ("tet4", 20, 2),
+                ("tet4", 40, 4),
+                ("tet4", 80, 8),
+                ("tet10", 16, 2),
+                ("tet10", 28, 2),
+                ("tet10", 40, 4),
+            ] {
                 let out = std::process::Command::new(&exe)
                     .args(["run", kind, &n.to_string(), &nz.to_string()])
                     .output()
