@@ -1,1 +1,198 @@
-fn main() {}
+//! `tephra`: run or check a DEM scene.
+//!
+//! Exit codes: 0 success, 1 simulation failure, 2 bad input.
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use tephra_dem::prelude::{NormalChoice, TangentialChoice};
+use tephra_dem::walls::WallShape;
+use tephra_scene::prelude::*;
+
+/// tephra: DEM–FEM co-simulation.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scene and write its output.
+    Run {
+        /// The scene file (YAML).
+        scene: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (overrides the scene's `threads`).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scene and print its models, materials, walls and time step.
+    Check {
+        /// The scene file (YAML).
+        scene: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let scene_path = match &cli.command {
+        Command::Run { scene, .. } | Command::Check { scene } => scene,
+    };
+    let scene = match Scene::load(scene_path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match cli.command {
+        Command::Check { .. } => {
+            check(&scene);
+            ExitCode::SUCCESS
+        }
+        Command::Run {
+            out,
+            threads,
+            quiet,
+            ..
+        } => match run_scene(&scene, &out, threads, quiet) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(1)
+            }
+        },
+    }
+}
+
+fn print_warnings(scene: &Scene) {
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
+fn run_scene(
+    scene: &Scene,
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    print_warnings(scene);
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1000)
+    };
+    bar.set_style(ProgressStyle::with_template(
+        "{bar:40} {percent:>3}% t = {msg} [{elapsed_precise} < {eta}]",
+    )?);
+    let result = tephra_scene::run(scene, out, &RunOptions { threads }, |p| {
+        bar.set_position((p.fraction * 1000.0).round() as u64);
+        bar.set_message(format!("{:.4e} s", p.simulation.time()));
+    });
+    bar.finish_and_clear();
+    let summary = result?;
+    println!("output: {}", out.display());
+    println!(
+        "{} particles, {} steps of {:.4e} s to t = {:.4e} s in {:.2} s wall clock on {} thread(s)",
+        summary.particle_count,
+        summary.steps,
+        summary.time_step,
+        summary.simulated_time,
+        summary.wall_clock_seconds,
+        summary.threads
+    );
+    println!(
+        "{:.3e} particle-steps/s, {} neighbour builds, energy balance error {:.3e}",
+        summary.particle_steps_per_second,
+        summary.neighbor_builds,
+        summary.energy_balance_relative_error
+    );
+    Ok(())
+}
+
+fn check(scene: &Scene) {
+    let c = &scene.contact;
+    let normal = match c.normal {
+        NormalChoice::Hertz => "hertz".to_string(),
+        NormalChoice::Hooke {
+            characteristic_velocity,
+        } => format!("hooke (characteristic velocity {characteristic_velocity} m/s)"),
+    };
+    let tangential = match c.tangential {
+        TangentialChoice::History => "history (Mindlin, Coulomb limit)",
+        TangentialChoice::None => "none",
+    };
+    println!("scene: {}", scene.file.display());
+    println!(
+        "contact: normal {normal}, tangential {tangential}, no_attraction {}",
+        c.no_attraction
+    );
+    println!("materials:");
+    for (i, name) in scene.material_names.iter().enumerate() {
+        let m = scene
+            .materials
+            .material(tephra_dem::prelude::MaterialId(i as u16));
+        println!(
+            "  {name}: E = {:.4e} Pa, ν = {}, ρ = {} kg/m³",
+            m.youngs_modulus, m.poisson_ratio, m.density
+        );
+    }
+    println!("pairs:");
+    for p in &scene.pairs {
+        println!(
+            "  [{}, {}]: e = {}, μ = {}",
+            p.materials[0], p.materials[1], p.properties.restitution, p.properties.friction
+        );
+    }
+    println!("walls:");
+    for w in &scene.walls.walls {
+        let material = &scene.material_names[w.material.material.0 as usize];
+        let rigid = if w.material.rigid { ", rigid" } else { "" };
+        match w.shape {
+            WallShape::Plane(p) => println!(
+                "  {}: plane through {:?}, normal {:?}, material {material}{rigid}",
+                w.name,
+                <[f64; 3]>::from(p.point),
+                <[f64; 3]>::from(p.normal)
+            ),
+            WallShape::Cylinder(cy) => println!(
+                "  {}: cylinder axis {:?} through {:?}, radius {} m, ω = {} rad/s, material {material}{rigid}",
+                w.name,
+                <[f64; 3]>::from(cy.axis),
+                <[f64; 3]>::from(cy.axis_point),
+                cy.radius,
+                cy.angular_velocity
+            ),
+        }
+    }
+    println!("particles: {}", scene.particles.len());
+    let ts = &scene.time_step;
+    println!(
+        "time step: {:.4e} s ({}), T_R = {:.4e} s ({:.1} steps), T_H = {} at v_max = {:.4} m/s",
+        ts.step,
+        if ts.auto { "auto" } else { "given" },
+        ts.rayleigh_time,
+        ts.rayleigh_time / ts.step,
+        ts.hertz_time.map_or("n/a".to_string(), |t| format!(
+            "{t:.4e} s ({:.1} steps)",
+            t / ts.step
+        )),
+        ts.max_speed
+    );
+    println!(
+        "duration: {} s, {} steps, output every {} s",
+        scene.duration,
+        scene.step_count(),
+        scene.output.every
+    );
+    println!("memory estimate: {} bytes", scene.memory_estimate());
+    print_warnings(scene);
+}

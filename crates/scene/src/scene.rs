@@ -1,0 +1,754 @@
+//! Loading a scene: parse, cross-check and convert the DTOs into the DEM's domain types, and
+//! choose and check the time step (physics.md §6).
+use crate::error::SceneError;
+use crate::schema::{self, vec3, NormalDto, SceneDto, StepDto, TangentialDto};
+use rand::{Rng, SeedableRng};
+use std::path::{Path, PathBuf};
+use tephra_dem::prelude::*;
+use tephra_dem::walls::{Wall, WallShape};
+
+/// Default fraction of the Rayleigh time for `step: auto`.
+pub const DEFAULT_STEP_FACTOR: f64 = 0.15;
+
+/// The time step chosen and the bounds it was checked against (physics.md §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeStep {
+    /// Δt [s].
+    pub step: f64,
+    /// Whether Δt came from `step: auto`.
+    pub auto: bool,
+    /// Smallest Rayleigh time T_R over the smallest particle of each material [s].
+    pub rayleigh_time: f64,
+    /// Smallest Hertz time T_H over the pairs in use at `max_speed` [s]; `None` if the speed is 0.
+    pub hertz_time: Option<f64>,
+    /// Largest expected relative speed v_max = 2 max|v₀| + √(2|g|H) [m/s].
+    pub max_speed: f64,
+}
+
+/// The output schedule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputSchedule {
+    /// Simulated seconds between frames and CSV rows.
+    pub every: f64,
+    /// Whether `.vtp` frames are written.
+    pub vtk: bool,
+}
+
+/// One row of the pair table (for `tephra check`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairRow {
+    /// The two material names.
+    pub materials: [String; 2],
+    /// The pair's properties.
+    pub properties: PairProperties,
+}
+
+/// A validated scene, ready to build a [`Simulation`].
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The scene file.
+    pub file: PathBuf,
+    /// Step, gravity and skin.
+    pub config: SimulationConfig,
+    /// Contact sub-models.
+    pub contact: ContactChoice,
+    /// Materials and pair properties.
+    pub materials: MaterialTable,
+    /// Material names, indexed by [`MaterialId`].
+    pub material_names: Vec<String>,
+    /// The pairs as given in the file.
+    pub pairs: Vec<PairRow>,
+    /// Initial particles.
+    pub particles: Particles,
+    /// Walls.
+    pub walls: WallSet,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// Output schedule.
+    pub output: OutputSchedule,
+    /// Threads requested by the scene.
+    pub threads: Option<usize>,
+    /// The time step and its bounds.
+    pub time_step: TimeStep,
+    /// Non-fatal findings (a step above the customary fractions, initial overlaps, …).
+    pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// Reads and validates the scene file at `path`.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::at(path, None, "", format!("cannot read the scene: {e}")))?;
+        Scene::parse(&source, path)
+    }
+
+    /// Validates the scene text `source`; `file` names it in errors and anchors relative paths.
+    pub fn parse(source: &str, file: &Path) -> Result<Scene, SceneError> {
+        let dto = deserialize(source, file)?;
+        Builder { source, file }.build(dto)
+    }
+
+    /// Builds the DEM simulation of this scene (the initial state; the scene is unchanged).
+    pub fn build_simulation(&self) -> Result<Simulation, DemError> {
+        Simulation::build(
+            self.config,
+            self.contact,
+            self.materials.clone(),
+            self.particles.clone(),
+            self.walls.clone(),
+        )
+    }
+
+    /// Number of steps to reach the duration.
+    pub fn step_count(&self) -> u64 {
+        (self.duration / self.time_step.step - 1e-9).ceil().max(0.0) as u64
+    }
+
+    /// Rough memory need of the run [bytes], about 400 B per particle.
+    pub fn memory_estimate(&self) -> usize {
+        400 * self.particles.len()
+    }
+}
+
+/// Deserialises the DTOs, turning serde errors into [`SceneError`]s with path and position.
+fn deserialize(source: &str, file: &Path) -> Result<SceneDto, SceneError> {
+    let de = yaml_serde::Deserializer::from_str(source);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        let field = if field == "." { String::new() } else { field };
+        let inner = e.inner();
+        let mut reason = inner.to_string();
+        if let Some(i) = reason.rfind(" at line ") {
+            reason.truncate(i);
+        }
+        // yaml_serde prefixes the path of the enclosing map; ours is more precise.
+        if let Some(i) = reason.find(": ") {
+            if !reason[..i].contains(' ') {
+                reason = reason[i + 2..].to_string();
+            }
+        }
+        let mut position = inner.location().map(|l| (l.line(), l.column()));
+        // yaml_serde reports a value error at its enclosing map: find the key itself.
+        if let (Some((line, column)), Some(key)) = (position, last_key(&field)) {
+            let start = offset(source, line, column);
+            let unknown = reason.starts_with("unknown field");
+            if let Some(at) = find_key(source, start, key, !unknown) {
+                position = Some(line_column(source, at));
+            }
+        }
+        SceneError::at(file, position, field, reason)
+    })
+}
+
+/// The last map key of a dotted path (`a.b[2].c` → `c`), if the path ends in a key.
+fn last_key(path: &str) -> Option<&str> {
+    let last = path.rsplit('.').next()?;
+    (!last.is_empty() && !last.ends_with(']')).then_some(last)
+}
+
+/// Byte offset of the 1-based (line, column).
+fn offset(source: &str, line: usize, column: usize) -> usize {
+    let start: usize = source
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum();
+    (start + column.saturating_sub(1)).min(source.len())
+}
+
+/// 1-based (line, column) of a byte offset.
+fn line_column(source: &str, at: usize) -> (usize, usize) {
+    let before = &source[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = at - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+/// Offset of the first `key:` at or after `from` (of its value if `value`).
+fn find_key(source: &str, from: usize, key: &str, value: bool) -> Option<usize> {
+    let mut at = from;
+    while let Some(i) = source[at..].find(key) {
+        let k = at + i;
+        let bounded = k == 0 || !is_word(source.as_bytes()[k - 1]);
+        let rest = &source[k + key.len()..];
+        let after = rest.trim_start_matches([' ', '\t']);
+        if bounded && after.starts_with(':') {
+            if !value {
+                return Some(k);
+            }
+            let v = &after[1..];
+            return Some(source.len() - v.trim_start_matches([' ', '\t']).len());
+        }
+        at = k + key.len();
+    }
+    None
+}
+
+fn is_word(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'_'
+}
+
+/// Offset of the first whole-word `token` at or after `from`.
+fn find_token(source: &str, from: usize, token: &str) -> Option<usize> {
+    let b = source.as_bytes();
+    let mut at = from;
+    while let Some(i) = source[at..].find(token) {
+        let k = at + i;
+        let end = k + token.len();
+        if (k == 0 || !is_word(b[k - 1])) && (end == b.len() || !is_word(b[end])) {
+            return Some(k);
+        }
+        at = end;
+    }
+    None
+}
+
+/// Converts the DTOs and reports cross-reference errors at their place in the source.
+struct Builder<'a> {
+    source: &'a str,
+    file: &'a Path,
+}
+
+impl Builder<'_> {
+    /// An error at the `n`-th (0-based) whole-word occurrence of `token` after the top-level
+    /// `section:` key (or at the key, or nowhere, if not found).
+    fn error(
+        &self,
+        section: &str,
+        n: usize,
+        token: &str,
+        field: String,
+        reason: String,
+    ) -> SceneError {
+        let start = find_line_key(self.source, section);
+        let mut at = start;
+        if let Some(s) = start {
+            let mut from = s;
+            for _ in 0..=n {
+                match find_token(self.source, from, token) {
+                    Some(k) => {
+                        at = Some(k);
+                        from = k + token.len();
+                    }
+                    None => break,
+                }
+            }
+        }
+        SceneError::at(
+            self.file,
+            at.map(|a| line_column(self.source, a)),
+            field,
+            reason,
+        )
+    }
+
+    fn build(&self, dto: SceneDto) -> Result<Scene, SceneError> {
+        let names: Vec<String> = dto.materials.keys().cloned().collect();
+        if names.len() > u16::MAX as usize {
+            return Err(self.error(
+                "materials",
+                0,
+                "materials",
+                "materials".into(),
+                "too many materials".into(),
+            ));
+        }
+        let materials: Vec<Material> = dto
+            .materials
+            .values()
+            .map(|m| Material {
+                youngs_modulus: m.youngs_modulus.0,
+                poisson_ratio: m.poisson_ratio.0,
+                density: m.density.0,
+            })
+            .collect();
+        let mut table = MaterialTable::new(materials);
+        // Occurrence counters so that repeated names are located at the right entry.
+        let mut seen = std::collections::HashMap::<(String, String), usize>::new();
+        let mut lookup =
+            |section: &str, name: &str, field: String| -> Result<MaterialId, SceneError> {
+                let n = seen
+                    .entry((section.to_string(), name.to_string()))
+                    .or_default();
+                let here = *n;
+                *n += 1;
+                match names.iter().position(|m| m == name) {
+                    Some(i) => Ok(MaterialId(i as u16)),
+                    None => Err(self.error(
+                        section,
+                        here,
+                        name,
+                        field,
+                        format!("unknown material `{name}` (defined: {})", names.join(", ")),
+                    )),
+                }
+            };
+
+        // Pairs.
+        let mut pairs = Vec::new();
+        for (k, p) in dto.pairs.iter().enumerate() {
+            let a = lookup("pairs", &p.materials[0], format!("pairs[{k}].materials"))?;
+            let b = lookup("pairs", &p.materials[1], format!("pairs[{k}].materials"))?;
+            let properties = PairProperties {
+                restitution: p.restitution.0,
+                friction: p.friction.0,
+            };
+            if table.pair(a, b).is_some() {
+                return Err(self.error(
+                    "pairs",
+                    0,
+                    &p.materials[0],
+                    format!("pairs[{k}]"),
+                    format!(
+                        "the pair [{}, {}] is given twice",
+                        p.materials[0], p.materials[1]
+                    ),
+                ));
+            }
+            table.set_pair(a, b, properties).map_err(|e| {
+                SceneError::at(self.file, None, format!("pairs[{k}]"), e.to_string())
+            })?;
+            pairs.push(PairRow {
+                materials: p.materials.clone(),
+                properties,
+            });
+        }
+
+        // Walls.
+        let mut walls = WallSet::default();
+        let mut wall_materials = Vec::new();
+        for (k, w) in dto.walls.iter().enumerate() {
+            let field = |f: &str| format!("walls[{k}].{f}");
+            let material = lookup("walls", &w.material, field("material"))?;
+            wall_materials.push(material);
+            let shape = match (&w.plane, &w.cylinder) {
+                (Some(p), None) => WallShape::Plane(PlaneWall {
+                    point: v3(&p.point),
+                    normal: self.unit(&p.normal, &w.name, field("plane.normal"))?,
+                    velocity: w.velocity.as_ref().map_or(Vector3::zeros(), v3),
+                }),
+                (None, Some(c)) => {
+                    if w.velocity.is_some() {
+                        return Err(self.error(
+                            "walls",
+                            0,
+                            &w.name,
+                            field("velocity"),
+                            "a cylinder takes `angular_velocity`, not `velocity`".into(),
+                        ));
+                    }
+                    WallShape::Cylinder(CylinderWall {
+                        axis_point: v3(&c.axis_point),
+                        axis: self.unit(&c.axis, &w.name, field("cylinder.axis"))?,
+                        radius: c.radius.0,
+                        angular_velocity: c.angular_velocity.map_or(0.0, |a| a.0),
+                    })
+                }
+                _ => {
+                    return Err(self.error(
+                        "walls",
+                        0,
+                        &w.name,
+                        format!("walls[{k}]"),
+                        "give exactly one of `plane` and `cylinder`".into(),
+                    ))
+                }
+            };
+            if walls.walls.iter().any(|o| o.name == w.name) {
+                return Err(self.error(
+                    "walls",
+                    1,
+                    &w.name,
+                    field("name"),
+                    format!("wall name `{}` is used twice", w.name),
+                ));
+            }
+            walls.push(Wall::new(
+                w.name.clone(),
+                shape,
+                WallMaterial {
+                    material,
+                    rigid: w.rigid,
+                },
+            ));
+        }
+
+        // Particles.
+        let mut particles = Particles::default();
+        let mut warnings = Vec::new();
+        for (k, s) in dto.particles.iter().enumerate() {
+            let field = format!("particles[{k}]");
+            match (&s.lattice, &s.list, &s.csv) {
+                (Some(l), None, None) => {
+                    let m = lookup(
+                        "particles",
+                        &l.material,
+                        format!("{field}.lattice.material"),
+                    )?;
+                    let jitter = l.jitter.map_or(0.0, |j| j.0);
+                    if l.spacing.0 - 2.0 * jitter < 2.0 * l.radius.0 {
+                        warnings.push(format!(
+                            "{field}.lattice: spacing {} − 2 × jitter {} is less than the diameter {}: spheres may overlap initially",
+                            l.spacing.0, jitter, 2.0 * l.radius.0
+                        ));
+                    }
+                    let mut rng = rand_pcg::Pcg64::seed_from_u64(l.seed);
+                    let (o, v) = (
+                        v3(&l.origin),
+                        l.velocity.as_ref().map_or(Vector3::zeros(), v3),
+                    );
+                    for z in 0..l.counts[2] {
+                        for y in 0..l.counts[1] {
+                            for x in 0..l.counts[0] {
+                                let mut p =
+                                    o + Vector3::new(x as f64, y as f64, z as f64) * l.spacing.0;
+                                if jitter > 0.0 {
+                                    p +=
+                                        Vector3::from_fn(|_, _| rng.random_range(-jitter..=jitter));
+                                }
+                                particles.push(p, v, l.radius.0, m, &table);
+                            }
+                        }
+                    }
+                }
+                (None, Some(list), None) => {
+                    for (i, p) in list.iter().enumerate() {
+                        let m = lookup(
+                            "particles",
+                            &p.material,
+                            format!("{field}.list[{i}].material"),
+                        )?;
+                        let v = p.velocity.as_ref().map_or(Vector3::zeros(), v3);
+                        particles.push(v3(&p.position), v, p.radius.0, m, &table);
+                    }
+                }
+                (None, None, Some(c)) => {
+                    let m = lookup("particles", &c.material, format!("{field}.csv.material"))?;
+                    let path = self.file.parent().unwrap_or(Path::new("")).join(&c.file);
+                    let bed = tephra_io::csv::read_particle_csv(&path).map_err(|e| {
+                        self.error(
+                            "particles",
+                            0,
+                            &c.file,
+                            format!("{field}.csv.file"),
+                            e.to_string(),
+                        )
+                    })?;
+                    for i in 0..bed.len() {
+                        let v = bed.velocity.as_ref().map_or([0.0; 3], |v| v[i]);
+                        particles.push(bed.position[i].into(), v.into(), bed.radius[i], m, &table);
+                    }
+                }
+                _ => {
+                    return Err(self.error(
+                        "particles",
+                        k,
+                        "-",
+                        field,
+                        "give exactly one of `lattice`, `list` and `csv`".into(),
+                    ))
+                }
+            }
+        }
+        if particles.is_empty() {
+            return Err(self.error(
+                "particles",
+                0,
+                "particles",
+                "particles".into(),
+                "the scene has no particles".into(),
+            ));
+        }
+
+        // Every pair in use must be given; wall–wall pairs never meet, so they get placeholders.
+        let mut used_particle: Vec<MaterialId> = particles.material.clone();
+        used_particle.sort();
+        used_particle.dedup();
+        let mut used_wall = wall_materials.clone();
+        used_wall.sort();
+        used_wall.dedup();
+        for &a in &used_particle {
+            for &b in used_particle.iter().chain(&used_wall) {
+                if table.pair(a, b).is_none() {
+                    let (na, nb) = (&names[a.0 as usize], &names[b.0 as usize]);
+                    return Err(SceneError::at(
+                        self.file,
+                        find_line_key(self.source, "pairs").map(|o| line_column(self.source, o)),
+                        "pairs",
+                        format!("no entry for the materials in use [{na}, {nb}]: add `- {{materials: [{na}, {nb}], restitution: …, friction: …}}`"),
+                    ));
+                }
+            }
+        }
+        for &a in &used_wall {
+            for &b in &used_wall {
+                if table.pair(a, b).is_none() {
+                    let placeholder = PairProperties {
+                        restitution: 1.0,
+                        friction: 0.0,
+                    };
+                    table
+                        .set_pair(a, b, placeholder)
+                        .expect("valid placeholder pair");
+                }
+            }
+        }
+
+        let contact = ContactChoice {
+            normal: match (dto.contact.normal, dto.contact.characteristic_velocity) {
+                (NormalDto::Hertz, None) => NormalChoice::Hertz,
+                (NormalDto::Hooke, Some(v)) => NormalChoice::Hooke {
+                    characteristic_velocity: v.0,
+                },
+                (NormalDto::Hertz, Some(_)) => {
+                    return Err(self.error(
+                        "contact",
+                        0,
+                        "characteristic_velocity",
+                        "contact.characteristic_velocity".into(),
+                        "applies to `normal: hooke` only".into(),
+                    ))
+                }
+                (NormalDto::Hooke, None) => {
+                    return Err(self.error(
+                        "contact",
+                        0,
+                        "hooke",
+                        "contact.characteristic_velocity".into(),
+                        "`normal: hooke` needs `characteristic_velocity: <m/s>`".into(),
+                    ))
+                }
+            },
+            tangential: match dto.contact.tangential {
+                TangentialDto::History => TangentialChoice::History,
+                TangentialDto::None => TangentialChoice::None,
+            },
+            no_attraction: dto.contact.no_attraction,
+        };
+        let gravity = dto
+            .gravity
+            .as_ref()
+            .map_or(Vector3::new(0.0, 0.0, -9.81), v3);
+        if dto.threads == Some(0) {
+            return Err(self.error(
+                "threads",
+                0,
+                "threads",
+                "threads".into(),
+                "must be at least 1".into(),
+            ));
+        }
+
+        let mut scene = Scene {
+            file: self.file.to_path_buf(),
+            config: SimulationConfig {
+                time_step: 0.0,
+                gravity,
+                skin: dto.neighbor.skin.map(|s| s.0),
+            },
+            contact,
+            materials: table,
+            material_names: names,
+            pairs,
+            particles,
+            walls,
+            duration: dto.time.duration.0,
+            output: OutputSchedule {
+                every: dto.output.every.0,
+                vtk: dto.output.vtk,
+            },
+            threads: dto.threads.map(|t| t as usize),
+            time_step: TimeStep {
+                step: 0.0,
+                auto: true,
+                rayleigh_time: 0.0,
+                hertz_time: None,
+                max_speed: 0.0,
+            },
+            warnings,
+        };
+        let mut w = Vec::new();
+        scene.time_step = self.time_step(&scene, &dto.time, &mut w)?;
+        scene.warnings.extend(w);
+        scene.config.time_step = scene.time_step.step;
+        Ok(scene)
+    }
+
+    /// `v` normalised, or an error for a zero vector.
+    fn unit(
+        &self,
+        v: &schema::Vec3,
+        wall: &str,
+        field: String,
+    ) -> Result<Vector3<f64>, SceneError> {
+        let v = v3(v);
+        let n = v.norm();
+        if n == 0.0 {
+            return Err(self.error(
+                "walls",
+                0,
+                wall,
+                field,
+                "must not be the zero vector".into(),
+            ));
+        }
+        Ok(v / n)
+    }
+
+    /// Chooses Δt and checks it against T_R and T_H (physics.md §6).
+    fn time_step(
+        &self,
+        scene: &Scene,
+        time: &schema::TimeDto,
+        warnings: &mut Vec<String>,
+    ) -> Result<TimeStep, SceneError> {
+        let bounds = bounds(scene);
+        let (step, auto) = match (time.step, time.step_factor) {
+            (StepDto::Auto, f) => (
+                f.map_or(DEFAULT_STEP_FACTOR, |f| f.0) * bounds.rayleigh_time,
+                true,
+            ),
+            (StepDto::Given(dt), None) => (dt.0, false),
+            (StepDto::Given(_), Some(_)) => {
+                return Err(self.error(
+                    "time",
+                    0,
+                    "step_factor",
+                    "time.step_factor".into(),
+                    "applies to `step: auto` only".into(),
+                ))
+            }
+        };
+        let ts = TimeStep {
+            step,
+            auto,
+            ..bounds
+        };
+        let times = format!(
+            "Rayleigh time T_R = {:.4e} s, Hertz time T_H = {} at v_max = {:.4} m/s",
+            ts.rayleigh_time,
+            ts.hertz_time
+                .map_or("n/a (no relative speed)".to_string(), |t| format!(
+                    "{t:.4e} s"
+                )),
+            ts.max_speed
+        );
+        let th = ts.hertz_time.unwrap_or(f64::INFINITY);
+        if step > ts.rayleigh_time || step > 0.3 * th {
+            return Err(self.error(
+                "time",
+                0,
+                "step",
+                "time.step".into(),
+                format!("Δt = {step:.4e} s is beyond stability (limits: Δt ≤ T_R and Δt ≤ 0.3 T_H): {times}"),
+            ));
+        }
+        if step > 0.2 * ts.rayleigh_time || step > 0.1 * th {
+            warnings.push(format!(
+                "time step Δt = {step:.4e} s exceeds the customary Δt ≤ 0.2 T_R = {:.4e} s or Δt ≤ 0.1 T_H ({times})",
+                0.2 * ts.rayleigh_time
+            ));
+        }
+        Ok(ts)
+    }
+}
+
+/// The Rayleigh and Hertz times of a scene (step left 0).
+fn bounds(scene: &Scene) -> TimeStep {
+    let p = &scene.particles;
+    let table = &scene.materials;
+    // Smallest particle radius of each material in use.
+    let mut smallest: Vec<Option<f64>> = vec![None; table.len()];
+    for (&r, &m) in p.radius.iter().zip(&p.material) {
+        let s = &mut smallest[m.0 as usize];
+        *s = Some(s.map_or(r, |x: f64| x.min(r)));
+    }
+    let rayleigh_time = smallest
+        .iter()
+        .enumerate()
+        .filter_map(|(m, r)| r.map(|r| rayleigh_time(r, table.material(MaterialId(m as u16)))))
+        .fold(f64::INFINITY, f64::min);
+    let g = scene.config.gravity;
+    let height = if g.norm() > 0.0 {
+        let down = g / g.norm();
+        let heights = p
+            .position
+            .iter()
+            .zip(&p.radius)
+            .flat_map(|(x, r)| [x.dot(&down) - r, x.dot(&down) + r])
+            .chain(scene.walls.walls.iter().map(|w| match w.shape {
+                WallShape::Plane(pl) => pl.point.dot(&down),
+                WallShape::Cylinder(c) => c.axis_point.dot(&down),
+            }));
+        let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+            (lo.min(h), hi.max(h))
+        });
+        hi - lo
+    } else {
+        0.0
+    };
+    let v0 = p.velocity.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let max_speed = 2.0 * v0 + (2.0 * g.norm() * height).sqrt();
+    let mass = |r: f64, m: usize| {
+        table.material(MaterialId(m as u16)).density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+    };
+    let hertz_time = (max_speed > 0.0).then(|| {
+        let mut t = f64::INFINITY;
+        for (a, ra) in smallest
+            .iter()
+            .enumerate()
+            .filter_map(|(a, r)| r.map(|r| (a, r)))
+        {
+            let ca = table.material(MaterialId(a as u16)).normal_compliance();
+            for (b, rb) in smallest
+                .iter()
+                .enumerate()
+                .filter_map(|(b, r)| r.map(|r| (b, r)))
+            {
+                let cb = table.material(MaterialId(b as u16)).normal_compliance();
+                let (ma, mb) = (mass(ra, a), mass(rb, b));
+                t = t.min(hertz_time(
+                    ma * mb / (ma + mb),
+                    ra * rb / (ra + rb),
+                    1.0 / (ca + cb),
+                    max_speed,
+                ));
+            }
+            for w in &scene.walls.walls {
+                let cw = if w.material.rigid {
+                    0.0
+                } else {
+                    table.material(w.material.material).normal_compliance()
+                };
+                t = t.min(hertz_time(mass(ra, a), ra, 1.0 / (ca + cw), max_speed));
+            }
+        }
+        t
+    });
+    TimeStep {
+        step: 0.0,
+        auto: true,
+        rayleigh_time,
+        hertz_time,
+        max_speed,
+    }
+}
+
+/// Offset of a top-level `key:` at the start of a line.
+fn find_line_key(source: &str, key: &str) -> Option<usize> {
+    let mut at = 0;
+    for line in source.split_inclusive('\n') {
+        if line
+            .strip_prefix(key)
+            .is_some_and(|r| r.trim_start().starts_with(':'))
+        {
+            return Some(at);
+        }
+        at += line.len();
+    }
+    None
+}
+
+fn v3(v: &schema::Vec3) -> Vector3<f64> {
+    Vector3::from(vec3(v))
+}

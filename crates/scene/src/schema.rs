@@ -1,0 +1,325 @@
+//! The YAML schema as serde DTOs. Every struct denies unknown keys; range checks happen
+//! during deserialisation (validated newtypes), so that their errors carry line and column.
+use serde::{Deserialize, Deserializer};
+use std::collections::BTreeMap;
+
+/// Defines a validated `f64` newtype deserialised through `TryFrom<f64>`.
+macro_rules! checked_f64 {
+    ($(#[$doc:meta])* $name:ident, $ok:expr, $what:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Deserialize)]
+        #[serde(try_from = "f64")]
+        pub struct $name(pub f64);
+
+        impl TryFrom<f64> for $name {
+            type Error = String;
+            fn try_from(v: f64) -> Result<Self, String> {
+                let ok: fn(f64) -> bool = $ok;
+                if ok(v) {
+                    Ok($name(v))
+                } else {
+                    Err(format!(concat!("must ", $what, ", got {}"), v))
+                }
+            }
+        }
+    };
+}
+
+checked_f64!(
+    /// A finite number > 0.
+    Positive, |v| v.is_finite() && v > 0.0, "be positive and finite"
+);
+checked_f64!(
+    /// A finite number ≥ 0.
+    NonNegative, |v| v.is_finite() && v >= 0.0, "be non-negative and finite"
+);
+checked_f64!(
+    /// A coefficient of restitution in (0, 1].
+    Restitution, |v| v > 0.0 && v <= 1.0, "lie in (0, 1]"
+);
+checked_f64!(
+    /// A Poisson ratio in (−1, 0.5).
+    PoissonRatio, |v| v > -1.0 && v < 0.5, "lie in (-1, 0.5)"
+);
+checked_f64!(
+    /// A finite real number.
+    Finite, |v| v.is_finite(), "be finite"
+);
+
+/// A 3-vector of finite numbers.
+pub type Vec3 = [Finite; 3];
+
+/// The time step: `auto` (a fraction of the Rayleigh time) or a value in seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepDto {
+    /// `step: auto`.
+    Auto,
+    /// `step: 1.0e-6` [s].
+    Given(Positive),
+}
+
+impl<'de> Deserialize<'de> for StepDto {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = StepDto;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("`auto` or a positive time step in seconds")
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<StepDto, E> {
+                if s == "auto" {
+                    Ok(StepDto::Auto)
+                } else {
+                    Err(E::custom(format!(
+                        "must be `auto` or a positive number of seconds, got `{s}`"
+                    )))
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<StepDto, E> {
+                Positive::try_from(v).map(StepDto::Given).map_err(E::custom)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<StepDto, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<StepDto, E> {
+                self.visit_f64(v as f64)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `time:` — step, step factor and duration.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeDto {
+    /// `auto` or Δt [s].
+    pub step: StepDto,
+    /// Fraction of the Rayleigh time for `step: auto` (default 0.15).
+    pub step_factor: Option<Positive>,
+    /// Simulated duration [s].
+    pub duration: Positive,
+}
+
+/// `contact.normal`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalDto {
+    /// Hertz (physics.md §2).
+    #[default]
+    Hertz,
+    /// Hooke (physics.md §3), needs `characteristic_velocity`.
+    Hooke,
+}
+
+/// `contact.tangential`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TangentialDto {
+    /// Mindlin with history.
+    #[default]
+    History,
+    /// No tangential force.
+    None,
+}
+
+/// `contact:` — the sub-models.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactDto {
+    /// Normal model, default `hertz`.
+    #[serde(default)]
+    pub normal: NormalDto,
+    /// Tangential model, default `history`.
+    #[serde(default)]
+    pub tangential: TangentialDto,
+    /// Clamp F_n ≥ 0, default false.
+    #[serde(default)]
+    pub no_attraction: bool,
+    /// Hooke's characteristic impact speed [m/s].
+    pub characteristic_velocity: Option<Positive>,
+}
+
+/// `neighbor:` — the Verlet skin.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NeighborDto {
+    /// Skin [m], default 0.4 r_max.
+    pub skin: Option<Positive>,
+}
+
+/// One entry of `materials:`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDto {
+    /// Young's modulus [Pa].
+    pub youngs_modulus: Positive,
+    /// Poisson ratio [-].
+    pub poisson_ratio: PoissonRatio,
+    /// Density [kg/m³].
+    pub density: Positive,
+}
+
+/// One entry of `pairs:`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairDto {
+    /// The two material names.
+    pub materials: [String; 2],
+    /// Coefficient of restitution.
+    pub restitution: Restitution,
+    /// Coulomb friction coefficient.
+    pub friction: NonNegative,
+}
+
+/// `plane:` of a wall.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneDto {
+    /// A point of the plane [m].
+    pub point: Vec3,
+    /// Normal into the particle side (normalised on load).
+    pub normal: Vec3,
+}
+
+/// `cylinder:` of a wall.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderDto {
+    /// A point of the axis [m].
+    pub axis_point: Vec3,
+    /// Axis direction (normalised on load).
+    pub axis: Vec3,
+    /// Radius [m].
+    pub radius: Positive,
+    /// Angular velocity about the axis [rad/s], default 0.
+    pub angular_velocity: Option<Finite>,
+}
+
+/// One entry of `walls:`; exactly one of `plane` and `cylinder`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallDto {
+    /// Name for output.
+    pub name: String,
+    /// A plane wall.
+    pub plane: Option<PlaneDto>,
+    /// A cylinder wall (particles inside).
+    pub cylinder: Option<CylinderDto>,
+    /// Material name.
+    pub material: String,
+    /// Rigid (no compliance), default false.
+    #[serde(default)]
+    pub rigid: bool,
+    /// Surface velocity of a plane [m/s], default 0.
+    pub velocity: Option<Vec3>,
+}
+
+/// `lattice:` particle source.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeDto {
+    /// Material name.
+    pub material: String,
+    /// Radius [m].
+    pub radius: Positive,
+    /// Centre of the first sphere [m].
+    pub origin: Vec3,
+    /// Centre-to-centre spacing [m].
+    pub spacing: Positive,
+    /// Spheres along x, y, z.
+    pub counts: [u32; 3],
+    /// Initial velocity [m/s], default 0.
+    pub velocity: Option<Vec3>,
+    /// Maximum random displacement per axis [m], default 0.
+    pub jitter: Option<NonNegative>,
+    /// Seed of the jitter RNG, default 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// One sphere of a `list:` source.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListParticleDto {
+    /// Centre [m].
+    pub position: Vec3,
+    /// Velocity [m/s], default 0.
+    pub velocity: Option<Vec3>,
+    /// Radius [m].
+    pub radius: Positive,
+    /// Material name.
+    pub material: String,
+}
+
+/// `csv:` particle source.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvDto {
+    /// File relative to the scene file (`x,y,z,radius[,vx,vy,vz]`, plain or gzip).
+    pub file: String,
+    /// Material name of every sphere in the file.
+    pub material: String,
+}
+
+/// One entry of `particles:`; exactly one of `lattice`, `list`, `csv`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceDto {
+    /// A lattice block.
+    pub lattice: Option<LatticeDto>,
+    /// An explicit list.
+    pub list: Option<Vec<ListParticleDto>>,
+    /// A CSV file.
+    pub csv: Option<CsvDto>,
+}
+
+/// `output:` — the schedule.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputDto {
+    /// Simulated seconds between frames and CSV rows.
+    pub every: Positive,
+    /// Write `.vtp` frames, default true.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDto {
+    /// Time stepping.
+    pub time: TimeDto,
+    /// Gravity [m/s²], default (0, 0, −9.81).
+    pub gravity: Option<Vec3>,
+    /// Contact sub-models.
+    #[serde(default)]
+    pub contact: ContactDto,
+    /// Neighbour search.
+    #[serde(default)]
+    pub neighbor: NeighborDto,
+    /// Worker threads.
+    pub threads: Option<u32>,
+    /// Materials by name.
+    pub materials: BTreeMap<String, MaterialDto>,
+    /// Pair properties.
+    #[serde(default)]
+    pub pairs: Vec<PairDto>,
+    /// Walls.
+    #[serde(default)]
+    pub walls: Vec<WallDto>,
+    /// Particle sources.
+    pub particles: Vec<SourceDto>,
+    /// Output schedule.
+    pub output: OutputDto,
+}
+
+/// The plain value of a [`Vec3`].
+pub fn vec3(v: &Vec3) -> [f64; 3] {
+    [v[0].0, v[1].0, v[2].0]
+}
