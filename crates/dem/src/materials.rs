@@ -19,13 +19,20 @@ pub struct Material {
 impl Material {
     /// A material with Young's modulus [Pa], Poisson ratio [-] and density [kg/m³], checked.
     pub fn new(youngs_modulus: f64, poisson_ratio: f64, density: f64) -> Result<Self, DemError> {
-        let m = Material { youngs_modulus, poisson_ratio, density };
+        let m = Material {
+            youngs_modulus,
+            poisson_ratio,
+            density,
+        };
         m.validate(0)?;
         Ok(m)
     }
 
     fn validate(&self, index: usize) -> Result<(), DemError> {
-        let bad = |reason: &str| DemError::InvalidMaterial { material: index, reason: reason.into() };
+        let bad = |reason: &str| DemError::InvalidMaterial {
+            material: index,
+            reason: reason.into(),
+        };
         if !(self.youngs_modulus.is_finite() && self.youngs_modulus > 0.0) {
             return Err(bad("Young's modulus must be positive and finite"));
         }
@@ -103,7 +110,10 @@ impl MaterialTable {
     /// A table of the given materials with no pair properties set yet.
     pub fn new(materials: Vec<Material>) -> Self {
         let n = materials.len();
-        MaterialTable { materials, pairs: vec![None; n * n] }
+        MaterialTable {
+            materials,
+            pairs: vec![None; n * n],
+        }
     }
 
     /// Number of materials.
@@ -122,9 +132,18 @@ impl MaterialTable {
     }
 
     /// Sets the properties of the pair (a, b) and (b, a), checked.
-    pub fn set_pair(&mut self, a: MaterialId, b: MaterialId, p: PairProperties) -> Result<(), DemError> {
+    pub fn set_pair(
+        &mut self,
+        a: MaterialId,
+        b: MaterialId,
+        p: PairProperties,
+    ) -> Result<(), DemError> {
         let (ia, ib) = (a.0 as usize, b.0 as usize);
-        let bad = |reason: &str| DemError::InvalidPair { a: ia, b: ib, reason: reason.into() };
+        let bad = |reason: &str| DemError::InvalidPair {
+            a: ia,
+            b: ib,
+            reason: reason.into(),
+        };
         if ia >= self.len() || ib >= self.len() {
             return Err(bad("unknown material"));
         }

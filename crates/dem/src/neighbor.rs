@@ -25,8 +25,10 @@ pub struct NeighborList<H> {
     pub history: Vec<H>,
     /// Slab k holds particles `slab_start[k] .. slab_start[k + 1]`.
     pub slab_start: Vec<u32>,
-    /// Positions at the last rebuild [m].
-    pub build_position: Vec<Vector3<f64>>,
+    /// Positions at the last rebuild [m], in single precision: the skin test needs them only
+    /// to a small fraction of the skin, and [`NeighborList::displacement`] adds the rounding
+    /// bound.
+    pub build_position: Vec<[f32; 3]>,
     /// Number of rebuilds so far.
     pub builds: u64,
 }
@@ -61,9 +63,8 @@ impl Grid {
         let extent = hi - lo;
         let mut cell = cutoff;
         let cap = 4 * particles.len() + 64;
-        let count = |c: f64| -> [usize; 3] {
-            [0, 1, 2].map(|a| ((extent[a] / c).floor() as usize).max(1))
-        };
+        let count =
+            |c: f64| -> [usize; 3] { [0, 1, 2].map(|a| ((extent[a] / c).floor() as usize).max(1)) };
         let mut n = count(cell);
         while n[0].saturating_mul(n[1]).saturating_mul(n[2]) > cap {
             cell *= 1.26;
@@ -72,7 +73,12 @@ impl Grid {
         let mut axes = [0usize, 1, 2];
         axes.sort_by_key(|&a| std::cmp::Reverse(n[a]));
         let cellv = Vector3::from_fn(|a, _| extent[a].max(cutoff) / n[a] as f64);
-        Grid { origin: lo, cell: cellv, dims: axes.map(|a| n[a]), axes }
+        Grid {
+            origin: lo,
+            cell: cellv,
+            dims: axes.map(|a| n[a]),
+            axes,
+        }
     }
 
     /// Grid coordinates (major, middle, minor) of a position.
@@ -96,19 +102,18 @@ impl Grid {
 impl<H: Copy + Default + PartialEq> NeighborList<H> {
     /// An empty list with the given skin [m].
     pub fn new(skin: f64) -> Self {
-        NeighborList { skin, ..Default::default() }
+        NeighborList {
+            skin,
+            ..Default::default()
+        }
     }
 
-    /// Largest displacement [m] of any particle since the last rebuild.
-    pub fn max_displacement(&self, particles: &Particles) -> f64 {
-        use rayon::prelude::*;
-        particles
-            .position
-            .par_iter()
-            .zip(self.build_position.par_iter())
-            .map(|(x, x0)| (x - x0).norm_squared())
-            .reduce(|| 0.0, f64::max)
-            .sqrt()
+    /// Upper bound of the displacement [m] of a particle at `x` whose build position is `x0`:
+    /// the distance plus the single-precision rounding of `x0`.
+    #[inline]
+    pub fn displacement(x: &Vector3<f64>, x0: &[f32; 3]) -> f64 {
+        let d = x - Vector3::new(x0[0] as f64, x0[1] as f64, x0[2] as f64);
+        d.norm() + x.amax() * f32::EPSILON as f64
     }
 
     /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
@@ -206,7 +211,13 @@ impl<H: Copy + Default + PartialEq> NeighborList<H> {
         }
         self.history.clear();
         self.history.resize(self.partner.len(), H::default());
-        self.build_position.clone_from(&particles.position);
+        self.build_position.clear();
+        self.build_position.extend(
+            particles
+                .position
+                .iter()
+                .map(|x| [x.x as f32, x.y as f32, x.z as f32]),
+        );
 
         let index_of = particles.index_of_id();
         for (a, b, h) in carried {
@@ -218,7 +229,11 @@ impl<H: Copy + Default + PartialEq> NeighborList<H> {
             }
         }
 
-        for ((shape, cand), carried) in walls.iter().zip(wall_candidates.iter_mut()).zip(carried_walls.iter_mut()) {
+        for ((shape, cand), carried) in walls
+            .iter()
+            .zip(wall_candidates.iter_mut())
+            .zip(carried_walls.iter_mut())
+        {
             cand.particle.clear();
             for i in 0..n {
                 if shape.distance(&pos[i]).0 < rad[i] + self.skin {

@@ -47,7 +47,9 @@ impl Particles {
         material: MaterialId,
         materials: &MaterialTable,
     ) -> u32 {
-        let mass = materials.material(material).density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let mass = materials.material(material).density * 4.0 / 3.0
+            * std::f64::consts::PI
+            * radius.powi(3);
         let id = self.id.len() as u32;
         self.id.push(id);
         self.position.push(position);
@@ -87,6 +89,19 @@ impl Particles {
         apply(&mut self.radius, order);
         apply(&mut self.inverse_mass, order);
         apply(&mut self.material, order);
+    }
+
+    /// Releases spare capacity of every array.
+    pub fn shrink_to_fit(&mut self) {
+        self.id.shrink_to_fit();
+        self.position.shrink_to_fit();
+        self.velocity.shrink_to_fit();
+        self.angular_velocity.shrink_to_fit();
+        self.force.shrink_to_fit();
+        self.torque.shrink_to_fit();
+        self.radius.shrink_to_fit();
+        self.inverse_mass.shrink_to_fit();
+        self.material.shrink_to_fit();
     }
 
     /// Index of each id: `index_of_id()[id] = current index`.

@@ -6,8 +6,8 @@
 //! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
 //! velocity Verlet; the prediction makes the damping force centred in time.
 use crate::contact::{
-    ContactChoice, ContactEnergy, Frictionless, Hertz, Hooke, MindlinHistory, NormalChoice, NormalModel,
-    PairCoefficients, PairTable, TangentialChoice, TangentialModel,
+    ContactChoice, ContactEnergy, Frictionless, Hertz, Hooke, MindlinHistory, NormalChoice,
+    NormalModel, PairCoefficients, PairTable, TangentialChoice, TangentialModel,
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
@@ -33,7 +33,11 @@ pub struct SimulationConfig {
 
 impl Default for SimulationConfig {
     fn default() -> Self {
-        SimulationConfig { time_step: 1e-6, gravity: V3::new(0.0, 0.0, -9.81), skin: None }
+        SimulationConfig {
+            time_step: 1e-6,
+            gravity: V3::new(0.0, 0.0, -9.81),
+            skin: None,
+        }
     }
 }
 
@@ -45,7 +49,10 @@ pub struct Simulation {
 
 impl std::fmt::Debug for Simulation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Simulation").field("particles", &self.particles().len()).field("time", &self.time()).finish()
+        f.debug_struct("Simulation")
+            .field("particles", &self.particles().len())
+            .field("time", &self.time())
+            .finish()
     }
 }
 
@@ -72,7 +79,9 @@ impl Simulation {
     ) -> Result<Self, DemError> {
         let engine: Box<dyn Engine> = match (choice.normal, choice.tangential) {
             (NormalChoice::Hertz, TangentialChoice::None) => Box::new(EngineImpl::new(
-                Hertz { no_attraction: choice.no_attraction },
+                Hertz {
+                    no_attraction: choice.no_attraction,
+                },
                 Frictionless,
                 config,
                 &choice,
@@ -81,7 +90,9 @@ impl Simulation {
                 walls,
             )?),
             (NormalChoice::Hertz, TangentialChoice::History) => Box::new(EngineImpl::new(
-                Hertz { no_attraction: choice.no_attraction },
+                Hertz {
+                    no_attraction: choice.no_attraction,
+                },
                 MindlinHistory,
                 config,
                 &choice,
@@ -89,16 +100,30 @@ impl Simulation {
                 particles,
                 walls,
             )?),
-            (NormalChoice::Hooke { characteristic_velocity }, t) => {
+            (
+                NormalChoice::Hooke {
+                    characteristic_velocity,
+                },
+                t,
+            ) => {
                 if !(characteristic_velocity.is_finite() && characteristic_velocity > 0.0) {
                     return Err(DemError::InvalidParameter(
                         "Hooke's characteristic velocity must be positive".into(),
                     ));
                 }
-                let hooke = Hooke { characteristic_velocity, no_attraction: choice.no_attraction };
+                let hooke = Hooke {
+                    characteristic_velocity,
+                    no_attraction: choice.no_attraction,
+                };
                 match t {
                     TangentialChoice::None => Box::new(EngineImpl::new(
-                        hooke, Frictionless, config, &choice, materials, particles, walls,
+                        hooke,
+                        Frictionless,
+                        config,
+                        &choice,
+                        materials,
+                        particles,
+                        walls,
                     )?),
                     TangentialChoice::History => Box::new(EngineImpl::new(
                         hooke,
@@ -193,7 +218,7 @@ struct EngineImpl<N: NormalModel, T: TangentialModel> {
     shapes: Vec<WallShape>,
     list: NeighborList<T::History>,
     wall_candidates: Vec<WallCandidates<T::History>>,
-    wall_scratch: Vec<Vec<Option<(V3, V3, f64, ContactEnergy, f64)>>>,
+    wall_scratch: Vec<Vec<Option<WallContactOut>>>,
     acc_force: Vec<V3>,
     acc_torque: Vec<V3>,
     dt: f64,
@@ -238,7 +263,10 @@ fn resolve<N: NormalModel, T: TangentialModel>(
         *history = T::History::default();
         return None;
     };
-    let mut out = ContactForce { normal: r.force, ..Default::default() };
+    let mut out = ContactForce {
+        normal: r.force,
+        ..Default::default()
+    };
     out.energy.elastic = r.elastic_energy;
     out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
     if T::ACTIVE {
@@ -263,6 +291,13 @@ fn resolve<N: NormalModel, T: TangentialModel>(
     Some(out)
 }
 
+/// One wall contact's result: force and torque on the particle [N, N m], normal force [N],
+/// energies, work done by the wall [J].
+type WallContactOut = (V3, V3, f64, ContactEnergy, f64);
+
+/// The pair-history slice of each slab of one colour.
+type SlabHistories<'a, H> = Vec<(usize, &'a mut [H])>;
+
 /// A contact overlapping by more than this fraction of the smaller radius is a blow-up.
 const OVERLAP_LIMIT: f64 = 0.5;
 
@@ -280,22 +315,33 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         config: SimulationConfig,
         choice: &ContactChoice,
         materials: MaterialTable,
-        particles: Particles,
+        mut particles: Particles,
         walls: WallSet,
     ) -> Result<Self, DemError> {
+        particles.shrink_to_fit();
         let dt = config.time_step;
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(DemError::InvalidParameter(format!("time step must be positive, got {dt}")));
+            return Err(DemError::InvalidParameter(format!(
+                "time step must be positive, got {dt}"
+            )));
         }
         if !config.gravity.iter().all(|g| g.is_finite()) {
             return Err(DemError::InvalidParameter("gravity must be finite".into()));
         }
         for (i, &r) in particles.radius.iter().enumerate() {
             if !(r.is_finite() && r > 0.0) {
-                return Err(DemError::InvalidParameter(format!("particle {i}: radius must be positive, got {r}")));
+                return Err(DemError::InvalidParameter(format!(
+                    "particle {i}: radius must be positive, got {r}"
+                )));
             }
-            if !particles.position[i].iter().chain(particles.velocity[i].iter()).all(|v| v.is_finite()) {
-                return Err(DemError::InvalidParameter(format!("particle {i}: position and velocity must be finite")));
+            if !particles.position[i]
+                .iter()
+                .chain(particles.velocity[i].iter())
+                .all(|v| v.is_finite())
+            {
+                return Err(DemError::InvalidParameter(format!(
+                    "particle {i}: position and velocity must be finite"
+                )));
             }
         }
         let mut used: Vec<MaterialId> = particles.material.clone();
@@ -304,7 +350,10 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         used.dedup();
         for &m in &used {
             if m.0 as usize >= materials.len() {
-                return Err(DemError::InvalidParameter(format!("material index {} is not defined", m.0)));
+                return Err(DemError::InvalidParameter(format!(
+                    "material index {} is not defined",
+                    m.0
+                )));
             }
         }
         materials.validate(&used)?;
@@ -317,7 +366,11 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                 (0..materials.len())
                     .map(|pm| {
                         let p = materials.material(MaterialId(pm as u16));
-                        let (cn, cs) = if w.material.rigid { (0.0, 0.0) } else { (wm.normal_compliance(), wm.shear_compliance()) };
+                        let (cn, cs) = if w.material.rigid {
+                            (0.0, 0.0)
+                        } else {
+                            (wm.normal_compliance(), wm.shear_compliance())
+                        };
                         match materials.pair(MaterialId(pm as u16), w.material.material) {
                             Some(pp) => PairCoefficients::new(
                                 p.normal_compliance() + cn,
@@ -335,7 +388,9 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
         let skin = config.skin.unwrap_or(0.4 * r_max);
         if !(skin.is_finite() && skin > 0.0) {
-            return Err(DemError::InvalidParameter(format!("skin must be positive, got {skin}")));
+            return Err(DemError::InvalidParameter(format!(
+                "skin must be positive, got {skin}"
+            )));
         }
         let critical_dt = particles
             .radius
@@ -386,16 +441,24 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
             let f = engine.acc_force[k] + engine.gravity * engine.particles.mass(k);
             engine.particles.force[k] = f;
             engine.particles.torque[k] = engine.acc_torque[k];
+            engine.acc_force[k] = V3::zeros();
+            engine.acc_torque[k] = V3::zeros();
         }
         Ok(engine)
     }
 
     fn max_speed(&self) -> f64 {
-        self.particles.velocity.par_iter().map(|v| v.norm_squared()).reduce(|| 0.0, f64::max).sqrt()
+        self.particles
+            .velocity
+            .par_iter()
+            .map(|v| v.norm_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
     }
 
     fn rebuild(&mut self) {
-        self.list.rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
+        self.list
+            .rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
         for (s, c) in self.wall_scratch.iter_mut().zip(&self.wall_candidates) {
             s.clear();
             s.resize(c.particle.len(), None);
@@ -423,10 +486,13 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                 *x += dt * (*v + h * a);
                 *v += dt * a;
                 *w += dt * (2.5 * im / (r * r)) * t;
-                (v.norm_squared(), (*x - x0).norm_squared())
+                (
+                    v.norm_squared(),
+                    NeighborList::<T::History>::displacement(x, x0),
+                )
             })
             .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
-            .pipe(|(v2, d2)| (v2.sqrt(), d2.sqrt()))
+            .pipe(|(v2, d)| (v2.sqrt(), d))
     }
 
     /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers.
@@ -444,7 +510,10 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
 
     fn unstable(&self, i: usize, j: Option<usize>, overlap: f64, reason: &str) -> DemError {
         let contact = match j {
-            Some(j) => format!("with particle {} at overlap {overlap:e} m", self.particles.id[j]),
+            Some(j) => format!(
+                "with particle {} at overlap {overlap:e} m",
+                self.particles.id[j]
+            ),
             None if overlap > 0.0 => format!("with a wall at overlap {overlap:e} m"),
             None => "none".into(),
         };
@@ -460,17 +529,27 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
     fn pair_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
         let dt = self.dt;
         let reach = self.reach;
-        let EngineImpl { normal, tangential, pairs, particles: p, list, acc_force, acc_torque, .. } = self;
+        let EngineImpl {
+            normal,
+            tangential,
+            pairs,
+            particles: p,
+            list,
+            acc_force,
+            acc_torque,
+            ..
+        } = self;
         let (normal, tangential, pairs) = (&*normal, &*tangential, &*pairs);
-        acc_force.par_iter_mut().with_min_len(4096).for_each(|f| *f = V3::zeros());
-        acc_torque.par_iter_mut().with_min_len(4096).for_each(|t| *t = V3::zeros());
         let slab = &list.slab_start;
         let ns = slab.len() - 1;
         let row_start = &list.row_start;
         let partner = &list.partner;
-        let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s as usize] as usize).collect();
+        let hist_cuts: Vec<usize> = slab
+            .iter()
+            .map(|&s| row_start[s as usize] as usize)
+            .collect();
         let hist_slabs = split_mut(&mut list.history[..], &hist_cuts);
-        let mut by_color: [Vec<(usize, &mut [T::History])>; 2] = [Vec::new(), Vec::new()];
+        let mut by_color: [SlabHistories<T::History>; 2] = [Vec::new(), Vec::new()];
         for (k, h) in hist_slabs.into_iter().enumerate() {
             by_color[k % 2].push((k, h));
         }
@@ -495,8 +574,14 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                     let mut e = ContactEnergy::default();
                     let mut bad: Option<Blowup> = None;
                     for i in base..slab[k + 1] as usize {
-                        let (xi, vi, wi, ri, imi, mi) =
-                            (p.position[i], p.velocity[i], p.angular_velocity[i], p.radius[i], p.inverse_mass[i], p.material[i].0);
+                        let (xi, vi, wi, ri, imi, mi) = (
+                            p.position[i],
+                            p.velocity[i],
+                            p.angular_velocity[i],
+                            p.radius[i],
+                            p.inverse_mass[i],
+                            p.material[i].0,
+                        );
                         let (mut fi, mut ti) = (V3::zeros(), V3::zeros());
                         for kp in row_start[i] as usize..row_start[i + 1] as usize {
                             let j = partner[kp] as usize;
@@ -513,11 +598,13 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                             }
                             let dist = dist2.sqrt();
                             let overlap = sum_r - dist;
-                            let n = d / dist;
+                            let n = d * (1.0 / dist);
                             let ci = -(ri - 0.5 * overlap) * n;
                             let cj = (rj - 0.5 * overlap) * n;
                             let imj = p.inverse_mass[j];
-                            let vrel = vi + wi.cross(&ci) - p.velocity[j] - p.angular_velocity[j].cross(&cj);
+                            let vrel = vi + wi.cross(&ci)
+                                - p.velocity[j]
+                                - p.angular_velocity[j].cross(&cj);
                             let kin = Kinematics {
                                 overlap,
                                 normal: n,
@@ -526,7 +613,9 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                                 m_eff: 1.0 / (imi + imj),
                             };
                             let c = pairs.get(mi, p.material[j].0);
-                            if let Some(out) = resolve(normal, tangential, c, &kin, h, dt, dt_history) {
+                            if let Some(out) =
+                                resolve(normal, tangential, c, &kin, h, dt, dt_history)
+                            {
                                 let force = out.normal * n + out.tangential;
                                 fi += force;
                                 f[j - base] -= force;
@@ -536,7 +625,11 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                                 }
                                 e += out.energy;
                                 if overlap > OVERLAP_LIMIT * ri.min(rj) && bad.is_none() {
-                                    bad = Some(Blowup { i, j: Some(j), overlap });
+                                    bad = Some(Blowup {
+                                        i,
+                                        j: Some(j),
+                                        overlap,
+                                    });
                                 }
                             }
                         }
@@ -559,7 +652,17 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         let h = 0.5 * dt;
         let reach = self.reach;
         let EngineImpl {
-            normal, tangential, wall_coeffs, particles: p, walls, wall_candidates, wall_scratch, acc_force, acc_torque, wall_work, ..
+            normal,
+            tangential,
+            wall_coeffs,
+            particles: p,
+            walls,
+            wall_candidates,
+            wall_scratch,
+            acc_force,
+            acc_torque,
+            wall_work,
+            ..
         } = self;
         let (normal, tangential) = (&*normal, &*tangential);
         let mut energy = ContactEnergy::default();
@@ -595,10 +698,24 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                         r_eff: r,
                         m_eff: 1.0 / p.inverse_mass[i],
                     };
-                    if let Some(c) = resolve(normal, tangential, &coeffs[p.material[i].0 as usize], &kin, hist, dt, dt_history) {
+                    if let Some(c) = resolve(
+                        normal,
+                        tangential,
+                        &coeffs[p.material[i].0 as usize],
+                        &kin,
+                        hist,
+                        dt,
+                        dt_history,
+                    ) {
                         let force = c.normal * n + c.tangential;
                         let torque = ci.cross(&c.tangential);
-                        *out = Some((force, torque, c.normal, c.energy, force.dot(&vw) * dt_history));
+                        *out = Some((
+                            force,
+                            torque,
+                            c.normal,
+                            c.energy,
+                            force.dot(&vw) * dt_history,
+                        ));
                     }
                 });
             let mut wall_force = V3::zeros();
@@ -614,7 +731,11 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                     *wall_work += work;
                     let overlap = p.radius[i] - shape.distance(&p.position[i]).0;
                     if overlap > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
-                        blowup = Some(Blowup { i, j: None, overlap });
+                        blowup = Some(Blowup {
+                            i,
+                            j: None,
+                            overlap,
+                        });
                     }
                 }
             }
@@ -628,8 +749,8 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         (energy, blowup)
     }
 
-    /// v ← v + Δt/2 (a_new − a_old), ω likewise; F, τ ← new values. Returns the first particle
-    /// whose state is not finite.
+    /// v ← v + Δt/2 (a_new − a_old), ω likewise; F, τ ← new values; the accumulators are left
+    /// zeroed for the next evaluation. Returns the first particle whose state is not finite.
     fn correct(&mut self) -> Option<usize> {
         let h = 0.5 * self.dt;
         let g = self.gravity;
@@ -639,18 +760,20 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
             .zip(p.angular_velocity.par_iter_mut())
             .zip(p.force.par_iter_mut())
             .zip(p.torque.par_iter_mut())
-            .zip(self.acc_force.par_iter())
-            .zip(self.acc_torque.par_iter())
+            .zip(self.acc_force.par_iter_mut())
+            .zip(self.acc_torque.par_iter_mut())
             .zip(p.inverse_mass.par_iter())
             .zip(p.radius.par_iter())
             .with_min_len(1024)
             .enumerate()
             .filter_map(|(k, (((((((v, w), f), t), fa), ta), &im), &r))| {
-                let f_new = fa + g / im;
+                let f_new = *fa + g / im;
                 *v += h * im * (f_new - *f);
-                *w += h * (2.5 * im / (r * r)) * (ta - *t);
+                *w += h * (2.5 * im / (r * r)) * (*ta - *t);
                 *f = f_new;
                 *t = *ta;
+                *fa = V3::zeros();
+                *ta = V3::zeros();
                 (!(v.iter().chain(w.iter()).all(|c| c.is_finite()))).then_some(k)
             })
             .min()
@@ -682,7 +805,11 @@ impl<N: NormalModel, T: TangentialModel> Engine for EngineImpl<N, T> {
                     i,
                     None,
                     0.0,
-                    &format!("it moves {:e} m per step, more than half the skin {:e} m", v_max * self.dt, self.list.skin),
+                    &format!(
+                        "it moves {:e} m per step, more than half the skin {:e} m",
+                        v_max * self.dt,
+                        self.list.skin
+                    ),
                 ));
             }
         }

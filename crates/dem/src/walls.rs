@@ -56,7 +56,11 @@ impl WallShape {
                 let rel = x - c.axis_point;
                 let radial = rel - c.axis * rel.dot(&c.axis);
                 let rho = radial.norm();
-                let n = if rho > 0.0 { -radial / rho } else { Vector3::zeros() };
+                let n = if rho > 0.0 {
+                    -radial / rho
+                } else {
+                    Vector3::zeros()
+                };
                 (c.radius - rho, n)
             }
         }

@@ -11,7 +11,11 @@ use tephra_dem::prelude::*;
 fn cloud_sim(e: f64, mu: f64, dt: f64, spin: f64) -> Simulation {
     let mat = single_material(1e8, 0.25, 2500.0, e, mu);
     let p = cloud(&mat, 5, 1e-3, 2.05e-3, 1.0, spin, 42);
-    let cfg = SimulationConfig { time_step: dt, gravity: Vector3::zeros(), skin: Some(4e-4) };
+    let cfg = SimulationConfig {
+        time_step: dt,
+        gravity: Vector3::zeros(),
+        skin: Some(4e-4),
+    };
     Simulation::build(cfg, ContactChoice::default(), mat, p, WallSet::default()).unwrap()
 }
 
@@ -67,11 +71,17 @@ fn frictional_cloud_conserves_momenta() {
     let (p0, l0, ps, ls) = momenta(&sim);
     sim.run_steps(2000).unwrap();
     let en = sim.energy();
-    assert!(en.dissipated_friction > 0.0 && en.dissipated_damping > 0.0, "the cloud must collide");
+    assert!(
+        en.dissipated_friction > 0.0 && en.dissipated_damping > 0.0,
+        "the cloud must collide"
+    );
     let (p1, l1, _, _) = momenta(&sim);
     let dp = (p1 - p0).norm() / ps;
     let dl = (l1 - l0).norm() / ls;
-    println!("relative change: linear {dp:.2e}, angular {dl:.2e}; dissipated {:.3e} J", en.dissipated_friction + en.dissipated_damping);
+    println!(
+        "relative change: linear {dp:.2e}, angular {dl:.2e}; dissipated {:.3e} J",
+        en.dissipated_friction + en.dissipated_damping
+    );
     assert!(dp < 1e-12, "linear momentum {dp}");
     assert!(dl < 1e-12, "angular momentum {dl}");
 }

@@ -42,7 +42,10 @@ fn measure(mut sim: Simulation, overlap: impl Fn(&Simulation) -> f64, dt: f64) -
 }
 
 fn elastic() -> ContactChoice {
-    ContactChoice { tangential: TangentialChoice::None, ..Default::default() }
+    ContactChoice {
+        tangential: TangentialChoice::None,
+        ..Default::default()
+    }
 }
 
 fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
@@ -53,9 +56,25 @@ fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
     let (_, _, tc) = hertz_elastic(y, r / 2.0, m / 2.0, 20.0);
     let dt = tc / 2000.0;
     let mut p = Particles::default();
-    p.push(Vector3::new(-r - 1e-5, 0.0, 0.0), Vector3::new(10.0, 0.0, 0.0), r, MaterialId(0), &mat);
-    p.push(Vector3::new(r + 1e-5, 0.0, 0.0), Vector3::new(-10.0, 0.0, 0.0), r, MaterialId(0), &mat);
-    let cfg = SimulationConfig { time_step: dt, gravity: Vector3::zeros(), skin: None };
+    p.push(
+        Vector3::new(-r - 1e-5, 0.0, 0.0),
+        Vector3::new(10.0, 0.0, 0.0),
+        r,
+        MaterialId(0),
+        &mat,
+    );
+    p.push(
+        Vector3::new(r + 1e-5, 0.0, 0.0),
+        Vector3::new(-10.0, 0.0, 0.0),
+        r,
+        MaterialId(0),
+        &mat,
+    );
+    let cfg = SimulationConfig {
+        time_step: dt,
+        gravity: Vector3::zeros(),
+        skin: None,
+    };
     let sim = Simulation::build(cfg, elastic(), mat, p, WallSet::default()).unwrap();
     let got = measure(
         sim,
@@ -67,11 +86,30 @@ fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
     );
     let (f, d, t) = expected;
     let rel = |a: f64, b: f64| (a - b).abs() / b;
-    println!("F {:.5e} vs {f:e}, δ {:.5e} vs {d:e}, t_c {:.5e} vs {t:e}", got.peak_force, got.max_overlap, got.contact_time);
-    assert!(rel(got.peak_force, f) < 0.01, "peak force {} vs {f}", got.peak_force);
-    assert!(rel(got.max_overlap, d) < 0.01, "max overlap {} vs {d}", got.max_overlap);
-    assert!(rel(got.contact_time, t) < 0.01, "contact time {} vs {t}", got.contact_time);
-    assert!(rel(got.rebound, 10.0) < 1e-4, "rebound speed {}", got.rebound);
+    println!(
+        "F {:.5e} vs {f:e}, δ {:.5e} vs {d:e}, t_c {:.5e} vs {t:e}",
+        got.peak_force, got.max_overlap, got.contact_time
+    );
+    assert!(
+        rel(got.peak_force, f) < 0.01,
+        "peak force {} vs {f}",
+        got.peak_force
+    );
+    assert!(
+        rel(got.max_overlap, d) < 0.01,
+        "max overlap {} vs {d}",
+        got.max_overlap
+    );
+    assert!(
+        rel(got.contact_time, t) < 0.01,
+        "contact time {} vs {t}",
+        got.contact_time
+    );
+    assert!(
+        rel(got.rebound, 10.0) < 1e-4,
+        "rebound speed {}",
+        got.rebound
+    );
 }
 
 /// Test 1, glass: 10.70 kN, 274.1 µm, 40.3 µs (physics.md §7b).
@@ -97,15 +135,40 @@ fn chung_ooi_test2_rigid_plane() {
     let (_, _, tc) = hertz_elastic(y, r, m, 0.2);
     let dt = tc / 2000.0;
     let mut p = Particles::default();
-    p.push(Vector3::new(0.0, 0.0, r + 1e-6), Vector3::new(0.0, 0.0, -0.2), r, MaterialId(0), &mat);
+    p.push(
+        Vector3::new(0.0, 0.0, r + 1e-6),
+        Vector3::new(0.0, 0.0, -0.2),
+        r,
+        MaterialId(0),
+        &mat,
+    );
     let mut walls = WallSet::default();
     walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, true));
-    let cfg = SimulationConfig { time_step: dt, gravity: Vector3::zeros(), skin: None };
+    let cfg = SimulationConfig {
+        time_step: dt,
+        gravity: Vector3::zeros(),
+        skin: None,
+    };
     let sim = Simulation::build(cfg, elastic(), mat, p, walls).unwrap();
     let got = measure(sim, |s| r - s.particles().position[0].z, dt);
     let rel = |a: f64, b: f64| (a - b).abs() / b;
-    println!("F {:.5e}, δ {:.5e}, t_c {:.5e}", got.peak_force, got.max_overlap, got.contact_time);
-    assert!(rel(got.peak_force, 11.37e3) < 0.01, "peak force {}", got.peak_force);
-    assert!(rel(got.max_overlap, 49.7e-6) < 0.01, "max overlap {}", got.max_overlap);
-    assert!(rel(got.contact_time, 0.732e-3) < 0.01, "contact time {}", got.contact_time);
+    println!(
+        "F {:.5e}, δ {:.5e}, t_c {:.5e}",
+        got.peak_force, got.max_overlap, got.contact_time
+    );
+    assert!(
+        rel(got.peak_force, 11.37e3) < 0.01,
+        "peak force {}",
+        got.peak_force
+    );
+    assert!(
+        rel(got.max_overlap, 49.7e-6) < 0.01,
+        "max overlap {}",
+        got.max_overlap
+    );
+    assert!(
+        rel(got.contact_time, 0.732e-3) < 0.01,
+        "contact time {}",
+        got.contact_time
+    );
 }

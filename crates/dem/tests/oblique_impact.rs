@@ -18,15 +18,33 @@ fn gross_sliding_rebound() {
             Material::new(70e9, 0.33, 2700.0).unwrap(),
         ]);
         for (a, b) in [(0, 0), (0, 1), (1, 1)] {
-            mat.set_pair(MaterialId(a), MaterialId(b), PairProperties { restitution: e, friction: mu }).unwrap();
+            mat.set_pair(
+                MaterialId(a),
+                MaterialId(b),
+                PairProperties {
+                    restitution: e,
+                    friction: mu,
+                },
+            )
+            .unwrap();
         }
         let (vn, vt) = (v * theta.cos(), v * theta.sin());
         let mut p = Particles::default();
-        p.push(Vector3::new(0.0, 0.0, r + 1e-6), Vector3::new(vt, 0.0, -vn), r, MaterialId(0), &mat);
+        p.push(
+            Vector3::new(0.0, 0.0, r + 1e-6),
+            Vector3::new(vt, 0.0, -vn),
+            r,
+            MaterialId(0),
+            &mat,
+        );
         let mut walls = WallSet::default();
         walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 1, false));
         // contact time ≈ 10 µs at these values; Δt = 1e-8 s resolves it by ~1000 steps
-        let cfg = SimulationConfig { time_step: 1e-8, gravity: Vector3::zeros(), skin: Some(1e-4) };
+        let cfg = SimulationConfig {
+            time_step: 1e-8,
+            gravity: Vector3::zeros(),
+            skin: Some(1e-4),
+        };
         let mut sim = Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap();
         let mut touched = false;
         for _ in 0..100_000 {
@@ -47,7 +65,13 @@ fn gross_sliding_rebound() {
         println!(
             "θ = {theta_deg}°: e {e_real:.5}, v_t'/v_t {vt_ratio:.5} (expected {vt_expected:.5}), ω {spin:.2} (expected {spin_expected:.2}) rad/s"
         );
-        assert!((vt_ratio - vt_expected).abs() / vt_expected < 0.02, "θ = {theta_deg}: {vt_ratio} vs {vt_expected}");
-        assert!((spin - spin_expected).abs() / spin_expected < 0.02, "θ = {theta_deg}: {spin} vs {spin_expected}");
+        assert!(
+            (vt_ratio - vt_expected).abs() / vt_expected < 0.02,
+            "θ = {theta_deg}: {vt_ratio} vs {vt_expected}"
+        );
+        assert!(
+            (spin - spin_expected).abs() / spin_expected < 0.02,
+            "θ = {theta_deg}: {spin} vs {spin_expected}"
+        );
     }
 }

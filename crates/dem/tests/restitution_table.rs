@@ -37,16 +37,41 @@ fn realized(e_in: f64, choice: ContactChoice, setup: Setup, steps_per_tc: f64) -
     let mut walls = WallSet::default();
     match setup {
         Setup::Pair => {
-            p.push(Vector3::new(0.0, 0.0, -R - gap / 2.0), Vector3::new(0.0, 0.0, 0.5 * v), R, MaterialId(0), &mat);
-            p.push(Vector3::new(0.0, 0.0, R + gap / 2.0), Vector3::new(0.0, 0.0, -0.5 * v), R, MaterialId(0), &mat);
+            p.push(
+                Vector3::new(0.0, 0.0, -R - gap / 2.0),
+                Vector3::new(0.0, 0.0, 0.5 * v),
+                R,
+                MaterialId(0),
+                &mat,
+            );
+            p.push(
+                Vector3::new(0.0, 0.0, R + gap / 2.0),
+                Vector3::new(0.0, 0.0, -0.5 * v),
+                R,
+                MaterialId(0),
+                &mat,
+            );
         }
         Setup::Wall => {
-            p.push(Vector3::new(0.0, 0.0, R + gap), Vector3::new(0.0, 0.0, -v), R, MaterialId(0), &mat);
+            p.push(
+                Vector3::new(0.0, 0.0, R + gap),
+                Vector3::new(0.0, 0.0, -v),
+                R,
+                MaterialId(0),
+                &mat,
+            );
             walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
         }
     }
-    let cfg = SimulationConfig { time_step: dt, gravity: Vector3::zeros(), skin: Some(0.2 * R) };
-    let choice = ContactChoice { tangential: TangentialChoice::None, ..choice };
+    let cfg = SimulationConfig {
+        time_step: dt,
+        gravity: Vector3::zeros(),
+        skin: Some(0.2 * R),
+    };
+    let choice = ContactChoice {
+        tangential: TangentialChoice::None,
+        ..choice
+    };
     let mut sim = Simulation::build(cfg, choice, mat, p, walls).unwrap();
     let normal_speed = |s: &Simulation| {
         let p = s.particles();
@@ -83,9 +108,15 @@ fn check(choice: ContactChoice, label: &str) {
                 let err = got - e;
                 println!("{label} {setup:?} t_c/{steps} e_in {e} e_out {got:.6} error {err:+.2e}");
                 if e < 0.1 {
-                    assert!(err.abs() <= 1e-3, "{label} {setup:?} t_c/{steps}: e_in {e} e_out {got}");
+                    assert!(
+                        err.abs() <= 1e-3,
+                        "{label} {setup:?} t_c/{steps}: e_in {e} e_out {got}"
+                    );
                 } else {
-                    assert!(err.abs() <= 0.01 * e, "{label} {setup:?} t_c/{steps}: e_in {e} e_out {got}");
+                    assert!(
+                        err.abs() <= 0.01 * e,
+                        "{label} {setup:?} t_c/{steps}: e_in {e} e_out {got}"
+                    );
                 }
             }
         }
@@ -101,22 +132,44 @@ fn hertz_returns_input_restitution() {
 fn hooke_returns_input_restitution() {
     // characteristic velocity = the impact speed of each case (pair 2 m/s, wall 1 m/s), as
     // LIGGGHTS' driver sets it; the restitution of Hooke does not depend on it.
-    let choice = ContactChoice { normal: NormalChoice::Hooke { characteristic_velocity: 1.0 }, ..Default::default() };
+    let choice = ContactChoice {
+        normal: NormalChoice::Hooke {
+            characteristic_velocity: 1.0,
+        },
+        ..Default::default()
+    };
     check(choice, "hooke");
 }
 
 #[test]
 fn hertz_without_attraction_returns_input_restitution() {
-    check(ContactChoice { no_attraction: true, ..Default::default() }, "hertz-no-attraction");
+    check(
+        ContactChoice {
+            no_attraction: true,
+            ..Default::default()
+        },
+        "hertz-no-attraction",
+    );
 }
 
 /// LIGGGHTS 3.8, pair, E = 7e10, v_rel = 2, Δt = t_c/1000 (`convergence.csv`).
 #[test]
 fn hertz_agrees_with_liggghts_at_fine_step() {
-    let liggghts = [(0.06, 0.059777), (0.1, 0.099753), (0.3, 0.299789), (0.5, 0.499933), (0.7, 0.699958), (0.9, 0.900005), (0.99, 0.990001)];
+    let liggghts = [
+        (0.06, 0.059777),
+        (0.1, 0.099753),
+        (0.3, 0.299789),
+        (0.5, 0.499933),
+        (0.7, 0.699958),
+        (0.9, 0.900005),
+        (0.99, 0.990001),
+    ];
     for (e, reference) in liggghts {
         let got = realized(e, ContactChoice::default(), Setup::Pair, 1000.0);
         println!("e_in {e}: tephra {got:.6}, LIGGGHTS {reference}");
-        assert!((got - reference).abs() < 1e-3, "e_in {e}: tephra {got}, LIGGGHTS {reference}");
+        assert!(
+            (got - reference).abs() < 1e-3,
+            "e_in {e}: tephra {got}, LIGGGHTS {reference}"
+        );
     }
 }

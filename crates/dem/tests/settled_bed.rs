@@ -13,10 +13,37 @@ const L: f64 = 0.02;
 
 fn bed() -> Simulation {
     // material 0: particles; 1: side walls (no friction with particles)
-    let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap(), Material::new(1e7, 0.3, 2500.0).unwrap()]);
-    mat.set_pair(MaterialId(0), MaterialId(0), PairProperties { restitution: 0.5, friction: 0.5 }).unwrap();
-    mat.set_pair(MaterialId(0), MaterialId(1), PairProperties { restitution: 0.5, friction: 0.0 }).unwrap();
-    mat.set_pair(MaterialId(1), MaterialId(1), PairProperties { restitution: 0.5, friction: 0.0 }).unwrap();
+    let mut mat = MaterialTable::new(vec![
+        Material::new(1e7, 0.3, 2500.0).unwrap(),
+        Material::new(1e7, 0.3, 2500.0).unwrap(),
+    ]);
+    mat.set_pair(
+        MaterialId(0),
+        MaterialId(0),
+        PairProperties {
+            restitution: 0.5,
+            friction: 0.5,
+        },
+    )
+    .unwrap();
+    mat.set_pair(
+        MaterialId(0),
+        MaterialId(1),
+        PairProperties {
+            restitution: 0.5,
+            friction: 0.0,
+        },
+    )
+    .unwrap();
+    mat.set_pair(
+        MaterialId(1),
+        MaterialId(1),
+        PairProperties {
+            restitution: 0.5,
+            friction: 0.0,
+        },
+    )
+    .unwrap();
     let mut rng = Rng(7);
     let mut p = Particles::default();
     let r = 1e-3;
@@ -24,7 +51,11 @@ fn bed() -> Simulation {
         for b in 0..8 {
             for c in 0..5 {
                 let jitter = Vector3::new(rng.next() - 0.5, rng.next() - 0.5, 0.0) * 4e-4;
-                let x = Vector3::new(1.3e-3 + a as f64 * 2.35e-3, 1.3e-3 + b as f64 * 2.35e-3, 1.2e-3 + c as f64 * 2.3e-3) + jitter;
+                let x = Vector3::new(
+                    1.3e-3 + a as f64 * 2.35e-3,
+                    1.3e-3 + b as f64 * 2.35e-3,
+                    1.2e-3 + c as f64 * 2.3e-3,
+                ) + jitter;
                 p.push(x, Vector3::zeros(), r, MaterialId(0), &mat);
             }
         }
@@ -36,7 +67,11 @@ fn bed() -> Simulation {
     walls.push(plane("y0", [0.0; 3], [0.0, 1.0, 0.0], 1, false));
     walls.push(plane("y1", [0.0, L, 0.0], [0.0, -1.0, 0.0], 1, false));
     // Rayleigh time of r = 1 mm is 8.7e-5 s; Δt = 0.2 T_R
-    let cfg = SimulationConfig { time_step: 1.7e-5, gravity: Vector3::new(0.0, 0.0, -9.81), skin: Some(4e-4) };
+    let cfg = SimulationConfig {
+        time_step: 1.7e-5,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        skin: Some(4e-4),
+    };
     Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap()
 }
 
@@ -49,7 +84,9 @@ fn momentum(sim: &Simulation) -> Vector3<f64> {
 fn floor_carries_the_weight_and_impulses_balance_momentum() {
     let mut sim = bed();
     let p0 = momentum(&sim);
-    let weight: f64 = (0..sim.particles().len()).map(|k| sim.particles().mass(k) * 9.81).sum();
+    let weight: f64 = (0..sim.particles().len())
+        .map(|k| sim.particles().mass(k) * 9.81)
+        .sum();
     sim.run_steps(30_000).unwrap(); // 0.51 s: falls 2 mm and settles
     let floor0 = sim.walls().walls[0].normal_impulse;
     let t0 = sim.time();
@@ -57,24 +94,35 @@ fn floor_carries_the_weight_and_impulses_balance_momentum() {
     let window = sim.time() - t0;
     let floor_force = (sim.walls().walls[0].normal_impulse - floor0) / window;
     let ke = sim.energy().kinetic_translational;
-    println!("floor force {floor_force:.6} N, weight {weight:.6} N, ratio {:.6}, KE {ke:.3e} J", floor_force / weight);
+    println!(
+        "floor force {floor_force:.6} N, weight {weight:.6} N, ratio {:.6}, KE {ke:.3e} J",
+        floor_force / weight
+    );
     assert!(ke < 1e-9 * weight * L, "bed not at rest: KE {ke}");
     assert!((floor_force - weight).abs() / weight < 1e-3);
 
-    let total_mass: f64 = (0..sim.particles().len()).map(|k| sim.particles().mass(k)).sum();
+    let total_mass: f64 = (0..sim.particles().len())
+        .map(|k| sim.particles().mass(k))
+        .sum();
     let gravity_impulse = Vector3::new(0.0, 0.0, -9.81) * total_mass * sim.time();
     let wall_impulse: Vector3<f64> = sim.walls().walls.iter().map(|w| w.impulse).sum();
     let dp = momentum(&sim) - p0;
     // momentum given to the particles by the walls = −(impulse on the walls)
     let residual = (dp - gravity_impulse + wall_impulse).norm() / gravity_impulse.norm();
-    println!("momentum balance residual {residual:.2e}, rebuilds {}", sim.neighbor_builds());
+    println!(
+        "momentum balance residual {residual:.2e}, rebuilds {}",
+        sim.neighbor_builds()
+    );
     assert!(residual < 1e-9, "{residual}");
 }
 
 #[test]
 fn bitwise_identical_with_one_and_two_threads() {
     let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let mut sim = bed();
             sim.run_steps(3_000).unwrap();
@@ -84,7 +132,10 @@ fn bitwise_identical_with_one_and_two_threads() {
                     let x = p.position[k];
                     let v = p.velocity[k];
                     let w = p.angular_velocity[k];
-                    (p.id[k], [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z].map(f64::to_bits))
+                    (
+                        p.id[k],
+                        [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z].map(f64::to_bits),
+                    )
                 })
                 .collect();
             state.sort_by_key(|s| s.0);

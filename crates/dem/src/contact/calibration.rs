@@ -56,7 +56,10 @@ pub fn ode_restitution(law: OdeLaw, zeta: f64, clamped: bool, h_max: f64) -> f64
         let (k2d, k2v) = (u + 0.5 * h * k1v, acc(d + 0.5 * h * k1d, u + 0.5 * h * k1v));
         let (k3d, k3v) = (u + 0.5 * h * k2v, acc(d + 0.5 * h * k2d, u + 0.5 * h * k2v));
         let (k4d, k4v) = (u + h * k3v, acc(d + h * k3d, u + h * k3v));
-        (d + h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d), u + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
+        (
+            d + h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d),
+            u + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+        )
     };
     let (mut d, mut u) = (0.0f64, 1.0f64);
     // geometrically graded steps from first touch, where δ^{1/4} is singular

@@ -17,8 +17,8 @@ pub mod tangential;
 pub use normal::{Hertz, Hooke, NormalModel, NormalResponse};
 pub use tangential::{Frictionless, MindlinHistory, TangentialModel, TangentialResponse};
 
-use crate::materials::{restitution_beta, MaterialTable};
 use crate::error::DemError;
+use crate::materials::{restitution_beta, MaterialTable};
 
 /// The normal sub-model chosen by a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -67,6 +67,8 @@ pub struct PairCoefficients {
     pub damping_ratio_normal: f64,
     /// Tangential damping ratio ζ_t = −β(e) [-].
     pub damping_ratio_tangential: f64,
+    /// √(4 G*/Y*) [-]: the ratio √(S_t/S_n) of the Hertz–Mindlin stiffnesses.
+    pub shear_ratio_root: f64,
     /// Coulomb friction coefficient μ [-].
     pub friction: f64,
 }
@@ -90,6 +92,7 @@ impl PairCoefficients {
         PairCoefficients {
             youngs_eff: 1.0 / normal_compliance,
             shear_eff: 1.0 / shear_compliance,
+            shear_ratio_root: (4.0 * normal_compliance / shear_compliance).sqrt(),
             damping_ratio_normal: zeta_n,
             damping_ratio_tangential: zeta,
             friction,
@@ -122,7 +125,10 @@ impl PairTable {
         let mut table = vec![PairCoefficients::default(); n * n];
         for a in 0..n {
             for b in 0..n {
-                let (ia, ib) = (crate::materials::MaterialId(a as u16), crate::materials::MaterialId(b as u16));
+                let (ia, ib) = (
+                    crate::materials::MaterialId(a as u16),
+                    crate::materials::MaterialId(b as u16),
+                );
                 if let Some(p) = materials.pair(ia, ib) {
                     let (ma, mb) = (materials.material(ia), materials.material(ib));
                     table[a * n + b] = PairCoefficients::new(

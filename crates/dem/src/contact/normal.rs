@@ -87,26 +87,33 @@ impl NormalModel for Hertz {
         dt: f64,
     ) -> Option<NormalResponse> {
         let w = window(overlap, u, dt)?;
-        let sqrt_r = r_eff.sqrt();
-        let stiff = 4.0 / 3.0 * c.youngs_eff * sqrt_r; // F_e = stiff δ^{3/2}
-        // γ_n = damp δ^{1/4}
-        let damp = 2.0 * SQRT_5_6 * c.damping_ratio_normal * (2.0 * c.youngs_eff * sqrt_r * m_eff).sqrt();
+        // With q = √(R* δ): F_e = (4/3) Y* q δ, k_t = 8 G* q and √(S_n m*) = √(2 Y* m*) √q;
+        // √(S_t m*) = √(S_n m*) √(4 G*/Y*), so three roots serve the whole law.
+        let sqrt_ym = (2.0 * c.youngs_eff * m_eff).sqrt();
         let mut r = NormalResponse::default();
+        // √(S_n m*) at the current overlap (zero if open)
+        let mut root_sn_m = 0.0;
         if overlap > 0.0 {
-            let sqrt_d = overlap.sqrt();
-            r.elastic_force = stiff * overlap * sqrt_d;
+            let q = (r_eff * overlap).sqrt();
+            root_sn_m = sqrt_ym * q.sqrt();
+            r.elastic_force = 4.0 / 3.0 * c.youngs_eff * q * overlap;
             r.elastic_energy = 0.4 * r.elastic_force * overlap;
-            r.tangential_stiffness = 8.0 * c.shear_eff * sqrt_r * sqrt_d;
+            r.tangential_stiffness = 8.0 * c.shear_eff * q;
             r.tangential_damping =
-                2.0 * SQRT_5_6 * c.damping_ratio_tangential * (r.tangential_stiffness * m_eff).sqrt();
+                2.0 * SQRT_5_6 * c.damping_ratio_tangential * root_sn_m * c.shear_ratio_root;
         }
         let force = match w {
-            Window::Closed => r.elastic_force + damp * overlap.sqrt().sqrt() * u,
+            Window::Closed => {
+                r.elastic_force + 2.0 * SQRT_5_6 * c.damping_ratio_normal * root_sn_m * u
+            }
             Window::Partial { hi } => {
+                // mean of K δ^{3/2} + D δ^{1/4} u over the closed part of the window
+                let sqrt_r = r_eff.sqrt();
+                let stiff = 4.0 / 3.0 * c.youngs_eff * sqrt_r;
+                let damp = 2.0 * SQRT_5_6 * c.damping_ratio_normal * sqrt_ym * sqrt_r.sqrt();
                 let sqrt_hi = hi.sqrt();
-                let elastic = stiff * hi * hi * sqrt_hi / (2.5 * u.abs() * dt);
-                let damping = damp * u.signum() * hi * sqrt_hi.sqrt() / (1.25 * dt);
-                elastic + damping
+                stiff * hi * hi * sqrt_hi / (2.5 * u.abs() * dt)
+                    + damp * u.signum() * hi * sqrt_hi.sqrt() / (1.25 * dt)
             }
         };
         r.force = clamp(force, self.no_attraction);
@@ -158,7 +165,9 @@ impl NormalModel for Hooke {
         }
         let force = match w {
             Window::Closed => r.elastic_force + gamma * u,
-            Window::Partial { hi } => k * hi * hi / (2.0 * u.abs() * dt) + gamma * u.signum() * hi / dt,
+            Window::Partial { hi } => {
+                k * hi * hi / (2.0 * u.abs() * dt) + gamma * u.signum() * hi / dt
+            }
         };
         r.force = clamp(force, self.no_attraction);
         Some(r)
@@ -175,6 +184,7 @@ mod tests {
             shear_eff: 1.0e10,
             damping_ratio_normal: 0.0,
             damping_ratio_tangential: 0.0,
+            shear_ratio_root: 1.0,
             friction: 0.0,
         }
     }
@@ -184,7 +194,9 @@ mod tests {
     fn hertz_point_force_matches_formula() {
         let c = coeffs();
         let d = 1e-6;
-        let r = Hertz::default().response(&c, d, 0.0, 1.25e-3, 1e-4, 1e-9).unwrap();
+        let r = Hertz::default()
+            .response(&c, d, 0.0, 1.25e-3, 1e-4, 1e-9)
+            .unwrap();
         let expected = 4.0 / 3.0 * c.youngs_eff * (1.25e-3f64).sqrt() * d.powf(1.5);
         assert!((r.force - expected).abs() / expected < 1e-14);
         assert!((r.tangential_stiffness - 8.0 * c.shear_eff * (1.25e-3 * d).sqrt()).abs() < 1e-3);
@@ -197,7 +209,9 @@ mod tests {
         let c = coeffs();
         let (u, dt) = (1.0, 1e-7);
         let overlap = 0.2 * u * dt; // closed from s = -0.2 dt to +0.5 dt
-        let r = Hertz::default().response(&c, overlap, u, 1e-3, 1e-4, dt).unwrap();
+        let r = Hertz::default()
+            .response(&c, overlap, u, 1e-3, 1e-4, dt)
+            .unwrap();
         let stiff = 4.0 / 3.0 * c.youngs_eff * (1e-3f64).sqrt();
         // numeric mean by the midpoint rule over the closed part
         let n = 200_000;

@@ -84,15 +84,23 @@ impl TangentialModel for MindlinHistory {
         let stored_before = 0.5 * k_t * xi.norm_squared();
         xi += v_t * dt;
         let mut force = -k_t * xi - gamma_t * v_t;
-        let magnitude = force.norm();
-        if magnitude > limit {
-            force *= limit / magnitude;
-            xi = if k_t > 0.0 { -(force + gamma_t * v_t) / k_t } else { Vector3::zeros() };
+        let magnitude2 = force.norm_squared();
+        if magnitude2 > limit * limit {
+            force *= limit / magnitude2.sqrt();
+            xi = if k_t > 0.0 {
+                -(force + gamma_t * v_t) / k_t
+            } else {
+                Vector3::zeros()
+            };
         }
         let elastic_energy = 0.5 * k_t * xi.norm_squared();
         // work taken from the relative motion minus what the spring stored: damping plus slip
         let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
         *history = xi.into();
-        TangentialResponse { force, elastic_energy, dissipated }
+        TangentialResponse {
+            force,
+            elastic_energy,
+            dissipated,
+        }
     }
 }

@@ -4,9 +4,23 @@ use tephra_dem::prelude::*;
 use tephra_dem::walls::{Wall, WallShape};
 
 /// One material with one pair entry to itself.
-pub fn single_material(e_mod: f64, nu: f64, rho: f64, restitution: f64, friction: f64) -> MaterialTable {
+pub fn single_material(
+    e_mod: f64,
+    nu: f64,
+    rho: f64,
+    restitution: f64,
+    friction: f64,
+) -> MaterialTable {
     let mut t = MaterialTable::new(vec![Material::new(e_mod, nu, rho).unwrap()]);
-    t.set_pair(MaterialId(0), MaterialId(0), PairProperties { restitution, friction }).unwrap();
+    t.set_pair(
+        MaterialId(0),
+        MaterialId(0),
+        PairProperties {
+            restitution,
+            friction,
+        },
+    )
+    .unwrap();
     t
 }
 
@@ -19,7 +33,10 @@ pub fn plane(name: &str, point: [f64; 3], normal: [f64; 3], material: u16, rigid
             normal: Vector3::from(normal).normalize(),
             velocity: Vector3::zeros(),
         }),
-        WallMaterial { material: MaterialId(material), rigid },
+        WallMaterial {
+            material: MaterialId(material),
+            rigid,
+        },
     )
 }
 
@@ -47,16 +64,26 @@ impl Rng {
 
 /// A cubic lattice of `n³` spheres of radius `r` at spacing `s`, random velocities of
 /// magnitude up to `v` and random spins up to `w`.
-pub fn cloud(materials: &MaterialTable, n: usize, r: f64, s: f64, v: f64, w: f64, seed: u64) -> Particles {
+pub fn cloud(
+    materials: &MaterialTable,
+    n: usize,
+    r: f64,
+    s: f64,
+    v: f64,
+    w: f64,
+    seed: u64,
+) -> Particles {
     let mut rng = Rng(seed);
     let mut p = Particles::default();
     for a in 0..n {
         for b in 0..n {
             for c in 0..n {
                 let x = Vector3::new(a as f64, b as f64, c as f64) * s;
-                let vel = Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0 * v;
+                let vel =
+                    Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0 * v;
                 let id = p.push(x, vel, r, MaterialId(0), materials) as usize;
-                p.angular_velocity[id] = Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0 * w;
+                p.angular_velocity[id] =
+                    Vector3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0 * w;
             }
         }
     }

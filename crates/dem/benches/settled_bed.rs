@@ -1,0 +1,107 @@
+//! Throughput on the settled-bed benchmark of ../shared/bench/liggghts/bed (its README gives
+//! every parameter): spheres r = 2 mm, ρ = 2500, E = 1e7, ν = 0.3, e = 0.5, μ = 0.5, Hertz with
+//! history, five plane walls, Δt = 3.5e-5 s, skin 0.8 mm, 200 warm-up and 5000 timed steps, no
+//! output. Prints particle-steps per second and bytes per particle from peak RSS.
+//!
+//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps]`
+use std::time::Instant;
+use tephra_dem::contact::ContactChoice;
+use tephra_dem::prelude::*;
+use tephra_dem::walls::{Wall, WallShape};
+
+fn peak_rss_bytes() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|kb| kb.parse::<u64>().ok())
+        .map_or(0, |kb| kb * 1024)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let tag = args.first().map_or("N10k", String::as_str).to_string();
+    let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let steps: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5000);
+    let l = match tag.as_str() {
+        "N10k" => 0.1,
+        "N50k" => 0.225,
+        other => panic!("unknown bed {other} (N10k or N50k)"),
+    };
+    let dir =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/liggghts/bed");
+    let file = dir.join(format!("bed_{tag}.csv.gz"));
+    let rss_before = peak_rss_bytes();
+    let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));
+    let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
+    mat.set_pair(
+        MaterialId(0),
+        MaterialId(0),
+        PairProperties {
+            restitution: 0.5,
+            friction: 0.5,
+        },
+    )
+    .unwrap();
+    let mut particles = Particles::default();
+    for (x, &r) in table.position.iter().zip(&table.radius) {
+        particles.push(Vector3::from(*x), Vector3::zeros(), r, MaterialId(0), &mat);
+    }
+    drop(table);
+    let mut walls = WallSet::default();
+    let material = WallMaterial {
+        material: MaterialId(0),
+        rigid: false,
+    };
+    for (name, point, normal) in [
+        ("x0", [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ("x1", [l, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        ("y0", [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ("y1", [0.0, l, 0.0], [0.0, -1.0, 0.0]),
+        ("z0", [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+    ] {
+        let shape = WallShape::Plane(PlaneWall {
+            point: point.into(),
+            normal: normal.into(),
+            velocity: Vector3::zeros(),
+        });
+        walls.push(Wall::new(name, shape, material));
+    }
+    let n = particles.len();
+    let cfg = SimulationConfig {
+        time_step: 3.5e-5,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        skin: Some(0.0008),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = Simulation::build(cfg, ContactChoice::default(), mat, particles, walls).unwrap();
+        sim.run_steps(200).unwrap();
+        let ke0 = sim.energy().kinetic_translational;
+        let builds0 = sim.neighbor_builds();
+        let start = Instant::now();
+        sim.run_steps(steps).unwrap();
+        let secs = start.elapsed().as_secs_f64();
+        let peak = peak_rss_bytes();
+        let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
+        println!(
+            "bed {tag} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
+             pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_MiB {:.1} bytes/particle (peak - before load) {:.0} (peak/N) {:.0}",
+            n as f64 * steps as f64 / secs,
+            sim.pair_count() as f64 / n as f64,
+            sim.neighbor_builds() - builds0,
+            ke0,
+            sim.energy().kinetic_translational,
+            peak as f64 / 1048576.0,
+            (peak - rss_before) as f64 / n as f64,
+            peak as f64 / n as f64,
+        );
+    });
+}
