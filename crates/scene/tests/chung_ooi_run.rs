@@ -1,0 +1,96 @@
+//! The run loop on `examples/chung_ooi_test1.yaml` (physics.md §7, §7b test 1): it writes
+//! `.vtp` frames, a `.pvd` listing them, `energy.csv`, `walls.csv` and a `summary.json` with
+//! the required keys; with e = 1 each sphere rebounds at 10 m/s within 1 %.
+use std::path::Path;
+use tephra_scene::prelude::*;
+
+#[test]
+fn chung_ooi_test1_through_the_run_loop() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/chung_ooi_test1.yaml");
+    let scene = Scene::load(&file).unwrap();
+    let out = std::env::temp_dir().join(format!("tephra-scene-chung-ooi-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut fractions = Vec::new();
+    let mut rebound = Vec::new();
+    let summary = run(&scene, &out, &RunOptions { threads: Some(1) }, |p| {
+        fractions.push(p.fraction);
+        rebound = p
+            .simulation
+            .particles()
+            .velocity
+            .iter()
+            .map(|v| v.x)
+            .collect();
+    })
+    .unwrap();
+    assert_eq!(fractions.first(), Some(&0.0));
+    assert_eq!(fractions.last(), Some(&1.0));
+
+    // Rebound: the spheres swap velocities, ±10 m/s within 1 %.
+    let ids = &scene.particles.id;
+    assert_eq!(ids.len(), 2);
+    let mut speeds = rebound.clone();
+    speeds.sort_by(f64::total_cmp);
+    assert!(
+        (speeds[0] + 10.0).abs() < 0.1 && (speeds[1] - 10.0).abs() < 0.1,
+        "{rebound:?}"
+    );
+
+    // Frames: t = 0, every 1e-5 s, and the final time.
+    let frames: Vec<_> = (0..=10).map(|k| format!("particles_{k:06}.vtp")).collect();
+    for f in &frames {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
+    for f in &frames {
+        assert!(pvd.contains(f.as_str()), "{f} not in the .pvd");
+    }
+    let vtp = std::fs::read_to_string(out.join(&frames[0])).unwrap();
+    for field in [
+        "\"id\"",
+        "\"radius\"",
+        "\"velocity\"",
+        "\"angular_velocity\"",
+        "\"force\"",
+        "\"material\"",
+    ] {
+        assert!(vtp.contains(field), "{field} missing from the frame");
+    }
+    let energy = std::fs::read_to_string(out.join("energy.csv")).unwrap();
+    assert!(energy.starts_with("time,kinetic_translational,"));
+    assert_eq!(energy.lines().count(), 1 + frames.len());
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "status",
+        "steps",
+        "simulated_time",
+        "time_step",
+        "rayleigh_time",
+        "hertz_time",
+        "wall_clock_seconds",
+        "particle_count",
+        "particle_steps_per_second",
+        "neighbor_builds",
+        "threads",
+        "final_energy",
+        "energy_balance_relative_error",
+        "walls",
+        "warnings",
+    ] {
+        assert!(json.get(key).is_some(), "summary.json lacks `{key}`");
+    }
+    assert_eq!(json["status"], "ok");
+    assert_eq!(json["steps"], 1000);
+    assert_eq!(json["particle_count"], 2);
+    assert!(json["final_energy"]["total"].is_number());
+    assert_eq!(summary.steps, 1000);
+    // e = 1: energy conserved (physics.md §7) to well within 1e-4 at Δt = t_c/400.
+    assert!(
+        summary.energy_balance_relative_error < 1e-4,
+        "{}",
+        summary.energy_balance_relative_error
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
