@@ -107,7 +107,8 @@ fn write_inp(kind: ElementKind, n: usize, nz: usize, path: &str) {
     let mesh = model.mesh();
     let mut s = String::from("*HEADING\ntephra clamped plate, physics.md 11\n*NODE, NSET=NALL\n");
     for (i, p) in mesh.points().iter().enumerate() {
-        writeln!(s, "{}, {:.17e}, {:.17e}, {:.17e}", i + 1, p[0], p[1], p[2]).unwrap();
+        // CalculiX reads 20-character fields
+        writeln!(s, "{}, {:.13e}, {:.13e}, {:.13e}", i + 1, p[0], p[1], p[2]).unwrap();
     }
     let ty = if kind == ElementKind::Tet10 {
         "C3D10"

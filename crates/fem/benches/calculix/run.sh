@@ -4,7 +4,8 @@
 # (same nodes, C3D4/C3D10 elements, fixed side-face nodes, *DLOAD P<face> on the top
 # faces), reports its own centre-node uz and solve time; ccx solves the deck; the script
 # prints both displacements, their relative difference and the wall times.
-# Usage: crates/fem/benches/calculix/run.sh [threads]   (run from the repository root)
+# Usage: [CONFIGS='tet10 28 2,tet4 40 4'] crates/fem/benches/calculix/run.sh [threads]
+# (run from the repository root)
 set -euo pipefail
 THREADS=${1:-2}
 export OMP_NUM_THREADS=$THREADS CCX_NPROC_EQUATION_SOLVER=$THREADS RAYON_NUM_THREADS=$THREADS
@@ -15,7 +16,8 @@ BENCH=$(ls -t "$CARGO_TARGET_DIR"/release/deps/plate-* | grep -v '\.d$' | head -
 echo "threads: $THREADS, work dir: $WORK"
 echo "| element | mesh | DOFs | tephra uz [m] | ccx uz [m] | rel. diff | tephra static (assembly+factor+solve) [s] | tephra factor+solve [s] | ccx wall [s] | ccx peak RSS [MiB] |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
-for cfg in "tet4 20 2" "tet4 40 4" "tet10 16 2" "tet10 28 2" "tet10 40 4"; do
+IFS=',' read -ra CFGS <<< "${CONFIGS:-tet4 20 2,tet4 40 4,tet10 16 2,tet10 28 2}"
+for cfg in "${CFGS[@]}"; do
   set -- $cfg
   name="plate_$1_$2_$3"
   t0=$(date +%s.%N)

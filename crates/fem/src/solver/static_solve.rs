@@ -30,3 +30,25 @@ impl StaticSolver {
 pub fn solve_static(model: &FemModel, f: &[f64]) -> Result<Vec<f64>> {
     Ok(StaticSolver::try_new(model)?.solve(model, f))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prelude::*;
+
+    #[test]
+    fn unsupported_structure_is_not_positive_definite() {
+        // only z fixed on the bottom: in-plane rigid motions remain
+        let mesh = box_mesh(ElementKind::Tet4, [1.0, 1.0, 1.0], [2, 2, 2]).unwrap();
+        let mut bc = Constraints::new();
+        bc.fix(mesh.node_set("z_min").unwrap(), [false, false, true]);
+        let model = FemModel::try_new(
+            mesh,
+            ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap(),
+            &bc,
+        )
+        .unwrap();
+        let err = StaticSolver::try_new(&model).unwrap_err();
+        assert!(matches!(err, FemError::NotPositiveDefinite { .. }), "{err}");
+    }
+}
