@@ -23,7 +23,9 @@
 pub mod contact;
 pub mod diagnostics;
 pub mod error;
+pub mod insertion;
 pub mod materials;
+pub mod mesh;
 pub mod neighbor;
 pub mod particles;
 pub mod simulation;

@@ -1,0 +1,1 @@
+//! Particle insertion (being written).

@@ -1,0 +1,1 @@
+//! Triangle-mesh walls (being written).
