@@ -11,7 +11,7 @@ use crate::model::FemModel;
 pub struct Modes {
     /// Natural frequencies f_i [Hz], ascending.
     pub frequencies: Vec<f64>,
-    /// Mode shapes as full DOF vectors, mass-normalised (φᵀ M φ = 1 [kg·m²… per unit]).
+    /// Mode shapes as full DOF vectors, mass-normalised (φᵀ M φ = 1).
     pub shapes: Vec<Vec<f64>>,
     /// Subspace iterations used.
     pub iterations: usize,
@@ -29,7 +29,7 @@ pub fn natural_frequencies(model: &FemModel, count: usize, tol: f64) -> Result<M
     let pat = model.pattern();
     let (kv, mv) = (model.stiffness_values(), model.mass_values());
     let factor = model.factorize(kv)?;
-    // start block: lumped-mass diagonal pattern plus deterministic variation
+    // deterministic start block: a constant column plus pseudo-random columns
     let mut x: Vec<f64> = (0..n * p)
         .map(|i| {
             let (row, col) = (i % n, i / n);

@@ -10,7 +10,7 @@ use crate::assembly::{
     element_products, lumped_mass_into, mass_into, stiffness_into, Assembler, SparsityPattern,
 };
 use crate::boundary::{Constraints, DofMap};
-use crate::element::{ElementKind, MAX_NODES};
+use crate::element::MAX_NODES;
 use crate::error::{FemError, Result};
 use crate::material::ElasticMaterial;
 use crate::mesh::TetMesh;
@@ -218,11 +218,6 @@ impl FemModel {
     /// Interpolates a full nodal vector field (e.g. displacement [m]) at `point` [m].
     pub fn probe(&self, field: &[f64], point: [f64; 3]) -> Option<[f64; 3]> {
         self.locate(point).map(|p| p.value(field))
-    }
-
-    /// Element type of the mesh.
-    pub fn kind(&self) -> ElementKind {
-        self.mesh.kind()
     }
 }
 

@@ -4,7 +4,7 @@
 //! `a_{n+1} = M_L⁻¹ (f_{n+1} − K u_{n+1} − C v_{n+½})` with `C = α M_L + β K` (damping
 //! lagged by half a step). Stable for `Δt < 2/ω_max` when undamped.
 
-use super::{queue_forces, take_load, RayleighDamping, TimeIntegrator};
+use super::{queue_forces, take_queue, RayleighDamping, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -113,12 +113,15 @@ impl CentralDifference {
 impl TimeIntegrator for CentralDifference {
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()> {
         let dt = self.dt;
+        let m = model.lumped_mass();
+        for (i, q) in take_queue(model, &mut self.queue).into_iter().enumerate() {
+            self.a[i] += q / m[i];
+        }
         for i in 0..self.u.len() {
             self.v_half[i] += dt * self.a[i];
             self.u[i] += dt * self.v_half[i];
         }
-        let r = take_load(model, f, &mut self.queue);
-        self.a = self.acceleration(model, r, &self.v_half);
+        self.a = self.acceleration(model, model.effective_load(f), &self.v_half);
         self.time += dt;
         let v: Vec<f64> = self
             .v_half
@@ -149,5 +152,51 @@ impl TimeIntegrator for CentralDifference {
 
     fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]) {
         queue_forces(&mut self.queue, nodes, forces);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prelude::*;
+
+    #[test]
+    fn queued_forces_act_without_lag() {
+        let mesh = box_mesh(ElementKind::Tet4, [1.0, 0.2, 0.1], [5, 1, 1]).unwrap();
+        let mut bc = Constraints::new();
+        bc.fix(mesh.node_set("x_min").unwrap(), [true; 3]);
+        let tip = mesh.node_set("x_max").unwrap().to_vec();
+        let model = FemModel::try_new(
+            mesh,
+            ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap(),
+            &bc,
+        )
+        .unwrap();
+        let mut f = vec![0.0; model.dofs().n_dofs()];
+        add_nodal_force(&mut f, &tip, [0.0, 0.0, -1.0]);
+        let zero = vec![0.0; f.len()];
+        let dt = 0.5 * critical_time_step(&model);
+        // the load given to step n enters a_n; a force queued after step n-1 must act the same
+        let mut by_load = CentralDifference::new(&model, dt, RayleighDamping::default());
+        let mut by_queue = CentralDifference::new(&model, dt, RayleighDamping::default());
+        let forces = vec![[0.0, 0.0, -1.0]; tip.len()];
+        for k in 0..200 {
+            by_load.step(&model, &f).unwrap();
+            if k > 0 {
+                by_queue.apply_nodal_forces(&tip, &forces);
+            }
+            by_queue.step(&model, &zero).unwrap();
+        }
+        let (a, b) = (
+            by_load.nodal_displacements(),
+            by_queue.nodal_displacements(),
+        );
+        let scale = a.iter().map(|v| v[2].abs()).fold(0.0, f64::max);
+        assert!(scale > 0.0);
+        for (x, y) in a.iter().zip(&b) {
+            for d in 0..3 {
+                assert!((x[d] - y[d]).abs() <= 1e-10 * scale);
+            }
+        }
     }
 }

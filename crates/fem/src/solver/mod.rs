@@ -80,8 +80,8 @@ pub struct RayleighDamping {
 
 /// A time integrator of the semi-discrete equations, also the DEM-coupling interface.
 pub trait TimeIntegrator {
-    /// Advances one step with the external full-DOF load `f` [N] at the end of the step
-    /// (plus forces queued with [`TimeIntegrator::apply_nodal_forces`], then cleared).
+    /// Advances one step with the external full-DOF load `f` [N] at the end of the step,
+    /// consuming the forces queued with [`TimeIntegrator::apply_nodal_forces`].
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()>;
     /// Current time [s].
     fn time(&self) -> f64;
@@ -91,7 +91,9 @@ pub trait TimeIntegrator {
     fn displacement(&self) -> &[f64];
     /// Full velocity vector [m/s].
     fn velocity(&self) -> &[f64];
-    /// Queues nodal forces [N] for the next step (e.g. DEM contact forces).
+    /// Queues nodal forces [N] acting now (e.g. DEM contact forces at the current
+    /// configuration). Central difference adds them to the current acceleration before its
+    /// next step (no lag); Newmark adds them to the load at the end of its next step.
     fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]);
 
     /// Displacement [m] per node.
@@ -120,10 +122,9 @@ fn queue_forces(queue: &mut [f64], nodes: &[usize], forces: &[[f64; 3]]) {
     }
 }
 
-/// `f + queue` restricted to the free DOFs (effective load), then clears the queue.
-fn take_load(model: &FemModel, f: &[f64], queue: &mut [f64]) -> Vec<f64> {
-    queue.iter_mut().zip(f).for_each(|(q, &v)| *q += v);
-    let r = model.effective_load(queue);
+/// The queue restricted to the free DOFs; clears the queue.
+fn take_queue(model: &FemModel, queue: &mut [f64]) -> Vec<f64> {
+    let r = model.dofs().restrict(queue);
     queue.fill(0.0);
     r
 }

@@ -2,7 +2,7 @@
 //! numerical damping. `K_eff = K + M/(βΔt²) + γ/(βΔt) C` is factorised once and reused;
 //! it is refactorised (same symbolic analysis) only when Δt changes.
 
-use super::{queue_forces, take_load, Factorization, RayleighDamping, TimeIntegrator};
+use super::{queue_forces, take_queue, Factorization, RayleighDamping, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -93,11 +93,6 @@ impl Newmark {
         }
         Ok(())
     }
-
-    /// Acceleration of the free DOFs [m/s²].
-    pub fn free_acceleration(&self) -> &[f64] {
-        &self.a
-    }
 }
 
 impl TimeIntegrator for Newmark {
@@ -113,7 +108,10 @@ impl TimeIntegrator for Newmark {
             GAMMA / BETA - 1.0,
             0.5 * dt * (GAMMA / BETA - 2.0),
         );
-        let mut rhs = take_load(model, f, &mut self.queue);
+        let mut rhs = model.effective_load(f);
+        rhs.iter_mut()
+            .zip(take_queue(model, &mut self.queue))
+            .for_each(|(r, q)| *r += q);
         let n = rhs.len();
         let (al, be) = (self.damping.alpha, self.damping.beta);
         let mut xm = vec![0.0; n];
@@ -159,5 +157,37 @@ impl TimeIntegrator for Newmark {
 
     fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]) {
         queue_forces(&mut self.queue, nodes, forces);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prelude::*;
+
+    #[test]
+    fn changing_dt_refactorises() {
+        let mesh = box_mesh(ElementKind::Tet4, [1.0, 0.2, 0.1], [5, 1, 1]).unwrap();
+        let mut bc = Constraints::new();
+        bc.fix(mesh.node_set("x_min").unwrap(), [true; 3]);
+        let tip = mesh.node_set("x_max").unwrap().to_vec();
+        let model = FemModel::try_new(
+            mesh,
+            ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap(),
+            &bc,
+        )
+        .unwrap();
+        let mut f = vec![0.0; model.dofs().n_dofs()];
+        add_nodal_force(&mut f, &tip, [0.0, 0.0, -1.0]);
+        let none = RayleighDamping::default();
+        let mut fresh = Newmark::try_new(&model, 2e-4, none).unwrap();
+        let mut changed = Newmark::try_new(&model, 1e-4, none).unwrap();
+        changed.set_dt(&model, 2e-4).unwrap();
+        for _ in 0..10 {
+            fresh.step(&model, &f).unwrap();
+            changed.step(&model, &f).unwrap();
+        }
+        assert_eq!(fresh.displacement(), changed.displacement());
+        assert!((changed.time() - 2e-3).abs() < 1e-15);
     }
 }
