@@ -16,7 +16,7 @@ const MAX_DOFS: usize = 3 * MAX_NODES;
 /// Elements per parallel work chunk.
 const CHUNK: usize = 256;
 
-/// Element stiffness [N/m] into `out` (row-major `3n × 3n`, DOF `3a + i`), node coordinates `x` [m].
+/// Element stiffness \[N/m\] into `out` (row-major `3n × 3n`, DOF `3a + i`), node coordinates `x` \[m\].
 pub fn stiffness_into(kind: ElementKind, x: &[[f64; 3]], lame: &LameParameters, out: &mut [f64]) {
     let n = kind.nodes();
     let nd = 3 * n;
@@ -41,7 +41,7 @@ pub fn stiffness_into(kind: ElementKind, x: &[[f64; 3]], lame: &LameParameters, 
     }
 }
 
-/// Scalar consistent mass ∫ρ N_a N_b [kg] into `out` (row-major `n × n`).
+/// Scalar consistent mass ∫ρ N_a N_b \[kg\] into `out` (row-major `n × n`).
 fn scalar_mass_into(kind: ElementKind, x: &[[f64; 3]], density: f64, out: &mut [f64]) {
     let n = kind.nodes();
     out[..n * n].fill(0.0);
@@ -58,7 +58,7 @@ fn scalar_mass_into(kind: ElementKind, x: &[[f64; 3]], density: f64, out: &mut [
     }
 }
 
-/// Element consistent mass [kg] into `out` (row-major `3n × 3n`).
+/// Element consistent mass \[kg\] into `out` (row-major `3n × 3n`).
 pub fn mass_into(kind: ElementKind, x: &[[f64; 3]], density: f64, out: &mut [f64]) {
     let n = kind.nodes();
     let nd = 3 * n;
@@ -74,7 +74,7 @@ pub fn mass_into(kind: ElementKind, x: &[[f64; 3]], density: f64, out: &mut [f64
     }
 }
 
-/// Lumped nodal masses [kg] into `out[..n]`: row sum for TET4, HRZ (diagonal scaled to
+/// Lumped nodal masses \[kg\] into `out[..n]`: row sum for TET4, HRZ (diagonal scaled to
 /// the element mass, all positive) for TET10.
 pub fn lumped_mass_into(kind: ElementKind, x: &[[f64; 3]], density: f64, out: &mut [f64]) {
     let n = kind.nodes();

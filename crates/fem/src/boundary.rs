@@ -32,7 +32,7 @@ impl Constraints {
         self
     }
 
-    /// Prescribes displacement `value` [m] for component `component` (0..3) of `node`.
+    /// Prescribes displacement `value` \[m\] for component `component` (0..3) of `node`.
     pub fn prescribe(&mut self, node: usize, component: usize, value: f64) -> &mut Self {
         self.prescribed.insert(3 * node + component, value);
         self
@@ -112,7 +112,7 @@ impl DofMap {
         self.equation[dof] == CONSTRAINED
     }
 
-    /// Prescribed values (full length; zero at free DOFs) [m].
+    /// Prescribed values (full length; zero at free DOFs) \[m\].
     pub fn prescribed(&self) -> &[f64] {
         &self.prescribed
     }
@@ -149,7 +149,7 @@ impl DofMap {
     }
 }
 
-/// Adds the force `force` [N] to each node of `nodes` in a full DOF load vector `f`.
+/// Adds the force `force` \[N\] to each node of `nodes` in a full DOF load vector `f`.
 pub fn add_nodal_force(f: &mut [f64], nodes: &[usize], force: [f64; 3]) {
     for &n in nodes {
         for i in 0..3 {

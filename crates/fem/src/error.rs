@@ -17,7 +17,7 @@ pub enum FemError {
     InvertedElement {
         /// Element index (0-based, in mesh order).
         element: usize,
-        /// Smallest Jacobian determinant found in the element [m^3].
+        /// Smallest Jacobian determinant found in the element \[m^3\].
         jacobian: f64,
     },
     /// Malformed or unsupported mesh input.

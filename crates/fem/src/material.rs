@@ -5,18 +5,18 @@ use crate::error::{FemError, Result};
 /// Young's modulus and Poisson's ratio of an isotropic material.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct YoungPoisson {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub young: f64,
-    /// Poisson's ratio ν [-], in (-1, 0.5).
+    /// Poisson's ratio ν \[-\], in (-1, 0.5).
     pub poisson: f64,
 }
 
 /// Lamé parameters of an isotropic material.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LameParameters {
-    /// First Lamé parameter λ [Pa].
+    /// First Lamé parameter λ \[Pa\].
     pub lambda: f64,
-    /// Shear modulus μ [Pa].
+    /// Shear modulus μ \[Pa\].
     pub mu: f64,
 }
 
@@ -31,7 +31,7 @@ impl From<YoungPoisson> for LameParameters {
 }
 
 impl LameParameters {
-    /// Cauchy stress [Pa] from the Voigt strain `[εxx, εyy, εzz, γyz, γxz, γxy]` (engineering shear).
+    /// Cauchy stress \[Pa\] from the Voigt strain `[εxx, εyy, εzz, γyz, γxz, γxy]` (engineering shear).
     pub fn stress(&self, strain: &[f64; 6]) -> [f64; 6] {
         let tr = strain[0] + strain[1] + strain[2];
         let (l, m) = (self.lambda, self.mu);
@@ -45,7 +45,7 @@ impl LameParameters {
         ]
     }
 
-    /// P-wave modulus λ + 2μ [Pa].
+    /// P-wave modulus λ + 2μ \[Pa\].
     pub fn p_wave_modulus(&self) -> f64 {
         self.lambda + 2.0 * self.mu
     }
@@ -54,14 +54,14 @@ impl LameParameters {
 /// An isotropic linear-elastic solid with density.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElasticMaterial {
-    /// Lamé parameters [Pa].
+    /// Lamé parameters \[Pa\].
     pub lame: LameParameters,
-    /// Mass density ρ [kg/m^3].
+    /// Mass density ρ \[kg/m^3\].
     pub density: f64,
 }
 
 impl ElasticMaterial {
-    /// Builds a material from E [Pa], ν [-] and ρ [kg/m^3], checking their ranges.
+    /// Builds a material from E \[Pa\], ν \[-\] and ρ \[kg/m^3\], checking their ranges.
     pub fn try_new(young: f64, poisson: f64, density: f64) -> Result<Self> {
         if !(young > 0.0 && poisson > -1.0 && poisson < 0.5 && density > 0.0) {
             return Err(FemError::InvalidInput(format!(
@@ -75,7 +75,7 @@ impl ElasticMaterial {
     }
 }
 
-/// Von Mises equivalent stress [Pa] of a Voigt stress `[σxx, σyy, σzz, τyz, τxz, τxy]`.
+/// Von Mises equivalent stress \[Pa\] of a Voigt stress `[σxx, σyy, σzz, τyz, τxz, τxy]`.
 pub fn von_mises(s: &[f64; 6]) -> f64 {
     let d = (s[0] - s[1]).powi(2) + (s[1] - s[2]).powi(2) + (s[2] - s[0]).powi(2);
     (0.5 * d + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])).sqrt()

@@ -9,7 +9,7 @@ use crate::model::FemModel;
 /// Natural modes of the constrained structure.
 #[derive(Debug, Clone)]
 pub struct Modes {
-    /// Natural frequencies f_i [Hz], ascending.
+    /// Natural frequencies f_i \[Hz\], ascending.
     pub frequencies: Vec<f64>,
     /// Mode shapes as full DOF vectors, mass-normalised (φᵀ M φ = 1).
     pub shapes: Vec<Vec<f64>>,

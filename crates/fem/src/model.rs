@@ -96,22 +96,22 @@ impl FemModel {
         self.assembler.pattern()
     }
 
-    /// Reduced stiffness values [N/m] on [`Self::pattern`].
+    /// Reduced stiffness values \[N/m\] on [`Self::pattern`].
     pub fn stiffness_values(&self) -> &[f64] {
         &self.stiffness
     }
 
-    /// Reduced consistent mass values [kg] on [`Self::pattern`].
+    /// Reduced consistent mass values \[kg\] on [`Self::pattern`].
     pub fn mass_values(&self) -> &[f64] {
         &self.mass
     }
 
-    /// Lumped mass [kg] of each free DOF.
+    /// Lumped mass \[kg\] of each free DOF.
     pub fn lumped_mass(&self) -> &[f64] {
         &self.lumped_mass
     }
 
-    /// Total mass ρV [kg].
+    /// Total mass ρV \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.material.density * self.mesh.volume()
     }
@@ -130,14 +130,14 @@ impl FemModel {
         Factorization::try_new(symbolic, self.pattern(), values)
     }
 
-    /// Element-wise `K u` [N] for a full DOF vector `u` [m] (all DOFs, constrained included).
+    /// Element-wise `K u` \[N\] for a full DOF vector `u` \[m\] (all DOFs, constrained included).
     pub fn internal_forces(&self, u: &[f64]) -> Vec<f64> {
         let kind = self.mesh.kind();
         let lame = self.material.lame;
         element_products(&self.mesh, u, |x, k| stiffness_into(kind, x, &lame, k))
     }
 
-    /// Reduced right-hand side `f_free − K_fc u_c` for a full load vector `f` [N].
+    /// Reduced right-hand side `f_free − K_fc u_c` for a full load vector `f` \[N\].
     pub fn effective_load(&self, f: &[f64]) -> Vec<f64> {
         let mut r = self.dofs.restrict(f);
         if self.dofs.has_nonzero_prescribed() {
@@ -149,13 +149,13 @@ impl FemModel {
         r
     }
 
-    /// Full displacement vector [m] from free values (constrained entries prescribed).
+    /// Full displacement vector \[m\] from free values (constrained entries prescribed).
     pub fn expand_displacement(&self, reduced: &[f64]) -> Vec<f64> {
         let p = self.dofs.prescribed();
         self.dofs.expand_with(reduced, |d| p[d])
     }
 
-    /// Reaction forces [N] `K u − f` at constrained DOFs (zero elsewhere), full length.
+    /// Reaction forces \[N\] `K u − f` at constrained DOFs (zero elsewhere), full length.
     pub fn reactions(&self, u: &[f64], f: &[f64]) -> Vec<f64> {
         let fi = self.internal_forces(u);
         (0..self.dofs.n_dofs())
@@ -169,7 +169,7 @@ impl FemModel {
             .collect()
     }
 
-    /// Consistent nodal forces [N] of pressure `p` [Pa] on the boundary triangles whose
+    /// Consistent nodal forces \[N\] of pressure `p` \[Pa\] on the boundary triangles whose
     /// nodes all lie in `set` (positive pressure pushes inward), as a full DOF vector.
     pub fn pressure_load(&self, set: &[usize], p: f64) -> Vec<f64> {
         let mut f = vec![0.0; self.dofs.n_dofs()];
@@ -179,7 +179,7 @@ impl FemModel {
         f
     }
 
-    /// Locates `point` [m] in the mesh for repeated interpolation; `None` if it lies outside
+    /// Locates `point` \[m\] in the mesh for repeated interpolation; `None` if it lies outside
     /// every element (straight-edged elements assumed).
     pub fn locate(&self, point: [f64; 3]) -> Option<Probe> {
         let kind = self.mesh.kind();
@@ -215,7 +215,7 @@ impl FemModel {
         })
     }
 
-    /// Interpolates a full nodal vector field (e.g. displacement [m]) at `point` [m].
+    /// Interpolates a full nodal vector field (e.g. displacement \[m\]) at `point` \[m\].
     pub fn probe(&self, field: &[f64], point: [f64; 3]) -> Option<[f64; 3]> {
         self.locate(point).map(|p| p.value(field))
     }

@@ -5,20 +5,20 @@ use crate::element::{physical_gradients, MAX_NODES};
 use crate::material::von_mises;
 use crate::model::FemModel;
 
-/// Recovered strain [-], stress [Pa] and von Mises stress [Pa].
+/// Recovered strain \[-\], stress \[Pa\] and von Mises stress \[Pa\].
 #[derive(Debug, Clone)]
 pub struct StressField {
     /// Strain at each element centroid.
     pub element_strain: Vec<[f64; 6]>,
-    /// Stress at each element centroid [Pa].
+    /// Stress at each element centroid \[Pa\].
     pub element_stress: Vec<[f64; 6]>,
-    /// Von Mises stress at each element centroid [Pa].
+    /// Von Mises stress at each element centroid \[Pa\].
     pub element_von_mises: Vec<f64>,
     /// Strain at each node, averaged over the elements sharing it.
     pub nodal_strain: Vec<[f64; 6]>,
-    /// Stress at each node, averaged [Pa].
+    /// Stress at each node, averaged \[Pa\].
     pub nodal_stress: Vec<[f64; 6]>,
-    /// Von Mises stress of the averaged nodal stress [Pa].
+    /// Von Mises stress of the averaged nodal stress \[Pa\].
     pub nodal_von_mises: Vec<f64>,
 }
 
@@ -44,7 +44,7 @@ fn strain_at(model: &FemModel, e: usize, u: &[f64], xi: [f64; 3]) -> [f64; 6] {
     ]
 }
 
-/// Recovers strain and stress from a full displacement vector `u` [m].
+/// Recovers strain and stress from a full displacement vector `u` \[m\].
 pub fn recover_stress(model: &FemModel, u: &[f64]) -> StressField {
     let mesh = model.mesh();
     let kind = mesh.kind();

@@ -102,7 +102,7 @@ impl BoundarySurface {
             .collect()
     }
 
-    /// Unit outward normal of triangle `t` (plane of its corners) for node positions `points` [m].
+    /// Unit outward normal of triangle `t` (plane of its corners) for node positions `points` \[m\].
     pub fn normal(&self, t: usize, points: &[[f64; 3]]) -> [f64; 3] {
         let c: Vec<[f64; 3]> = self
             .triangle_mesh_nodes(t)
@@ -124,7 +124,7 @@ impl BoundarySurface {
             .collect()
     }
 
-    /// Adds the consistent nodal forces [N] of a uniform pressure `p` [Pa] (positive pushes
+    /// Adds the consistent nodal forces \[N\] of a uniform pressure `p` \[Pa\] (positive pushes
     /// against the outward normal) on the triangles `tris` to the full DOF vector `f`.
     pub fn add_pressure_load(&self, points: &[[f64; 3]], tris: &[usize], p: f64, f: &mut [f64]) {
         let n = self.nodes_per_triangle;

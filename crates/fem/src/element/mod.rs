@@ -118,7 +118,7 @@ pub fn edge_node(i: usize, j: usize) -> usize {
 }
 
 /// Physical gradients ∂N_a/∂x at reference point `xi` of an element with node
-/// coordinates `x` [m]; returns det J [m^3] (1/6 of it is the volume of a TET4).
+/// coordinates `x` \[m\]; returns det J \[m^3\] (1/6 of it is the volume of a TET4).
 pub fn physical_gradients(
     kind: ElementKind,
     x: &[[f64; 3]],

@@ -5,7 +5,7 @@ use super::TetMesh;
 use crate::element::{ElementKind, EDGES};
 use crate::error::{FemError, Result};
 
-/// Meshes the box `[0, size[0]] × [0, size[1]] × [0, size[2]]` [m] with `divisions` hex cells
+/// Meshes the box `[0, size[0]] × [0, size[1]] × [0, size[2]]` \[m\] with `divisions` hex cells
 /// per direction, 6 tetrahedra each (TET10 mid-edge nodes shared), and adds the node sets
 /// `x_min` … `z_max` (tolerance 1e-9 × smallest cell size).
 pub fn box_mesh(kind: ElementKind, size: [f64; 3], divisions: [usize; 3]) -> Result<TetMesh> {

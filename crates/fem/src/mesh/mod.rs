@@ -74,7 +74,7 @@ pub struct TetMesh {
 }
 
 impl TetMesh {
-    /// Builds a mesh from node coordinates [m] and flat connectivity (`kind.nodes()` per
+    /// Builds a mesh from node coordinates \[m\] and flat connectivity (`kind.nodes()` per
     /// element), checking indices and rejecting inverted or degenerate elements.
     pub fn try_new(
         kind: ElementKind,
@@ -109,7 +109,7 @@ impl TetMesh {
         self.kind
     }
 
-    /// Node coordinates [m].
+    /// Node coordinates \[m\].
     pub fn points(&self) -> &[[f64; 3]] {
         &self.points
     }
@@ -135,7 +135,7 @@ impl TetMesh {
         &self.connectivity[e * n..(e + 1) * n]
     }
 
-    /// Node coordinates [m] of element `e` (first `kind().nodes()` entries valid).
+    /// Node coordinates \[m\] of element `e` (first `kind().nodes()` entries valid).
     pub fn element_coords(&self, e: usize) -> [[f64; 3]; MAX_NODES] {
         let mut x = [[0.0; 3]; MAX_NODES];
         for (a, &n) in self.element(e).iter().enumerate() {
@@ -171,7 +171,7 @@ impl TetMesh {
         Ok(())
     }
 
-    /// Total volume [m^3].
+    /// Total volume \[m^3\].
     pub fn volume(&self) -> f64 {
         let rule = self.kind.stiffness_rule();
         let mut grad = [[0.0; 3]; MAX_NODES];
@@ -187,7 +187,7 @@ impl TetMesh {
             .sum()
     }
 
-    /// Axis-aligned bounding box `(min, max)` [m].
+    /// Axis-aligned bounding box `(min, max)` \[m\].
     pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
@@ -200,7 +200,7 @@ impl TetMesh {
         (lo, hi)
     }
 
-    /// Nodes within `tol` [m] of a bounding-box face.
+    /// Nodes within `tol` \[m\] of a bounding-box face.
     pub fn nodes_on_box_face(&self, face: BoxFace, tol: f64) -> Vec<usize> {
         let (lo, hi) = self.bounding_box();
         let (axis, max_side) = face.axis_and_side();
@@ -210,14 +210,14 @@ impl TetMesh {
             .collect()
     }
 
-    /// Nodes inside the closed box `[min, max]` [m].
+    /// Nodes inside the closed box `[min, max]` \[m\].
     pub fn nodes_in_box(&self, min: [f64; 3], max: [f64; 3]) -> Vec<usize> {
         (0..self.n_nodes())
             .filter(|&n| (0..3).all(|d| self.points[n][d] >= min[d] && self.points[n][d] <= max[d]))
             .collect()
     }
 
-    /// Adds the six node sets `x_min` … `z_max` (nodes within `tol` [m] of each face).
+    /// Adds the six node sets `x_min` … `z_max` (nodes within `tol` \[m\] of each face).
     pub fn add_box_face_sets(&mut self, tol: f64) {
         for face in BoxFace::ALL {
             let nodes = self.nodes_on_box_face(face, tol);

@@ -8,7 +8,7 @@ use super::{queue_forces, take_queue, RayleighDamping, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
-/// Critical step `2/√λ_max` [s] of `M_L⁻¹ K` (free DOFs), with λ_max from power iteration
+/// Critical step `2/√λ_max` \[s\] of `M_L⁻¹ K` (free DOFs), with λ_max from power iteration
 /// on `M_L^{-½} K M_L^{-½}` until the Rayleigh quotient changes by less than `1e-10`
 /// (at most 5000 iterations). The Rayleigh quotient approaches λ_max from below, so apply a
 /// safety factor (e.g. 0.9) to the result.
@@ -60,7 +60,7 @@ pub struct CentralDifference {
 }
 
 impl CentralDifference {
-    /// Starts at rest with step `dt` [s] (choose `dt` below [`critical_time_step`]).
+    /// Starts at rest with step `dt` \[s\] (choose `dt` below [`critical_time_step`]).
     pub fn new(model: &FemModel, dt: f64, damping: RayleighDamping) -> Self {
         let n = model.dofs().n_free();
         let nd = model.dofs().n_dofs();
@@ -94,7 +94,7 @@ impl CentralDifference {
         r
     }
 
-    /// Sets displacement `u0` [m], velocity `v0` [m/s] and load `f0` [N] at the current time.
+    /// Sets displacement `u0` \[m\], velocity `v0` \[m/s\] and load `f0` \[N\] at the current time.
     pub fn set_initial_state(&mut self, model: &FemModel, u0: &[f64], v0: &[f64], f0: &[f64]) {
         let dofs = model.dofs();
         self.u = dofs.restrict(u0);

@@ -72,31 +72,31 @@ impl Factorization {
 /// Rayleigh damping `C = α M + β K`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RayleighDamping {
-    /// Mass-proportional coefficient α [1/s] (default 0).
+    /// Mass-proportional coefficient α \[1/s\] (default 0).
     pub alpha: f64,
-    /// Stiffness-proportional coefficient β [s] (default 0).
+    /// Stiffness-proportional coefficient β \[s\] (default 0).
     pub beta: f64,
 }
 
 /// A time integrator of the semi-discrete equations, also the DEM-coupling interface.
 pub trait TimeIntegrator {
-    /// Advances one step with the external full-DOF load `f` [N] at the end of the step,
+    /// Advances one step with the external full-DOF load `f` \[N\] at the end of the step,
     /// consuming the forces queued with [`TimeIntegrator::apply_nodal_forces`].
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()>;
-    /// Current time [s].
+    /// Current time \[s\].
     fn time(&self) -> f64;
-    /// Time step [s].
+    /// Time step \[s\].
     fn dt(&self) -> f64;
-    /// Full displacement vector [m].
+    /// Full displacement vector \[m\].
     fn displacement(&self) -> &[f64];
-    /// Full velocity vector [m/s].
+    /// Full velocity vector \[m/s\].
     fn velocity(&self) -> &[f64];
-    /// Queues nodal forces [N] acting now (e.g. DEM contact forces at the current
+    /// Queues nodal forces \[N\] acting now (e.g. DEM contact forces at the current
     /// configuration). Central difference adds them to the current acceleration before its
     /// next step (no lag); Newmark adds them to the load at the end of its next step.
     fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]);
 
-    /// Displacement [m] per node.
+    /// Displacement \[m\] per node.
     fn nodal_displacements(&self) -> Vec<[f64; 3]> {
         self.displacement()
             .chunks_exact(3)
@@ -104,7 +104,7 @@ pub trait TimeIntegrator {
             .collect()
     }
 
-    /// Velocity [m/s] per node.
+    /// Velocity \[m/s\] per node.
     fn nodal_velocities(&self) -> Vec<[f64; 3]> {
         self.velocity()
             .chunks_exact(3)

@@ -37,7 +37,7 @@ fn effective_values(model: &FemModel, dt: f64, damping: RayleighDamping) -> Vec<
 }
 
 impl Newmark {
-    /// Starts at rest (u = prescribed, v = a = 0, t = 0) with step `dt` [s]; factorises `K_eff`.
+    /// Starts at rest (u = prescribed, v = a = 0, t = 0) with step `dt` \[s\]; factorises `K_eff`.
     pub fn try_new(model: &FemModel, dt: f64, damping: RayleighDamping) -> Result<Self> {
         let n = model.dofs().n_free();
         let factor = model.factorize(&effective_values(model, dt, damping))?;
@@ -56,8 +56,8 @@ impl Newmark {
         })
     }
 
-    /// Sets the state at the current time: full displacement `u0` [m], velocity `v0` [m/s]
-    /// and load `f0` [N]; the acceleration `M⁻¹(f0 − K u0 − C v0)` uses the consistent mass
+    /// Sets the state at the current time: full displacement `u0` \[m\], velocity `v0` \[m/s\]
+    /// and load `f0` \[N\]; the acceleration `M⁻¹(f0 − K u0 − C v0)` uses the consistent mass
     /// (one extra factorisation).
     pub fn set_initial_state(
         &mut self,
@@ -84,7 +84,7 @@ impl Newmark {
         Ok(())
     }
 
-    /// Changes the time step [s], refactorising `K_eff` if it differs.
+    /// Changes the time step \[s\], refactorising `K_eff` if it differs.
     pub fn set_dt(&mut self, model: &FemModel, dt: f64) -> Result<()> {
         if dt != self.dt {
             self.factor

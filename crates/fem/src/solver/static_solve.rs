@@ -18,7 +18,7 @@ impl StaticSolver {
         })
     }
 
-    /// Full displacement vector [m] for the full load vector `f` [N].
+    /// Full displacement vector \[m\] for the full load vector `f` \[N\].
     pub fn solve(&self, model: &FemModel, f: &[f64]) -> Vec<f64> {
         let mut r = model.effective_load(f);
         self.factor.solve_in_place(&mut r);
@@ -26,7 +26,7 @@ impl StaticSolver {
     }
 }
 
-/// One-shot static solve: full displacement [m] for the full load `f` [N].
+/// One-shot static solve: full displacement \[m\] for the full load `f` \[N\].
 pub fn solve_static(model: &FemModel, f: &[f64]) -> Result<Vec<f64>> {
     Ok(StaticSolver::try_new(model)?.solve(model, f))
 }

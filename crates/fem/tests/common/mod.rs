@@ -3,15 +3,15 @@
 
 use tephra_fem::prelude::*;
 
-/// Side a [m].
+/// Side a \[m\].
 pub const A: f64 = 0.4;
-/// Thickness h [m].
+/// Thickness h \[m\].
 pub const H: f64 = 0.01;
-/// Pressure q [Pa].
+/// Pressure q \[Pa\].
 pub const Q: f64 = 1e4;
-/// Converged 3-D solid centre deflection [m] (physics.md §11).
+/// Converged 3-D solid centre deflection \[m\] (physics.md §11).
 pub const W_REF: f64 = 5.046e-5;
-/// Fundamental frequency [Hz] (physics.md §11).
+/// Fundamental frequency \[Hz\] (physics.md §11).
 pub const F1_REF: f64 = 551.0;
 
 /// Plate model clamped on its four side faces, and the top-face pressure load.
@@ -32,7 +32,7 @@ pub fn clamped_plate(kind: ElementKind, n: usize, nz: usize) -> (FemModel, Vec<f
     (model, f)
 }
 
-/// Downward deflection [m] at the plate centre (mid-plane) of a full displacement vector.
+/// Downward deflection \[m\] at the plate centre (mid-plane) of a full displacement vector.
 pub fn centre_deflection(model: &FemModel, u: &[f64]) -> f64 {
     -model.probe(u, [A / 2.0, A / 2.0, H / 2.0]).unwrap()[2]
 }
