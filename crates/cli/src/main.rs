@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tephra_dem::prelude::{NormalChoice, TangentialChoice};
+use tephra_dem::prelude::{DemError, NormalChoice, TangentialChoice};
 use tephra_dem::walls::WallShape;
 use tephra_scene::prelude::*;
 
@@ -65,8 +65,14 @@ fn main() -> ExitCode {
         } => match run_scene(&scene, &out, threads, quiet) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::from(1)
+                eprintln!("error: {e}");
+                // A scene the DEM core rejects before the first step is bad input too.
+                let bad_input = match &e {
+                    RunError::Threads { .. } => true,
+                    RunError::Dem(d) => !matches!(d, DemError::Unstable { .. }),
+                    RunError::Io(_) => false,
+                };
+                ExitCode::from(if bad_input { 2 } else { 1 })
             }
         },
     }
@@ -83,21 +89,20 @@ fn run_scene(
     out: &std::path::Path,
     threads: Option<usize>,
     quiet: bool,
-) -> anyhow::Result<()> {
-    print_warnings(scene);
+) -> Result<(), RunError> {
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(1000)
     };
-    bar.set_style(ProgressStyle::with_template(
-        "{bar:40} {percent:>3}% t = {msg} [{elapsed_precise} < {eta}]",
-    )?);
+    let template = "{bar:40} {percent:>3}% t = {msg} [{elapsed_precise} < {eta}]";
+    bar.set_style(ProgressStyle::with_template(template).expect("a valid progress template"));
     let result = tephra_scene::run(scene, out, &RunOptions { threads }, |p| {
         bar.set_position((p.fraction * 1000.0).round() as u64);
         bar.set_message(format!("{:.4e} s", p.simulation.time()));
     });
     bar.finish_and_clear();
+    print_warnings(scene);
     let summary = result?;
     println!("output: {}", out.display());
     println!(

@@ -33,7 +33,7 @@ pub enum RunError {
     },
 }
 
-/// Progress reported to the observer after each output frame.
+/// Progress reported to the observer after each output frame and every 0.5 % of the steps.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress<'a> {
     /// Fraction of the duration done, in [0, 1].
@@ -134,7 +134,8 @@ pub struct Summary {
 /// Runs `scene` to its duration, writing into `out_dir` (created if needed):
 /// `particles_NNNNNN.vtp` frames and `particles.pvd` (if `output.vtk`), `energy.csv`,
 /// `walls.csv` and `summary.json`. Frames are written at t = 0, every `output.every` and at
-/// the end; `observer` is called after each. On a DEM failure the outputs up to the last good
+/// the end; `observer` is called after each
+/// and every 0.5 % of the steps. On a DEM failure the outputs up to the last good
 /// state and a summary with `"status": "failed"` are written, and the error is returned.
 pub fn run<F>(
     scene: &Scene,
@@ -264,6 +265,7 @@ fn run_in_pool<F: FnMut(Progress)>(
     let total = scene.step_count();
     let dt = scene.time_step.step;
     let mut next_output = scene.output.every;
+    let report_every = (total / 200).max(1);
     let mut failure = None;
     while sim.steps() < total {
         if let Err(e) = sim.step() {
@@ -271,11 +273,14 @@ fn run_in_pool<F: FnMut(Progress)>(
             break;
         }
         let last = sim.steps() == total;
-        if last || sim.time() >= next_output - 1e-6 * dt {
+        let frame = last || sim.time() >= next_output - 1e-6 * dt;
+        if frame {
             while next_output <= sim.time() + 1e-6 * dt {
                 next_output += scene.output.every;
             }
             out.frame(&sim)?;
+        }
+        if frame || sim.steps() % report_every == 0 {
             observer(Progress {
                 fraction: sim.steps() as f64 / total as f64,
                 simulation: &sim,

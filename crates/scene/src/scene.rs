@@ -442,8 +442,8 @@ impl Builder<'_> {
                 _ => {
                     return Err(self.error(
                         "particles",
-                        k,
-                        "-",
+                        0,
+                        "particles",
                         field,
                         "give exactly one of `lattice`, `list` and `csv`".into(),
                     ))
