@@ -76,10 +76,10 @@ fn run(kind: ElementKind, n: usize, nz: usize) {
     let t = Instant::now();
     let first = model.factorize(model.stiffness_values()).unwrap();
     let t_factor_first = t.elapsed().as_secs_f64();
+    drop(first);
     let t = Instant::now();
     let factor = model.factorize(model.stiffness_values()).unwrap();
     let t_numeric = t.elapsed().as_secs_f64();
-    drop(first);
     let t = Instant::now();
     let mut r = model.effective_load(&f);
     factor.solve_in_place(&mut r);

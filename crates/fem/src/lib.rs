@@ -36,7 +36,7 @@ pub mod prelude {
     pub use crate::error::{FemError, Result};
     pub use crate::material::{von_mises, ElasticMaterial, LameParameters, YoungPoisson};
     pub use crate::mesh::{box_mesh, read_msh, read_msh_file, BoxFace, TetMesh};
-    pub use crate::modal::{natural_frequencies, Modes};
+    pub use crate::modal::{natural_frequencies, natural_frequencies_with, Modes};
     pub use crate::model::{FemModel, Probe};
     pub use crate::solver::{
         critical_time_step, solve_static, CentralDifference, Factorization, Newmark,

@@ -5,6 +5,7 @@ use nalgebra::{DMatrix, SymmetricEigen};
 
 use crate::error::{FemError, Result};
 use crate::model::FemModel;
+use crate::solver::Factorization;
 
 /// Natural modes of the constrained structure.
 #[derive(Debug, Clone)]
@@ -19,6 +20,22 @@ pub struct Modes {
 
 /// The `count` lowest natural frequencies, converged to relative `tol` in the eigenvalue.
 pub fn natural_frequencies(model: &FemModel, count: usize, tol: f64) -> Result<Modes> {
+    natural_frequencies_with(
+        model,
+        &model.factorize(model.stiffness_values())?,
+        count,
+        tol,
+    )
+}
+
+/// As [`natural_frequencies`], reusing a factorisation of the reduced stiffness (e.g.
+/// [`crate::solver::StaticSolver::factorization`]).
+pub fn natural_frequencies_with(
+    model: &FemModel,
+    factor: &Factorization,
+    count: usize,
+    tol: f64,
+) -> Result<Modes> {
     let n = model.dofs().n_free();
     if count == 0 || count > n {
         return Err(FemError::InvalidInput(format!(
@@ -27,8 +44,7 @@ pub fn natural_frequencies(model: &FemModel, count: usize, tol: f64) -> Result<M
     }
     let p = (2 * count).max(count + 8).min(n);
     let pat = model.pattern();
-    let (kv, mv) = (model.stiffness_values(), model.mass_values());
-    let factor = model.factorize(kv)?;
+    let mv = model.mass_values();
     // deterministic start block: a constant column plus pseudo-random columns
     let mut x: Vec<f64> = (0..n * p)
         .map(|i| {

@@ -17,7 +17,8 @@ const NZ: usize = 2;
 fn tet10_centre_deflection_reactions_and_frequency() {
     let t = Instant::now();
     let (model, f) = clamped_plate(ElementKind::Tet10, N, NZ);
-    let u = solve_static(&model, &f).unwrap();
+    let solver = StaticSolver::try_new(&model).unwrap();
+    let u = solver.solve(&model, &f);
     let w = centre_deflection(&model, &u);
     let err = w / W_REF - 1.0;
     println!(
@@ -36,7 +37,7 @@ fn tet10_centre_deflection_reactions_and_frequency() {
     assert!((rz / total - 1.0).abs() < 1e-9);
     assert!(rx.abs() < 1e-9 * total);
 
-    let modes = natural_frequencies(&model, 1, 1e-10).unwrap();
+    let modes = natural_frequencies_with(&model, solver.factorization(), 1, 1e-10).unwrap();
     let f1 = modes.frequencies[0];
     println!(
         "f1 = {f1:.2} Hz ({} iterations), error {:+.2} % ({:.2?})",

@@ -18,6 +18,11 @@ impl StaticSolver {
         })
     }
 
+    /// The factorisation of the reduced stiffness.
+    pub fn factorization(&self) -> &Factorization {
+        &self.factor
+    }
+
     /// Full displacement vector \[m\] for the full load vector `f` \[N\].
     pub fn solve(&self, model: &FemModel, f: &[f64]) -> Vec<f64> {
         let mut r = model.effective_load(f);
