@@ -45,21 +45,21 @@ pub struct Progress<'a> {
 /// The energy ledger in `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct EnergySummary {
-    /// Translational kinetic energy [J].
+    /// Translational kinetic energy \[J\].
     pub kinetic_translational: f64,
-    /// Rotational kinetic energy [J].
+    /// Rotational kinetic energy \[J\].
     pub kinetic_rotational: f64,
-    /// Gravitational potential energy [J].
+    /// Gravitational potential energy \[J\].
     pub potential: f64,
-    /// Elastic energy stored in contacts [J].
+    /// Elastic energy stored in contacts \[J\].
     pub elastic: f64,
-    /// Energy dissipated by normal damping [J].
+    /// Energy dissipated by normal damping \[J\].
     pub dissipated_damping: f64,
-    /// Energy dissipated by friction [J].
+    /// Energy dissipated by friction \[J\].
     pub dissipated_friction: f64,
-    /// Work done by moving walls [J].
+    /// Work done by moving walls \[J\].
     pub wall_work: f64,
-    /// The conserved total [J].
+    /// The conserved total \[J\].
     pub total: f64,
 }
 
@@ -83,13 +83,13 @@ impl From<EnergyLedger> for EnergySummary {
 pub struct WallSummary {
     /// Wall name.
     pub name: String,
-    /// Force on the wall at the end [N].
+    /// Force on the wall at the end \[N\].
     pub force: [f64; 3],
-    /// Normal force on the wall at the end [N].
+    /// Normal force on the wall at the end \[N\].
     pub normal_force: f64,
-    /// Cumulative impulse [N s].
+    /// Cumulative impulse \[N s\].
     pub impulse: [f64; 3],
-    /// Cumulative normal impulse [N s].
+    /// Cumulative normal impulse \[N s\].
     pub normal_impulse: f64,
 }
 
@@ -103,15 +103,15 @@ pub struct Summary {
     pub error: Option<String>,
     /// Steps taken.
     pub steps: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
-    /// Δt [s].
+    /// Δt \[s\].
     pub time_step: f64,
-    /// Rayleigh time T_R [s].
+    /// Rayleigh time T_R \[s\].
     pub rayleigh_time: f64,
-    /// Hertz time T_H [s] (null without relative speed).
+    /// Hertz time T_H \[s\] (null without relative speed).
     pub hertz_time: Option<f64>,
-    /// Wall-clock time of the stepping and output [s].
+    /// Wall-clock time of the stepping and output \[s\].
     pub wall_clock_seconds: f64,
     /// Number of particles.
     pub particle_count: usize,

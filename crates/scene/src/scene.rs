@@ -13,15 +13,15 @@ pub const DEFAULT_STEP_FACTOR: f64 = 0.15;
 /// The time step chosen and the bounds it was checked against (physics.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeStep {
-    /// Δt [s].
+    /// Δt \[s\].
     pub step: f64,
     /// Whether Δt came from `step: auto`.
     pub auto: bool,
-    /// Smallest Rayleigh time T_R over the smallest particle of each material [s].
+    /// Smallest Rayleigh time T_R over the smallest particle of each material \[s\].
     pub rayleigh_time: f64,
-    /// Smallest Hertz time T_H over the pairs in use at `max_speed` [s]; `None` if the speed is 0.
+    /// Smallest Hertz time T_H over the pairs in use at `max_speed` \[s\]; `None` if the speed is 0.
     pub hertz_time: Option<f64>,
-    /// Largest expected relative speed v_max = 2 max|v₀| + √(2|g|H) [m/s].
+    /// Largest expected relative speed v_max = 2 max|v₀| + √(2|g|H) \[m/s\].
     pub max_speed: f64,
 }
 
@@ -62,7 +62,7 @@ pub struct Scene {
     pub particles: Particles,
     /// Walls.
     pub walls: WallSet,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: f64,
     /// Output schedule.
     pub output: OutputSchedule,
@@ -104,7 +104,7 @@ impl Scene {
         (self.duration / self.time_step.step - 1e-9).ceil().max(0.0) as u64
     }
 
-    /// Rough memory need of the run [bytes], about 400 B per particle.
+    /// Rough memory need of the run \[bytes\], about 400 B per particle.
     pub fn memory_estimate(&self) -> usize {
         400 * self.particles.len()
     }

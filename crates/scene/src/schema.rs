@@ -54,7 +54,7 @@ pub type Vec3 = [Finite; 3];
 pub enum StepDto {
     /// `step: auto`.
     Auto,
-    /// `step: 1.0e-6` [s].
+    /// `step: 1.0e-6` \[s\].
     Given(Positive),
 }
 
@@ -93,11 +93,11 @@ impl<'de> Deserialize<'de> for StepDto {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeDto {
-    /// `auto` or Δt [s].
+    /// `auto` or Δt \[s\].
     pub step: StepDto,
     /// Fraction of the Rayleigh time for `step: auto` (default 0.15).
     pub step_factor: Option<Positive>,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: Positive,
 }
 
@@ -136,7 +136,7 @@ pub struct ContactDto {
     /// Clamp F_n ≥ 0, default false.
     #[serde(default)]
     pub no_attraction: bool,
-    /// Hooke's characteristic impact speed [m/s].
+    /// Hooke's characteristic impact speed \[m/s\].
     pub characteristic_velocity: Option<Positive>,
 }
 
@@ -144,7 +144,7 @@ pub struct ContactDto {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NeighborDto {
-    /// Skin [m], default 0.4 r_max.
+    /// Skin \[m\], default 0.4 r_max.
     pub skin: Option<Positive>,
 }
 
@@ -152,11 +152,11 @@ pub struct NeighborDto {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDto {
-    /// Young's modulus [Pa].
+    /// Young's modulus \[Pa\].
     pub youngs_modulus: Positive,
-    /// Poisson ratio [-].
+    /// Poisson ratio \[-\].
     pub poisson_ratio: PoissonRatio,
-    /// Density [kg/m³].
+    /// Density \[kg/m³\].
     pub density: Positive,
 }
 
@@ -176,7 +176,7 @@ pub struct PairDto {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlaneDto {
-    /// A point of the plane [m].
+    /// A point of the plane \[m\].
     pub point: Vec3,
     /// Normal into the particle side (normalised on load).
     pub normal: Vec3,
@@ -186,13 +186,13 @@ pub struct PlaneDto {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CylinderDto {
-    /// A point of the axis [m].
+    /// A point of the axis \[m\].
     pub axis_point: Vec3,
     /// Axis direction (normalised on load).
     pub axis: Vec3,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Positive,
-    /// Angular velocity about the axis [rad/s], default 0.
+    /// Angular velocity about the axis \[rad/s\], default 0.
     pub angular_velocity: Option<Finite>,
 }
 
@@ -211,7 +211,7 @@ pub struct WallDto {
     /// Rigid (no compliance), default false.
     #[serde(default)]
     pub rigid: bool,
-    /// Surface velocity of a plane [m/s], default 0.
+    /// Surface velocity of a plane \[m/s\], default 0.
     pub velocity: Option<Vec3>,
 }
 
@@ -221,17 +221,17 @@ pub struct WallDto {
 pub struct LatticeDto {
     /// Material name.
     pub material: String,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Positive,
-    /// Centre of the first sphere [m].
+    /// Centre of the first sphere \[m\].
     pub origin: Vec3,
-    /// Centre-to-centre spacing [m].
+    /// Centre-to-centre spacing \[m\].
     pub spacing: Positive,
     /// Spheres along x, y, z.
     pub counts: [u32; 3],
-    /// Initial velocity [m/s], default 0.
+    /// Initial velocity \[m/s\], default 0.
     pub velocity: Option<Vec3>,
-    /// Maximum random displacement per axis [m], default 0.
+    /// Maximum random displacement per axis \[m\], default 0.
     pub jitter: Option<NonNegative>,
     /// Seed of the jitter RNG, default 0.
     #[serde(default)]
@@ -242,11 +242,11 @@ pub struct LatticeDto {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ListParticleDto {
-    /// Centre [m].
+    /// Centre \[m\].
     pub position: Vec3,
-    /// Velocity [m/s], default 0.
+    /// Velocity \[m/s\], default 0.
     pub velocity: Option<Vec3>,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Positive,
     /// Material name.
     pub material: String,
@@ -295,7 +295,7 @@ fn yes() -> bool {
 pub struct SceneDto {
     /// Time stepping.
     pub time: TimeDto,
-    /// Gravity [m/s²], default (0, 0, −9.81).
+    /// Gravity \[m/s²\], default (0, 0, −9.81).
     pub gravity: Option<Vec3>,
     /// Contact sub-models.
     #[serde(default)]
