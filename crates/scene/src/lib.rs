@@ -36,7 +36,8 @@
 //! Plane normals and cylinder axes are normalised (a zero vector is an error). Lattice
 //! jitter displaces each centre by a uniform amount in [−jitter, jitter] per axis from a
 //! PCG64 generator seeded with `seed` (default 0): the same seed gives the same particles.
-//! Wall–wall material pairs never meet and need no entry.
+//! Wall–wall material pairs never meet and need no entry. A CSV source's spheres all take
+//! the source's `material` (a `material` column in the file is ignored).
 //!
 //! # Time step (physics.md §6)
 //! T_R is the smallest Rayleigh time over the smallest particle of each material; T_H the

@@ -167,17 +167,14 @@ fn line_column(source: &str, at: usize) -> (usize, usize) {
 /// Offset of the first `key:` at or after `from` (of its value if `value`).
 fn find_key(source: &str, from: usize, key: &str, value: bool) -> Option<usize> {
     let mut at = from;
-    while let Some(i) = source[at..].find(key) {
-        let k = at + i;
-        let bounded = k == 0 || !is_word(source.as_bytes()[k - 1]);
-        let rest = &source[k + key.len()..];
-        let after = rest.trim_start_matches([' ', '\t']);
-        if bounded && after.starts_with(':') {
-            if !value {
-                return Some(k);
-            }
-            let v = &after[1..];
-            return Some(source.len() - v.trim_start_matches([' ', '\t']).len());
+    while let Some(k) = find_token(source, at, key) {
+        let after = source[k + key.len()..].trim_start_matches([' ', '\t']);
+        if let Some(v) = after.strip_prefix(':') {
+            return Some(if value {
+                source.len() - v.trim_start_matches([' ', '\t']).len()
+            } else {
+                k
+            });
         }
         at = k + key.len();
     }
