@@ -44,11 +44,6 @@ impl LameParameters {
             m * strain[5],
         ]
     }
-
-    /// P-wave modulus λ + 2μ \[Pa\].
-    pub fn p_wave_modulus(&self) -> f64 {
-        self.lambda + 2.0 * self.mu
-    }
 }
 
 /// An isotropic linear-elastic solid with density.
