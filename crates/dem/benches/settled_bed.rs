@@ -38,15 +38,8 @@ fn main() {
     let rss_before = peak_rss_bytes();
     let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));
     let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
-    mat.set_pair(
-        MaterialId(0),
-        MaterialId(0),
-        PairProperties {
-            restitution: 0.5,
-            friction: 0.5,
-        },
-    )
-    .unwrap();
+    mat.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(0.5, 0.5))
+        .unwrap();
     let mut particles = Particles::default();
     for (x, &r) in table.position.iter().zip(&table.radius) {
         particles.push(Vector3::from(*x), Vector3::zeros(), r, MaterialId(0), &mat);

@@ -29,12 +29,14 @@ pub struct EnergyLedger {
     pub dissipated_damping: f64,
     /// Energy dissipated by the tangential model (damping and Coulomb slip) since the start [J].
     pub dissipated_friction: f64,
+    /// Cohesion (SJKR) potential energy accumulated since the start [J].
+    pub cohesion_potential: f64,
     /// Work done on the particles by moving walls since the start [J].
     pub wall_work: f64,
 }
 
 impl EnergyLedger {
-    /// Kinetic + potential + elastic + dissipated − wall work [J]: conserved.
+    /// Kinetic + potential + elastic + dissipated + cohesion − wall work [J]: conserved.
     pub fn total(&self) -> f64 {
         self.kinetic_translational
             + self.kinetic_rotational
@@ -42,23 +44,25 @@ impl EnergyLedger {
             + self.elastic
             + self.dissipated_damping
             + self.dissipated_friction
+            + self.cohesion_potential
             - self.wall_work
     }
 
     /// Column names for a CSV time series (after `time`).
-    pub const COLUMNS: [&'static str; 8] = [
+    pub const COLUMNS: [&'static str; 9] = [
         "kinetic_translational",
         "kinetic_rotational",
         "potential",
         "elastic",
         "dissipated_damping",
         "dissipated_friction",
+        "cohesion_potential",
         "wall_work",
         "total",
     ];
 
     /// The values in the order of [`EnergyLedger::COLUMNS`].
-    pub fn values(&self) -> [f64; 8] {
+    pub fn values(&self) -> [f64; 9] {
         [
             self.kinetic_translational,
             self.kinetic_rotational,
@@ -66,6 +70,7 @@ impl EnergyLedger {
             self.elastic,
             self.dissipated_damping,
             self.dissipated_friction,
+            self.cohesion_potential,
             self.wall_work,
             self.total(),
         ]

@@ -10,7 +10,7 @@
 //! use tephra_dem::prelude::*;
 //! let glass = Material::new(48e9, 0.2, 2800.0).unwrap();
 //! let mut materials = MaterialTable::new(vec![glass]);
-//! materials.set_pair(MaterialId(0), MaterialId(0), PairProperties { restitution: 1.0, friction: 0.0 }).unwrap();
+//! materials.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(1.0, 0.0)).unwrap();
 //! let mut particles = Particles::default();
 //! particles.push(Vector3::new(-0.0101, 0.0, 0.0), Vector3::new(10.0, 0.0, 0.0), 0.01, MaterialId(0), &materials);
 //! particles.push(Vector3::new(0.0101, 0.0, 0.0), Vector3::new(-10.0, 0.0, 0.0), 0.01, MaterialId(0), &materials);
@@ -33,7 +33,9 @@ pub mod walls;
 
 /// The types most scenes need.
 pub mod prelude {
-    pub use crate::contact::{ContactChoice, NormalChoice, TangentialChoice};
+    pub use crate::contact::{
+        CohesionChoice, ContactChoice, NormalChoice, RollingChoice, TangentialChoice,
+    };
     pub use crate::diagnostics::{hertz_time, rayleigh_time, EnergyLedger};
     pub use crate::error::DemError;
     pub use crate::materials::{Material, MaterialId, MaterialTable, PairProperties};

@@ -97,6 +97,22 @@ pub struct PairProperties {
     pub restitution: f64,
     /// Coulomb friction coefficient μ [-], ≥ 0.
     pub friction: f64,
+    /// Rolling friction coefficient μ_r [-], ≥ 0 (used by a rolling model only).
+    pub rolling_friction: f64,
+    /// SJKR cohesion energy density k_c [J/m³], ≥ 0 (used by SJKR only).
+    pub cohesion_energy_density: f64,
+}
+
+impl PairProperties {
+    /// Restitution and friction, no rolling friction, no cohesion.
+    pub fn new(restitution: f64, friction: f64) -> Self {
+        PairProperties {
+            restitution,
+            friction,
+            rolling_friction: 0.0,
+            cohesion_energy_density: 0.0,
+        }
+    }
 }
 
 /// Materials and the symmetric table of their pair properties.
@@ -152,6 +168,12 @@ impl MaterialTable {
         }
         if !(p.friction.is_finite() && p.friction >= 0.0) {
             return Err(bad("friction must be non-negative"));
+        }
+        if !(p.rolling_friction.is_finite() && p.rolling_friction >= 0.0) {
+            return Err(bad("rolling friction must be non-negative"));
+        }
+        if !(p.cohesion_energy_density.is_finite() && p.cohesion_energy_density >= 0.0) {
+            return Err(bad("cohesion energy density must be non-negative"));
         }
         let n = self.len();
         self.pairs[ia * n + ib] = Some(p);

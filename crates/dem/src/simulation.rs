@@ -6,8 +6,10 @@
 //! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
 //! velocity Verlet; the prediction makes the damping force centred in time.
 use crate::contact::{
-    ContactChoice, ContactEnergy, Frictionless, Hertz, Hooke, MindlinHistory, NormalChoice,
-    NormalModel, PairCoefficients, PairTable, TangentialChoice, TangentialModel,
+    CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactLaw, Frictionless, Hertz,
+    Hooke, Kinematics, LawHistory, MindlinHistory, NoCohesion, NoRolling, NormalChoice,
+    NormalModel, PairCoefficients, PairTable, Rolling, RollingChoice, RollingModel, Sjkr,
+    TangentialChoice, TangentialModel,
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
@@ -77,35 +79,23 @@ impl Simulation {
         particles: Particles,
         walls: WallSet,
     ) -> Result<Self, DemError> {
-        let engine: Box<dyn Engine> = match (choice.normal, choice.tangential) {
-            (NormalChoice::Hertz, TangentialChoice::None) => Box::new(EngineImpl::new(
+        let parts = Parts {
+            config,
+            choice,
+            materials,
+            particles,
+            walls,
+        };
+        let engine = match choice.normal {
+            NormalChoice::Hertz => with_tangential(
                 Hertz {
                     no_attraction: choice.no_attraction,
                 },
-                Frictionless,
-                config,
-                &choice,
-                materials,
-                particles,
-                walls,
-            )?),
-            (NormalChoice::Hertz, TangentialChoice::History) => Box::new(EngineImpl::new(
-                Hertz {
-                    no_attraction: choice.no_attraction,
-                },
-                MindlinHistory,
-                config,
-                &choice,
-                materials,
-                particles,
-                walls,
-            )?),
-            (
-                NormalChoice::Hooke {
-                    characteristic_velocity,
-                },
-                t,
-            ) => {
+                parts,
+            )?,
+            NormalChoice::Hooke {
+                characteristic_velocity,
+            } => {
                 if !(characteristic_velocity.is_finite() && characteristic_velocity > 0.0) {
                     return Err(DemError::InvalidParameter(
                         "Hooke's characteristic velocity must be positive".into(),
@@ -115,26 +105,7 @@ impl Simulation {
                     characteristic_velocity,
                     no_attraction: choice.no_attraction,
                 };
-                match t {
-                    TangentialChoice::None => Box::new(EngineImpl::new(
-                        hooke,
-                        Frictionless,
-                        config,
-                        &choice,
-                        materials,
-                        particles,
-                        walls,
-                    )?),
-                    TangentialChoice::History => Box::new(EngineImpl::new(
-                        hooke,
-                        MindlinHistory,
-                        config,
-                        &choice,
-                        materials,
-                        particles,
-                        walls,
-                    )?),
-                }
+                with_tangential(hooke, parts)?
             }
         };
         Ok(Simulation { engine })
@@ -189,35 +160,82 @@ impl Simulation {
     }
 }
 
-/// The contact kinematics handed to the sub-models.
-struct Kinematics {
-    overlap: f64,
-    normal: V3,
-    /// Relative velocity of i with respect to j (or the wall) at the contact point [m/s].
-    relative_velocity: V3,
-    r_eff: f64,
-    m_eff: f64,
+/// The inputs of [`Simulation::build`], carried through the sub-model dispatch.
+struct Parts {
+    config: SimulationConfig,
+    choice: ContactChoice,
+    materials: MaterialTable,
+    particles: Particles,
+    walls: WallSet,
 }
 
-/// Force on i of one contact.
-#[derive(Clone, Copy, Default)]
-struct ContactForce {
-    normal: f64,
-    tangential: V3,
-    energy: ContactEnergy,
+// The one place where the scene's sub-model choice becomes types: each function matches one
+// family and hands a concrete type to the next, so the inner loop is monomorphised.
+fn with_tangential<N: NormalModel>(n: N, parts: Parts) -> Result<Box<dyn Engine>, DemError> {
+    match parts.choice.tangential {
+        TangentialChoice::None => with_cohesion(n, Frictionless, parts),
+        TangentialChoice::History => with_cohesion(n, MindlinHistory, parts),
+    }
 }
 
-struct EngineImpl<N: NormalModel, T: TangentialModel> {
+fn with_cohesion<N: NormalModel, T: TangentialModel>(
+    n: N,
+    t: T,
+    parts: Parts,
+) -> Result<Box<dyn Engine>, DemError> {
+    match parts.choice.cohesion {
+        CohesionChoice::None => with_rolling(n, t, NoCohesion, parts),
+        CohesionChoice::Sjkr => with_rolling(n, t, Sjkr, parts),
+    }
+}
+
+fn with_rolling<N: NormalModel, T: TangentialModel, C: CohesionModel>(
     normal: N,
     tangential: T,
+    cohesion: C,
+    parts: Parts,
+) -> Result<Box<dyn Engine>, DemError> {
+    Ok(match parts.choice.rolling {
+        RollingChoice::None => Box::new(EngineImpl::new(
+            ContactLaw {
+                normal,
+                tangential,
+                cohesion,
+                rolling: NoRolling,
+            },
+            parts,
+        )?),
+        RollingChoice::ConstantTorque => Box::new(EngineImpl::new(
+            ContactLaw {
+                normal,
+                tangential,
+                cohesion,
+                rolling: Rolling::ConstantTorque,
+            },
+            parts,
+        )?),
+        RollingChoice::ElasticPlastic { .. } => Box::new(EngineImpl::new(
+            ContactLaw {
+                normal,
+                tangential,
+                cohesion,
+                rolling: Rolling::ElasticPlastic,
+            },
+            parts,
+        )?),
+    })
+}
+
+struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> {
+    law: ContactLaw<N, T, C, R>,
     pairs: PairTable,
     /// `wall_coeffs[w][material]`.
     wall_coeffs: Vec<Vec<PairCoefficients>>,
     particles: Particles,
     walls: WallSet,
     shapes: Vec<WallShape>,
-    list: NeighborList<T::History>,
-    wall_candidates: Vec<WallCandidates<T::History>>,
+    list: NeighborList<LawHistory<T, R>>,
+    wall_candidates: Vec<WallCandidates<LawHistory<T, R>>>,
     wall_scratch: Vec<Vec<Option<WallContactOut>>>,
     acc_force: Vec<V3>,
     acc_torque: Vec<V3>,
@@ -228,6 +246,7 @@ struct EngineImpl<N: NormalModel, T: TangentialModel> {
     elastic: f64,
     dissipated_damping: f64,
     dissipated_friction: f64,
+    cohesion_potential: f64,
     wall_work: f64,
     /// Largest distance [m] a contact can close within half a step, this step.
     reach: f64,
@@ -247,50 +266,6 @@ fn split_mut<'a, X>(mut s: &'a mut [X], cuts: &[usize]) -> Vec<&'a mut [X]> {
     out
 }
 
-#[inline(always)]
-fn resolve<N: NormalModel, T: TangentialModel>(
-    normal: &N,
-    tangential: &T,
-    c: &PairCoefficients,
-    k: &Kinematics,
-    history: &mut T::History,
-    dt: f64,
-    dt_history: f64,
-) -> Option<ContactForce> {
-    let vn = k.relative_velocity.dot(&k.normal);
-    let u = -vn;
-    let Some(r) = normal.response(c, k.overlap, u, k.r_eff, k.m_eff, dt) else {
-        *history = T::History::default();
-        return None;
-    };
-    let mut out = ContactForce {
-        normal: r.force,
-        ..Default::default()
-    };
-    out.energy.elastic = r.elastic_energy;
-    out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
-    if T::ACTIVE {
-        if k.overlap > 0.0 {
-            let v_t = k.relative_velocity - k.normal * vn;
-            let t = tangential.response(
-                history,
-                v_t,
-                k.normal,
-                r.tangential_stiffness,
-                r.tangential_damping,
-                c.friction * r.force.abs(),
-                dt_history,
-            );
-            out.tangential = t.force;
-            out.energy.elastic += t.elastic_energy;
-            out.energy.friction = t.dissipated;
-        } else {
-            *history = T::History::default();
-        }
-    }
-    Some(out)
-}
-
 /// One wall contact's result: force and torque on the particle [N, N m], normal force [N],
 /// energies, work done by the wall [J].
 type WallContactOut = (V3, V3, f64, ContactEnergy, f64);
@@ -308,16 +283,16 @@ struct Blowup {
     overlap: f64,
 }
 
-impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
-    fn new(
-        normal: N,
-        tangential: T,
-        config: SimulationConfig,
-        choice: &ContactChoice,
-        materials: MaterialTable,
-        mut particles: Particles,
-        walls: WallSet,
-    ) -> Result<Self, DemError> {
+impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> EngineImpl<N, T, C, R> {
+    fn new(law: ContactLaw<N, T, C, R>, parts: Parts) -> Result<Self, DemError> {
+        let Parts {
+            config,
+            choice,
+            materials,
+            mut particles,
+            walls,
+        } = parts;
+        let choice = &choice;
         particles.shrink_to_fit();
         let dt = config.time_step;
         if !(dt.is_finite() && dt > 0.0) {
@@ -375,8 +350,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                             Some(pp) => PairCoefficients::new(
                                 p.normal_compliance() + cn,
                                 p.shear_compliance() + cs,
-                                pp.restitution,
-                                pp.friction,
+                                &pp,
                                 choice,
                             ),
                             None => PairCoefficients::default(),
@@ -410,8 +384,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         let n = particles.len();
         let nw = walls.walls.len();
         let mut engine = EngineImpl {
-            normal,
-            tangential,
+            law,
             pairs,
             wall_coeffs,
             particles,
@@ -429,6 +402,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
             elastic: 0.0,
             dissipated_damping: 0.0,
             dissipated_friction: 0.0,
+            cohesion_potential: 0.0,
             wall_work: 0.0,
             reach: 0.0,
             wall_speed,
@@ -502,6 +476,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         self.elastic = energy.elastic + wall_energy.elastic;
         self.dissipated_damping += energy.damping + wall_energy.damping;
         self.dissipated_friction += energy.friction + wall_energy.friction;
+        self.cohesion_potential += energy.cohesion + wall_energy.cohesion;
         if let Some(b) = blowup.or(wall_blowup) {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
         }
@@ -530,8 +505,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
-            normal,
-            tangential,
+            law,
             pairs,
             particles: p,
             list,
@@ -539,7 +513,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
             acc_torque,
             ..
         } = self;
-        let (normal, tangential, pairs) = (&*normal, &*tangential, &*pairs);
+        let (law, pairs) = (&*law, &*pairs);
         let slab = &list.slab_start;
         let ns = slab.len() - 1;
         let row_start = &list.row_start;
@@ -549,7 +523,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
             .map(|&s| row_start[s as usize] as usize)
             .collect();
         let hist_slabs = split_mut(&mut list.history[..], &hist_cuts);
-        let mut by_color: [SlabHistories<T::History>; 2] = [Vec::new(), Vec::new()];
+        let mut by_color: [SlabHistories<LawHistory<T, R>>; 2] = [Vec::new(), Vec::new()];
         for (k, h) in hist_slabs.into_iter().enumerate() {
             by_color[k % 2].push((k, h));
         }
@@ -591,8 +565,8 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                             let dist2 = d.norm_squared();
                             let sum_r = ri + rj;
                             if dist2 >= (sum_r + reach) * (sum_r + reach) {
-                                if T::ACTIVE {
-                                    *h = T::History::default();
+                                if T::ACTIVE || R::ACTIVE {
+                                    *h = Default::default();
                                 }
                                 continue;
                             }
@@ -609,19 +583,31 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                                 overlap,
                                 normal: n,
                                 relative_velocity: vrel,
+                                relative_spin: wi - p.angular_velocity[j],
+                                r_i: ri,
+                                r_j: Some(rj),
                                 r_eff: ri * rj / sum_r,
                                 m_eff: 1.0 / (imi + imj),
+                                rolling_inertia: if R::ACTIVE {
+                                    // I + m R² = (7/5) m R² for a solid sphere
+                                    let (ai, aj) = (1.4 * ri * ri / imi, 1.4 * rj * rj / imj);
+                                    ai * aj / (ai + aj)
+                                } else {
+                                    0.0
+                                },
                             };
                             let c = pairs.get(mi, p.material[j].0);
-                            if let Some(out) =
-                                resolve(normal, tangential, c, &kin, h, dt, dt_history)
-                            {
+                            if let Some(out) = law.resolve(c, &kin, h, dt, dt_history) {
                                 let force = out.normal * n + out.tangential;
                                 fi += force;
                                 f[j - base] -= force;
                                 if T::ACTIVE {
                                     ti += ci.cross(&out.tangential);
                                     t[j - base] -= cj.cross(&out.tangential);
+                                }
+                                if R::ACTIVE {
+                                    ti += out.rolling_torque;
+                                    t[j - base] -= out.rolling_torque;
                                 }
                                 e += out.energy;
                                 if overlap > OVERLAP_LIMIT * ri.min(rj) && bad.is_none() {
@@ -652,8 +638,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
         let h = 0.5 * dt;
         let reach = self.reach;
         let EngineImpl {
-            normal,
-            tangential,
+            law,
             wall_coeffs,
             particles: p,
             walls,
@@ -664,7 +649,7 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
             wall_work,
             ..
         } = self;
-        let (normal, tangential) = (&*normal, &*tangential);
+        let law = &*law;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
         for (w, wall) in walls.walls.iter_mut().enumerate() {
@@ -684,31 +669,29 @@ impl<N: NormalModel, T: TangentialModel> EngineImpl<N, T> {
                     let overlap = r - dist;
                     *out = None;
                     if overlap + reach <= 0.0 {
-                        if T::ACTIVE {
-                            *hist = T::History::default();
+                        if T::ACTIVE || R::ACTIVE {
+                            *hist = Default::default();
                         }
                         return;
                     }
                     let ci = -(r - 0.5 * overlap) * n;
                     let vw = shape.velocity_at(&(x + ci));
+                    let m = 1.0 / p.inverse_mass[i];
                     let kin = Kinematics {
                         overlap,
                         normal: n,
                         relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
+                        relative_spin: p.angular_velocity[i] - shape.angular_velocity(),
+                        r_i: r,
+                        r_j: None,
                         r_eff: r,
-                        m_eff: 1.0 / p.inverse_mass[i],
+                        m_eff: m,
+                        rolling_inertia: 1.4 * m * r * r,
                     };
-                    if let Some(c) = resolve(
-                        normal,
-                        tangential,
-                        &coeffs[p.material[i].0 as usize],
-                        &kin,
-                        hist,
-                        dt,
-                        dt_history,
-                    ) {
+                    let c = &coeffs[p.material[i].0 as usize];
+                    if let Some(c) = law.resolve(c, &kin, hist, dt, dt_history) {
                         let force = c.normal * n + c.tangential;
-                        let torque = ci.cross(&c.tangential);
+                        let torque = ci.cross(&c.tangential) + c.rolling_torque;
                         *out = Some((
                             force,
                             torque,
@@ -787,7 +770,9 @@ trait Pipe: Sized {
 }
 impl<X> Pipe for X {}
 
-impl<N: NormalModel, T: TangentialModel> Engine for EngineImpl<N, T> {
+impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engine
+    for EngineImpl<N, T, C, R>
+{
     fn step(&mut self) -> Result<(), DemError> {
         let (v_max, displacement) = self.drift();
         self.reach = (v_max + self.wall_speed) * self.dt;
@@ -836,6 +821,7 @@ impl<N: NormalModel, T: TangentialModel> Engine for EngineImpl<N, T> {
             elastic: self.elastic,
             dissipated_damping: self.dissipated_damping,
             dissipated_friction: self.dissipated_friction,
+            cohesion_potential: self.cohesion_potential,
             wall_work: self.wall_work,
             ..Default::default()
         };

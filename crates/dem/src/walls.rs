@@ -66,6 +66,15 @@ impl WallShape {
         }
     }
 
+    /// Angular velocity of the wall [rad/s] (zero for a plane).
+    #[inline]
+    pub fn angular_velocity(&self) -> Vector3<f64> {
+        match self {
+            WallShape::Plane(_) => Vector3::zeros(),
+            WallShape::Cylinder(c) => c.axis * c.angular_velocity,
+        }
+    }
+
     /// Velocity of the wall surface at `point` [m/s].
     #[inline]
     pub fn velocity_at(&self, point: &Vector3<f64>) -> Vector3<f64> {

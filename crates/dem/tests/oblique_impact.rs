@@ -18,15 +18,8 @@ fn gross_sliding_rebound() {
             Material::new(70e9, 0.33, 2700.0).unwrap(),
         ]);
         for (a, b) in [(0, 0), (0, 1), (1, 1)] {
-            mat.set_pair(
-                MaterialId(a),
-                MaterialId(b),
-                PairProperties {
-                    restitution: e,
-                    friction: mu,
-                },
-            )
-            .unwrap();
+            mat.set_pair(MaterialId(a), MaterialId(b), PairProperties::new(e, mu))
+                .unwrap();
         }
         let (vn, vt) = (v * theta.cos(), v * theta.sin());
         let mut p = Particles::default();

@@ -17,33 +17,12 @@ fn bed() -> Simulation {
         Material::new(1e7, 0.3, 2500.0).unwrap(),
         Material::new(1e7, 0.3, 2500.0).unwrap(),
     ]);
-    mat.set_pair(
-        MaterialId(0),
-        MaterialId(0),
-        PairProperties {
-            restitution: 0.5,
-            friction: 0.5,
-        },
-    )
-    .unwrap();
-    mat.set_pair(
-        MaterialId(0),
-        MaterialId(1),
-        PairProperties {
-            restitution: 0.5,
-            friction: 0.0,
-        },
-    )
-    .unwrap();
-    mat.set_pair(
-        MaterialId(1),
-        MaterialId(1),
-        PairProperties {
-            restitution: 0.5,
-            friction: 0.0,
-        },
-    )
-    .unwrap();
+    mat.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(0.5, 0.5))
+        .unwrap();
+    mat.set_pair(MaterialId(0), MaterialId(1), PairProperties::new(0.5, 0.0))
+        .unwrap();
+    mat.set_pair(MaterialId(1), MaterialId(1), PairProperties::new(0.5, 0.0))
+        .unwrap();
     let mut rng = Rng(7);
     let mut p = Particles::default();
     let r = 1e-3;

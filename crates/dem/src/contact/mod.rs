@@ -11,14 +11,20 @@
 //! the linear overlap trajectory δ(s) = δ + u s. Together these return the input restitution
 //! within 1 % at Δt = t_c/50 (physics.md §8; `tests/restitution_table.rs`).
 pub mod calibration;
+pub mod cohesion;
+pub mod law;
 pub mod normal;
+pub mod rolling;
 pub mod tangential;
 
+pub use cohesion::{CohesionModel, NoCohesion, Sjkr};
+pub use law::{ContactForce, ContactLaw, Kinematics, LawHistory};
 pub use normal::{Hertz, Hooke, NormalModel, NormalResponse};
+pub use rolling::{NoRolling, Rolling, RollingInput, RollingModel, RollingResponse};
 pub use tangential::{Frictionless, MindlinHistory, TangentialModel, TangentialResponse};
 
 use crate::error::DemError;
-use crate::materials::{restitution_beta, MaterialTable};
+use crate::materials::{restitution_beta, MaterialTable, PairProperties};
 
 /// The normal sub-model chosen by a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -44,6 +50,31 @@ pub enum TangentialChoice {
     History,
 }
 
+/// The cohesion sub-model chosen by a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CohesionChoice {
+    /// No cohesion.
+    #[default]
+    None,
+    /// SJKR with the pair's cohesion energy density (physics.md §4).
+    Sjkr,
+}
+
+/// The rolling-resistance sub-model chosen by a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum RollingChoice {
+    /// No rolling resistance.
+    #[default]
+    None,
+    /// Constant directional torque (physics.md §5).
+    ConstantTorque,
+    /// Elastic–plastic spring–dashpot (physics.md §5) with viscous damping ratio η_r [-].
+    ElasticPlastic {
+        /// Viscous damping ratio η_r [-] (Ai et al. use 0.3).
+        damping_ratio: f64,
+    },
+}
+
 /// The full contact-law choice of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ContactChoice {
@@ -51,6 +82,10 @@ pub struct ContactChoice {
     pub normal: NormalChoice,
     /// Tangential sub-model.
     pub tangential: TangentialChoice,
+    /// Cohesion sub-model.
+    pub cohesion: CohesionChoice,
+    /// Rolling-resistance sub-model.
+    pub rolling: RollingChoice,
     /// Clamp the normal force to F_n ≥ 0 (no attraction, LIGGGHTS `limitForce on`); the
     /// damping is then recalibrated so that the input restitution is still returned.
     pub no_attraction: bool,
@@ -71,21 +106,26 @@ pub struct PairCoefficients {
     pub shear_ratio_root: f64,
     /// Coulomb friction coefficient μ [-].
     pub friction: f64,
+    /// Rolling friction coefficient μ_r [-].
+    pub rolling_friction: f64,
+    /// EPSD rolling damping ratio η_r [-].
+    pub rolling_damping: f64,
+    /// SJKR cohesion energy density k_c [J/m³].
+    pub cohesion_energy_density: f64,
 }
 
 impl PairCoefficients {
-    /// Coefficients for moduli compliances `(normal_i + normal_j)`, `(shear_i + shear_j)` and
-    /// the pair's restitution and friction, under the given contact choice.
+    /// Coefficients for moduli compliances `(normal_i + normal_j)`, `(shear_i + shear_j)` [1/Pa]
+    /// and the pair's properties, under the given contact choice.
     pub fn new(
         normal_compliance: f64,
         shear_compliance: f64,
-        restitution: f64,
-        friction: f64,
+        p: &PairProperties,
         choice: &ContactChoice,
     ) -> Self {
-        let zeta = -restitution_beta(restitution);
+        let zeta = -restitution_beta(p.restitution);
         let zeta_n = if choice.no_attraction {
-            calibration::clamped_damping_ratio(restitution, choice.normal.ode_law())
+            calibration::clamped_damping_ratio(p.restitution, choice.normal.ode_law())
         } else {
             zeta
         };
@@ -95,7 +135,13 @@ impl PairCoefficients {
             shear_ratio_root: (4.0 * normal_compliance / shear_compliance).sqrt(),
             damping_ratio_normal: zeta_n,
             damping_ratio_tangential: zeta,
-            friction,
+            friction: p.friction,
+            rolling_friction: p.rolling_friction,
+            rolling_damping: match choice.rolling {
+                RollingChoice::ElasticPlastic { damping_ratio } => damping_ratio,
+                _ => 0.0,
+            },
+            cohesion_energy_density: p.cohesion_energy_density,
         }
     }
 }
@@ -134,8 +180,7 @@ impl PairTable {
                     table[a * n + b] = PairCoefficients::new(
                         ma.normal_compliance() + mb.normal_compliance(),
                         ma.shear_compliance() + mb.shear_compliance(),
-                        p.restitution,
-                        p.friction,
+                        &p,
                         choice,
                     );
                 }
@@ -158,8 +203,10 @@ pub struct ContactEnergy {
     pub elastic: f64,
     /// Energy dissipated by normal damping during this step [J].
     pub damping: f64,
-    /// Energy dissipated by the tangential sub-model (damping and Coulomb slip) [J].
+    /// Energy dissipated by the tangential and rolling sub-models (damping, slip) [J].
     pub friction: f64,
+    /// Change of the cohesion potential during this step [J].
+    pub cohesion: f64,
 }
 
 impl std::ops::AddAssign for ContactEnergy {
@@ -167,5 +214,6 @@ impl std::ops::AddAssign for ContactEnergy {
         self.elastic += o.elastic;
         self.damping += o.damping;
         self.friction += o.friction;
+        self.cohesion += o.cohesion;
     }
 }

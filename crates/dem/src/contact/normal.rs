@@ -16,6 +16,8 @@ pub struct NormalResponse {
     pub elastic_force: f64,
     /// Elastic energy stored at the current overlap [J].
     pub elastic_energy: f64,
+    /// Normal tangent stiffness dF_e/dδ [N/m] (zero if open).
+    pub normal_stiffness: f64,
     /// Tangential spring stiffness k_t [N/m] (zero if open).
     pub tangential_stiffness: f64,
     /// Tangential damping coefficient γ_t [kg/s] (zero if open).
@@ -98,6 +100,7 @@ impl NormalModel for Hertz {
             root_sn_m = sqrt_ym * q.sqrt();
             r.elastic_force = 4.0 / 3.0 * c.youngs_eff * q * overlap;
             r.elastic_energy = 0.4 * r.elastic_force * overlap;
+            r.normal_stiffness = 2.0 * c.youngs_eff * q;
             r.tangential_stiffness = 8.0 * c.shear_eff * q;
             r.tangential_damping =
                 2.0 * SQRT_5_6 * c.damping_ratio_tangential * root_sn_m * c.shear_ratio_root;
@@ -160,6 +163,7 @@ impl NormalModel for Hooke {
         if overlap > 0.0 {
             r.elastic_force = k * overlap;
             r.elastic_energy = 0.5 * k * overlap * overlap;
+            r.normal_stiffness = k;
             r.tangential_stiffness = k;
             r.tangential_damping = 2.0 * c.damping_ratio_tangential * (m_eff * k).sqrt();
         }
@@ -185,7 +189,7 @@ mod tests {
             damping_ratio_normal: 0.0,
             damping_ratio_tangential: 0.0,
             shear_ratio_root: 1.0,
-            friction: 0.0,
+            ..Default::default()
         }
     }
 

@@ -15,10 +15,7 @@ pub fn single_material(
     t.set_pair(
         MaterialId(0),
         MaterialId(0),
-        PairProperties {
-            restitution,
-            friction,
-        },
+        PairProperties::new(restitution, friction),
     )
     .unwrap();
     t

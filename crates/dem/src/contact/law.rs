@@ -1,0 +1,135 @@
+//! The composed contact law: geometry in, force out, sub-models run in LAMMPS' fixed order
+//! (normal with damping and the optional no-attraction clamp, cohesion, tangential with its
+//! Coulomb limit, rolling).
+use super::{
+    CohesionModel, ContactEnergy, NormalModel, PairCoefficients, RollingInput, RollingModel,
+    TangentialModel,
+};
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// The contact kinematics handed to the sub-models.
+#[derive(Debug, Clone, Copy)]
+pub struct Kinematics {
+    /// Overlap δ [m] (negative: gap).
+    pub overlap: f64,
+    /// Unit normal from j (or the wall) toward i.
+    pub normal: V3,
+    /// Relative velocity of i with respect to j (or the wall) at the contact point [m/s].
+    pub relative_velocity: V3,
+    /// Relative spin ω_i − ω_j [rad/s].
+    pub relative_spin: V3,
+    /// Radius of i [m].
+    pub r_i: f64,
+    /// Radius of j [m]; `None` for a wall.
+    pub r_j: Option<f64>,
+    /// Effective radius R* [m].
+    pub r_eff: f64,
+    /// Effective mass m* [kg].
+    pub m_eff: f64,
+    /// Effective rolling inertia [kg m²] (only read by an active rolling model).
+    pub rolling_inertia: f64,
+}
+
+/// What one contact applies to particle i (j receives the opposite force and rolling torque).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactForce {
+    /// Normal force along n, repulsive positive, cohesion included [N].
+    pub normal: f64,
+    /// Tangential force [N].
+    pub tangential: V3,
+    /// Rolling-resistance torque on i [N m].
+    pub rolling_torque: V3,
+    /// Energies of this evaluation.
+    pub energy: ContactEnergy,
+}
+
+/// The per-contact history of the composed law.
+pub type LawHistory<T, R> = (
+    <T as TangentialModel>::History,
+    <R as RollingModel>::History,
+);
+
+/// A contact law composed of its four sub-models.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactLaw<N, T, C, R> {
+    /// Normal sub-model (elastic and damping).
+    pub normal: N,
+    /// Tangential sub-model.
+    pub tangential: T,
+    /// Cohesion sub-model.
+    pub cohesion: C,
+    /// Rolling sub-model.
+    pub rolling: R,
+}
+
+impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> ContactLaw<N, T, C, R> {
+    /// Evaluates one contact over a step `dt` [s]; histories advance by `dt_history` (zero
+    /// for an evaluation that must not advance them). `None`: open during the whole step.
+    #[inline(always)]
+    pub fn resolve(
+        &self,
+        c: &PairCoefficients,
+        k: &Kinematics,
+        history: &mut LawHistory<T, R>,
+        dt: f64,
+        dt_history: f64,
+    ) -> Option<ContactForce> {
+        let vn = k.relative_velocity.dot(&k.normal);
+        let u = -vn;
+        let Some(r) = self.normal.response(c, k.overlap, u, k.r_eff, k.m_eff, dt) else {
+            *history = Default::default();
+            return None;
+        };
+        let mut out = ContactForce {
+            normal: r.force,
+            ..Default::default()
+        };
+        out.energy.elastic = r.elastic_energy;
+        out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
+        if k.overlap <= 0.0 {
+            *history = Default::default();
+            return Some(out);
+        }
+        if C::ACTIVE {
+            let f_c = self.cohesion.force(c, k.overlap, k.r_i, k.r_j);
+            out.normal -= f_c;
+            // the attraction's work on the approach leaves the cohesion potential
+            out.energy.cohesion = -f_c * u * dt_history;
+        }
+        if T::ACTIVE {
+            let v_t = k.relative_velocity - k.normal * vn;
+            let t = self.tangential.response(
+                &mut history.0,
+                v_t,
+                k.normal,
+                r.tangential_stiffness,
+                r.tangential_damping,
+                c.friction * r.force.abs(),
+                dt_history,
+            );
+            out.tangential = t.force;
+            out.energy.elastic += t.elastic_energy;
+            out.energy.friction = t.dissipated;
+        }
+        if R::ACTIVE {
+            let spin = k.relative_spin - k.normal * k.relative_spin.dot(&k.normal);
+            let input = RollingInput {
+                spin,
+                normal: k.normal,
+                normal_force: r.force.abs(),
+                normal_stiffness: r.normal_stiffness,
+                r_eff: k.r_eff,
+                inertia: k.rolling_inertia,
+                mu: c.rolling_friction,
+                damping_ratio: c.rolling_damping,
+            };
+            let roll = self.rolling.torque(&mut history.1, &input, dt_history);
+            out.rolling_torque = roll.torque;
+            out.energy.elastic += roll.elastic_energy;
+            out.energy.friction += roll.dissipated;
+        }
+        Some(out)
+    }
+}
