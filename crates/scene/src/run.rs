@@ -42,39 +42,19 @@ pub struct Progress<'a> {
     pub simulation: &'a Simulation,
 }
 
-/// The energy ledger in `summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct EnergySummary {
-    /// Translational kinetic energy \[J\].
-    pub kinetic_translational: f64,
-    /// Rotational kinetic energy \[J\].
-    pub kinetic_rotational: f64,
-    /// Gravitational potential energy \[J\].
-    pub potential: f64,
-    /// Elastic energy stored in contacts \[J\].
-    pub elastic: f64,
-    /// Energy dissipated by normal damping \[J\].
-    pub dissipated_damping: f64,
-    /// Energy dissipated by friction \[J\].
-    pub dissipated_friction: f64,
-    /// Work done by moving walls \[J\].
-    pub wall_work: f64,
-    /// The conserved total \[J\].
-    pub total: f64,
-}
+/// The energy ledger in `summary.json`: every [`EnergyLedger::COLUMNS`] entry (all fields
+/// and the total) as a JSON object, in ledger order \[J\].
+#[derive(Debug, Clone, Copy)]
+pub struct EnergySummary(pub EnergyLedger);
 
-impl From<EnergyLedger> for EnergySummary {
-    fn from(e: EnergyLedger) -> Self {
-        EnergySummary {
-            kinetic_translational: e.kinetic_translational,
-            kinetic_rotational: e.kinetic_rotational,
-            potential: e.potential,
-            elastic: e.elastic,
-            dissipated_damping: e.dissipated_damping,
-            dissipated_friction: e.dissipated_friction,
-            wall_work: e.wall_work,
-            total: e.total(),
+impl Serialize for EnergySummary {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(EnergyLedger::COLUMNS.len()))?;
+        for (name, value) in EnergyLedger::COLUMNS.iter().zip(self.0.values()) {
+            map.serialize_entry(name, &value)?;
         }
+        map.end()
     }
 }
 
@@ -307,7 +287,7 @@ fn run_in_pool<F: FnMut(Progress)>(
             / wall_clock_seconds.max(1e-12),
         neighbor_builds: sim.neighbor_builds(),
         threads,
-        final_energy: end.into(),
+        final_energy: EnergySummary(end),
         energy_balance_relative_error: if scale > 0.0 {
             (end.total() - initial.total()).abs() / scale
         } else {

@@ -491,6 +491,8 @@ impl Builder<'_> {
             }
         }
 
+        // `..Default::default()`: sub-models the schema does not expose yet stay off.
+        #[allow(clippy::needless_update)]
         let contact = ContactChoice {
             normal: match (dto.contact.normal, dto.contact.characteristic_velocity) {
                 (NormalDto::Hertz, None) => NormalChoice::Hertz,
@@ -521,6 +523,7 @@ impl Builder<'_> {
                 TangentialDto::None => TangentialChoice::None,
             },
             no_attraction: dto.contact.no_attraction,
+            ..Default::default()
         };
         let gravity = dto
             .gravity
@@ -536,12 +539,14 @@ impl Builder<'_> {
             ));
         }
 
+        #[allow(clippy::needless_update)] // SimulationConfig may gain fields with defaults.
         let mut scene = Scene {
             file: self.file.to_path_buf(),
             config: SimulationConfig {
                 time_step: 0.0,
                 gravity,
                 skin: dto.neighbor.skin.map(|s| s.0),
+                ..Default::default()
             },
             contact,
             materials: table,
