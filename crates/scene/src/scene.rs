@@ -286,10 +286,7 @@ impl Builder<'_> {
         for (k, p) in dto.pairs.iter().enumerate() {
             let a = lookup("pairs", &p.materials[0], format!("pairs[{k}].materials"))?;
             let b = lookup("pairs", &p.materials[1], format!("pairs[{k}].materials"))?;
-            let properties = PairProperties {
-                restitution: p.restitution.0,
-                friction: p.friction.0,
-            };
+            let properties = PairProperties::new(p.restitution.0, p.friction.0);
             if table.pair(a, b).is_some() {
                 return Err(self.error(
                     "pairs",
@@ -480,10 +477,7 @@ impl Builder<'_> {
         for &a in &used_wall {
             for &b in &used_wall {
                 if table.pair(a, b).is_none() {
-                    let placeholder = PairProperties {
-                        restitution: 1.0,
-                        friction: 0.0,
-                    };
+                    let placeholder = PairProperties::new(1.0, 0.0);
                     table
                         .set_pair(a, b, placeholder)
                         .expect("valid placeholder pair");
@@ -491,8 +485,8 @@ impl Builder<'_> {
             }
         }
 
-        // `..Default::default()`: sub-models the schema does not expose yet stay off.
-        #[allow(clippy::needless_update)]
+        // `..Default::default()`: sub-models the schema does not expose yet (cohesion,
+        // rolling) stay off.
         let contact = ContactChoice {
             normal: match (dto.contact.normal, dto.contact.characteristic_velocity) {
                 (NormalDto::Hertz, None) => NormalChoice::Hertz,
