@@ -566,34 +566,43 @@ pub enum InsertionRegion {
 }
 
 impl InsertionRegion {
-    /// The region as an extruded face, `None` for a box.
-    fn extruded(&self) -> Option<(InsertionFace, f64)> {
+    /// The region as a face extruded along its unit normal by a depth [m]: a box is its
+    /// bottom rectangle extruded along +z, a cylinder its base disk extruded along the axis.
+    fn extruded(&self) -> (InsertionFace, f64) {
         match *self {
-            InsertionRegion::Box { .. } => None,
+            InsertionRegion::Box { min, max } => {
+                let half = (max - min) * 0.5;
+                (
+                    InsertionFace::Rectangle {
+                        center: Vector3::new(min.x + half.x, min.y + half.y, min.z),
+                        u: Vector3::x() * half.x,
+                        v: Vector3::y() * half.y,
+                        normal: Vector3::z(),
+                    },
+                    max.z - min.z,
+                )
+            }
             InsertionRegion::Cylinder {
                 base_center,
                 axis,
                 radius,
                 height,
-            } => Some((
+            } => (
                 InsertionFace::Disk {
                     center: base_center,
                     normal: axis,
                     radius,
                 },
                 height,
-            )),
-            InsertionRegion::Extruded { face, depth } => Some((face, depth)),
+            ),
+            InsertionRegion::Extruded { face, depth } => (face, depth),
         }
     }
 
     /// Volume [m³].
     pub fn volume(&self) -> f64 {
-        match (self, self.extruded()) {
-            (InsertionRegion::Box { min, max }, _) => (max - min).product(),
-            (_, Some((face, depth))) => face.area() * depth,
-            (_, None) => unreachable!("only a box is not an extruded face"),
-        }
+        let (face, depth) = self.extruded();
+        face.area() * depth
     }
 
     /// Checks the geometry and that a sphere of `max_radius` [m] fits inside.
@@ -607,57 +616,37 @@ impl InsertionRegion {
                 )))
             }
         };
-        match (self, self.extruded()) {
-            (InsertionRegion::Box { min, max }, _) => {
-                finite_vector(min, "box corner min")?;
-                finite_vector(max, "box corner max")?;
-                let extent = max - min;
-                positive(extent.min(), "box extent (max − min, every axis)")?;
-                fits(0.5 * extent.min(), "the box's smallest half-extent")
-            }
-            (_, Some((face, depth))) => {
-                face.validate()?;
-                positive(depth, "extrusion depth / height")?;
-                fits(face.inradius(), "the face's inradius")?;
-                fits(0.5 * depth, "half the extrusion depth / height")
-            }
-            (_, None) => unreachable!("only a box is not an extruded face"),
+        if let InsertionRegion::Box { min, max } = self {
+            finite_vector(min, "box corner min")?;
+            finite_vector(max, "box corner max")?;
+            positive((max - min).min(), "box extent max − min (every axis)")?;
         }
+        let (face, depth) = self.extruded();
+        face.validate()?;
+        positive(depth, "extrusion depth (height)")?;
+        fits(face.inradius(), "the cross-section's inradius")?;
+        fits(0.5 * depth, "half the extrusion depth (height)")
     }
 
     /// A centre uniform among those whose sphere of `radius` [m] lies inside the region.
     fn sample_center<R: Rng + ?Sized>(&self, rng: &mut R, radius: f64) -> Vector3<f64> {
-        match (self, self.extruded()) {
-            (InsertionRegion::Box { min, max }, _) => Vector3::from_fn(|i, _| {
-                min[i] + radius + (max[i] - min[i] - 2.0 * radius) * rng.random::<f64>()
-            }),
-            (_, Some((face, depth))) => {
-                let on_face = face.sample_point(rng, radius);
-                on_face
-                    + face.unit_normal() * (radius + (depth - 2.0 * radius) * rng.random::<f64>())
-            }
-            (_, None) => unreachable!("only a box is not an extruded face"),
-        }
+        let (face, depth) = self.extruded();
+        let on_face = face.sample_point(rng, radius);
+        on_face + face.unit_normal() * (radius + (depth - 2.0 * radius) * rng.random::<f64>())
     }
 
     /// Corners (lower, upper) of an axis-aligned box containing the region [m].
     fn bounding_box(&self) -> (Vector3<f64>, Vector3<f64>) {
-        match (self, self.extruded()) {
-            (InsertionRegion::Box { min, max }, _) => (*min, *max),
-            (_, Some((face, depth))) => {
-                let shift = face.unit_normal() * depth;
-                let points = face.bounding_points();
-                let all = points.iter().flat_map(|p| [*p, p + shift]);
-                all.fold(
-                    (
-                        Vector3::repeat(f64::INFINITY),
-                        Vector3::repeat(f64::NEG_INFINITY),
-                    ),
-                    |(lo, hi), p| (lo.inf(&p), hi.sup(&p)),
-                )
-            }
-            (_, None) => unreachable!("only a box is not an extruded face"),
-        }
+        let (face, depth) = self.extruded();
+        let shift = face.unit_normal() * depth;
+        let points = face.bounding_points();
+        points.iter().flat_map(|p| [*p, p + shift]).fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| (lo.inf(&p), hi.sup(&p)),
+        )
     }
 }
 
@@ -930,7 +919,7 @@ impl Pack {
                     let reason = format!(
                         "particle {} (radius {radius:.4e} m) found no free position in {} attempts; \
                          stopped at {inserted} particles, volume fraction {phi:.4} (random sequential \
-                         addition of equal spheres jams near 0.38)",
+                         addition of equal spheres jams near 0.38 in bulk, lower along the region's boundary)",
                         inserted + 1,
                         self.max_attempts
                     );
@@ -1044,7 +1033,14 @@ impl Stream {
     /// `t` [s] and adds them to the backlog; returns how many became due. The allowance is
     /// computed from the absolute time, so the cumulative count (or mass, to within one
     /// particle) is exact however the calls are spaced; repeated times add nothing.
+    ///
+    /// # Panics
+    /// If `t` is not finite.
     pub fn due(&mut self, t: f64) -> usize {
+        assert!(
+            t.is_finite(),
+            "insertion: stream time must be finite, got {t}"
+        );
         let active = t.clamp(self.spec.start, self.spec.end) - self.spec.start;
         let (StreamRate::ParticlesPerSecond(rate) | StreamRate::KilogramsPerSecond(rate)) =
             self.spec.rate;
@@ -1075,7 +1071,7 @@ impl Stream {
     /// that find no room stay in the backlog and are reported.
     ///
     /// # Panics
-    /// If `existing_positions` and `existing_radii` differ in length.
+    /// If `t` is not finite or `existing_positions` and `existing_radii` differ in length.
     pub fn insert_step(
         &mut self,
         t: f64,
@@ -1213,9 +1209,9 @@ mod tests {
             .map(|p| (p.position, p.radius))
             .collect();
         for p in &report.particles {
-            assert!(
-                (0..3).all(|i| p.position[i] - p.radius >= 0.0 && p.position[i] + p.radius <= 0.1)
-            );
+            assert!((0..3)
+                .all(|i| p.position[i] - p.radius >= -1e-12
+                    && p.position[i] + p.radius <= 0.1 + 1e-12));
             assert!(p.position.z - p.radius >= 0.02, "particle below the wall");
             assert_eq!(p.velocity, Vector3::new(0.0, 0.0, -1.0));
         }
@@ -1254,14 +1250,14 @@ mod tests {
 
     #[test]
     fn pack_beyond_random_close_packing_reports_a_shortfall() {
-        let region = cube(0.05);
+        let region = cube(0.08);
         let pack = Pack {
             region,
             target: PackTarget::VolumeFraction(0.7),
             distribution: one_size(0.004),
             velocity: Vector3::zeros(),
             seed: 2,
-            max_attempts: 1000,
+            max_attempts: 5000,
         };
         let report = pack.generate(&[], &[], &[], &glass()).unwrap();
         let reason = report
@@ -1289,8 +1285,15 @@ mod tests {
         let small = (0..20_000)
             .filter(|_| dist.sample(&mut rng, &materials).0 == 0.015)
             .count();
+        // Number ratio 8:1 (the ratio's sampling deviation is ~2.2 % at 20 000 samples), and
+        // the number fraction 8/9 of the small class within ~4 of its deviations (0.25 %).
         let ratio = small as f64 / (20_000 - small) as f64;
         assert!((ratio - 8.0).abs() < 0.03 * 8.0, "ratio = {ratio}");
+        let fraction = small as f64 / 20_000.0;
+        assert!(
+            (fraction - 8.0 / 9.0).abs() < 0.01 * 8.0 / 9.0,
+            "fraction = {fraction}"
+        );
     }
 
     #[test]
@@ -1462,18 +1465,15 @@ mod tests {
         let report = s.insert_step(1.0, &[], &[], &[]);
         assert_eq!(report.inserted, 300);
         let n = face.unit_normal();
-        let twice_area = (b - a).cross(&(c - a)).dot(&n);
         for p in &report.particles {
             let depth = (p.position - a).dot(&n);
             assert!(depth >= p.radius - 1e-12 && depth <= 0.012 - p.radius + 1e-12);
             let q = p.position - n * depth;
-            for (u, v, w) in [(a, b, c), (b, c, a), (c, a, b)] {
-                // Distance of q from edge (u, v), positive toward w.
+            for (u, v) in [(a, b), (b, c), (c, a)] {
+                // Distance of q from edge (u, v), positive inside.
                 let dist = (v - u).cross(&(q - u)).dot(&n) / (v - u).norm();
                 assert!(dist >= p.radius - 1e-12, "outside edge by {dist}");
-                assert!((v - u).cross(&(w - u)).dot(&n) > 0.0);
             }
         }
-        assert!(twice_area > 0.0);
     }
 }
