@@ -18,14 +18,21 @@
 //!    is the one that counts. This is what removes the spurious edge and vertex contacts of the
 //!    neighbours on a flat or concave surface, and of the far triangles around a convex edge.
 //! 3. Contacts at the same point (within `1e-8 × radius`) are merged into one, reported on the
-//!    lowest-dimensional feature (vertex, then edge, then face; ties go to the lowest triangle
-//!    index): a sphere exactly above a shared edge or vertex of a flat floor, which every owner
-//!    reports, feels it once.
+//!    lowest-dimensional feature (vertex, then edge, then face; then the deeper, then the lowest
+//!    triangle index): a sphere exactly above a shared edge or vertex of a flat floor, which
+//!    every owner reports, feels it once.
+//! 4. Face contacts whose normals differ by less than [`TriangleMesh::coplanar_angle`]
+//!    (default 20°) are one contact, the deepest: the two feet lie nearly on one line through
+//!    the centre, so the sphere really presses on one patch. Without this, a sphere in the
+//!    shallow concave fold between two facets of a tessellated drum would feel two full contacts.
+//!    Since the deeper of two continuous overlaps is continuous, the force magnitude does not
+//!    jump as the sphere crosses the fold (its direction turns by the fold angle).
 //!
 //! Consequences: on a flat triangulated surface there is exactly one contact, at the foot of
 //! the perpendicular, whose overlap and normal are the plane's, and it moves continuously from
-//! triangle to triangle; a convex edge or vertex gives one contact; distinct faces of a concave
-//! corner each give their own (a sphere in a 90° corner touches both walls). The surface is
+//! triangle to triangle; a convex edge or vertex gives one contact; faces of a concave corner
+//! sharper than the coplanar angle each give their own (a sphere in a 90° corner touches both
+//! walls). The surface is
 //! two-sided: a face normal is the triangle normal turned toward the sphere centre, an edge or
 //! vertex normal is (centre − point)/distance (the turned triangle normal if the centre lies on
 //! the surface). Meshes must be welded (shared vertices indexed once, as `stl_io` delivers
@@ -39,6 +46,8 @@ type V3 = Vector3<f64>;
 const SAME_POINT: f64 = 1e-8;
 /// A triangle whose doubled area is below this fraction of its longest edge squared is degenerate.
 const DEGENERATE: f64 = 1e-12;
+/// Default [`TriangleMesh::coplanar_angle`]: 20° [rad].
+pub const DEFAULT_COPLANAR_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
 /// Bin cells allowed per triangle; coarser cells are used beyond that.
 const CELLS_PER_TRIANGLE: usize = 8;
 /// Relative padding of the bin boxes against rounding [fraction of the cell size].
@@ -87,6 +96,15 @@ pub enum Feature {
     Edge(u8),
     /// Local vertex 0 (a), 1 (b) or 2 (c).
     Vertex(u8),
+}
+
+impl MeshContact {
+    /// Whether this contact replaces `other` when both are one (rule 3 and 4 of the module
+    /// docs): the lower-dimensional feature, then the deeper.
+    fn supersedes(&self, other: &MeshContact) -> bool {
+        let (d, e) = (self.feature.dimension(), other.feature.dimension());
+        d < e || (d == e && self.overlap > other.overlap)
+    }
 }
 
 impl Feature {
@@ -297,6 +315,9 @@ pub struct TriangleMesh {
     triangles: Vec<[u32; 3]>,
     velocities: Vec<V3>,
     surface_velocity: V3,
+    /// Face contacts whose normals differ by less than this are one contact [rad].
+    coplanar_angle: f64,
+    coplanar_cos: f64,
     normals: Vec<V3>,
     areas: Vec<f64>,
     /// Global edge id of each triangle's local edges.
@@ -381,6 +402,8 @@ impl TriangleMesh {
             vertices,
             triangles,
             surface_velocity: V3::zeros(),
+            coplanar_angle: DEFAULT_COPLANAR_ANGLE,
+            coplanar_cos: DEFAULT_COPLANAR_ANGLE.cos(),
             normals,
             areas,
             triangle_edges,
@@ -437,6 +460,22 @@ impl TriangleMesh {
     /// its part tangential to each triangle acts.
     pub fn set_surface_velocity(&mut self, velocity: V3) {
         self.surface_velocity = velocity;
+    }
+
+    /// Angle [rad] below which two face contacts of one sphere count as the same surface
+    /// patch and only the deeper is kept (rule 4 of the module docs).
+    pub fn coplanar_angle(&self) -> f64 {
+        self.coplanar_angle
+    }
+
+    /// Sets [`TriangleMesh::coplanar_angle`] [rad]; 0 keeps every face contact.
+    pub fn set_coplanar_angle(&mut self, angle: f64) {
+        self.coplanar_angle = angle;
+        self.coplanar_cos = if angle > 0.0 {
+            angle.cos()
+        } else {
+            f64::INFINITY
+        };
     }
 
     /// Query radius [m] the bin cells are sized for (0 before [`TriangleMesh::build_index`]:
@@ -615,8 +654,14 @@ impl TriangleMesh {
                 barycentric,
                 feature,
             };
-            match out.iter_mut().find(|c| (c.point - point).norm() <= tol) {
-                Some(c) if feature.dimension() < c.feature.dimension() => *c = contact,
+            let duplicate = |c: &&mut MeshContact| {
+                (c.point - point).norm() <= tol
+                    || (feature == Feature::Face
+                        && c.feature == Feature::Face
+                        && c.normal.dot(&normal) >= self.coplanar_cos)
+            };
+            match out.iter_mut().find(duplicate) {
+                Some(c) if contact.supersedes(c) => *c = contact,
                 Some(_) => {}
                 None => out.push(contact),
             }
@@ -930,6 +975,41 @@ mod tests {
         }
         // Far from the wall, only the floor.
         assert_eq!(contacts(&mesh, v(0.5, 0.5, h), r, 0.0).len(), 1);
+    }
+
+    #[test]
+    fn shallow_concave_fold_gives_the_deeper_contact() {
+        // Two facets folded up by ±5° about the y axis (a drum seen from inside).
+        let t = 5f64.to_radians();
+        let verts = vec![
+            v(0., 0., 0.),
+            v(0., 1., 0.),
+            v(t.cos(), 0., t.sin()),
+            v(t.cos(), 1., t.sin()),
+            v(-t.cos(), 0., t.sin()),
+            v(-t.cos(), 1., t.sin()),
+        ];
+        let tris = vec![[0, 2, 3], [0, 3, 1], [0, 1, 5], [0, 5, 4]];
+        let mut mesh = TriangleMesh::try_new(verts, tris).unwrap();
+        let r = 0.1;
+        let plane = |c: V3, sign: f64| (c - v(0., 0., 0.)).dot(&v(-sign * t.sin(), 0., t.cos()));
+        let mut previous: Option<f64> = None;
+        for k in 0..=200 {
+            let c = v(-0.05 + 0.1 * k as f64 / 200.0, 0.5, 0.09);
+            let found = contacts(&mesh, c, r, 0.0);
+            assert_eq!(found.len(), 1, "{c:?}: {found:?}");
+            let expected = r - plane(c, 1.0).min(plane(c, -1.0));
+            assert!(
+                (found[0].overlap - expected).abs() < 1e-12,
+                "{c:?}: {found:?}"
+            );
+            if let Some(p) = previous {
+                assert!((found[0].overlap - p).abs() < 1e-4, "jump at {c:?}");
+            }
+            previous = Some(found[0].overlap);
+        }
+        mesh.set_coplanar_angle(0.0);
+        assert_eq!(contacts(&mesh, v(0., 0.5, 0.09), r, 0.0).len(), 2);
     }
 
     #[test]
