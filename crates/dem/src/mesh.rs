@@ -32,11 +32,12 @@
 //! the perpendicular, whose overlap and normal are the plane's, and it moves continuously from
 //! triangle to triangle; a convex edge or vertex gives one contact; faces of a concave corner
 //! sharper than the coplanar angle each give their own (a sphere in a 90° corner touches both
-//! walls). The surface is
-//! two-sided: a face normal is the triangle normal turned toward the sphere centre, an edge or
-//! vertex normal is (centre − point)/distance (the turned triangle normal if the centre lies on
-//! the surface). Meshes must be welded (shared vertices indexed once, as `stl_io` delivers
-//! them): the adjacency is what rule 2 consults.
+//! walls).
+//!
+//! The surface is two-sided: a face normal is the triangle normal turned toward the sphere
+//! centre, an edge or vertex normal is (centre − point)/distance (the turned triangle normal if
+//! the centre lies on the surface). Meshes must be welded (shared vertices indexed once, as
+//! `stl_io` delivers them): the adjacency is what rule 2 consults.
 use nalgebra::{Rotation3, Unit, Vector3};
 use std::collections::HashMap;
 
@@ -270,7 +271,8 @@ impl BinIndex {
 
     /// Chooses the grid for the current positions and registers the triangles.
     fn rebuild(&mut self, vertices: &[V3], triangles: &[[u32; 3]]) {
-        let (mut lo, mut hi) = (vertices[0], vertices[0]);
+        let first = vertices[triangles[0][0] as usize];
+        let (mut lo, mut hi) = (first, first);
         let mut extent = 0.0;
         for tri in triangles {
             let [a, b, c] = tri.map(|i| vertices[i as usize]);
@@ -540,7 +542,7 @@ impl TriangleMesh {
     }
 
     /// Rotates all vertices by `angle` [rad] about the axis through `point` [m] along `axis`
-    /// (right-hand rule; need not be unit), rotates the normals and refreshes the index
+    /// (right-hand rule; nonzero, need not be unit), rotates the normals and refreshes the index
     /// (velocities unchanged).
     pub fn rotate_about_axis(&mut self, point: &V3, axis: &V3, angle: f64) {
         let rotation = Rotation3::from_axis_angle(&Unit::new_normalize(*axis), angle);
