@@ -564,10 +564,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                             let d = xi - p.position[j];
                             let dist2 = d.norm_squared();
                             let sum_r = ri + rj;
-                            if dist2 >= (sum_r + reach) * (sum_r + reach) {
-                                if T::ACTIVE || R::ACTIVE {
-                                    *h = Default::default();
-                                }
+                            // far apart and nothing to forget: skip
+                            if dist2 >= (sum_r + reach) * (sum_r + reach)
+                                && *h == Default::default()
+                            {
                                 continue;
                             }
                             let dist = dist2.sqrt();
@@ -668,10 +668,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     let (dist, n) = shape.distance(&x);
                     let overlap = r - dist;
                     *out = None;
-                    if overlap + reach <= 0.0 {
-                        if T::ACTIVE || R::ACTIVE {
-                            *hist = Default::default();
-                        }
+                    if overlap + reach <= 0.0 && *hist == Default::default() {
                         return;
                     }
                     let ci = -(r - 0.5 * overlap) * n;

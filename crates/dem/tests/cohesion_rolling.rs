@@ -113,7 +113,7 @@ fn cohesive_pair_sticks_below_and_separates_above_a_critical_speed() {
     assert!(!sticks(2.0), "a fast cohesive collision must separate");
     let (mut lo, mut hi) = (0.01, 2.0);
     for _ in 0..12 {
-        let mid = (lo * hi as f64).sqrt();
+        let mid = (lo * hi).sqrt();
         if sticks(mid) {
             lo = mid
         } else {

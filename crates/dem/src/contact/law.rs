@@ -79,8 +79,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         let vn = k.relative_velocity.dot(&k.normal);
         let u = -vn;
         let Some(r) = self.normal.response(c, k.overlap, u, k.r_eff, k.m_eff, dt) else {
-            *history = Default::default();
-            return None;
+            let released = self.forget(c, k, history, u, dt_history);
+            return (released != 0.0).then(|| ContactForce {
+                energy: ContactEnergy {
+                    friction: released,
+                    ..Default::default()
+                },
+                ..Default::default()
+            });
         };
         let mut out = ContactForce {
             normal: r.force,
@@ -89,7 +95,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         out.energy.elastic = r.elastic_energy;
         out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
         if k.overlap <= 0.0 {
-            *history = Default::default();
+            out.energy.friction = self.forget(c, k, history, u, dt_history);
             return Some(out);
         }
         if C::ACTIVE {
@@ -105,6 +111,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
                 v_t,
                 k.normal,
                 r.tangential_stiffness,
+                r.tangential_stiffness
+                    * self
+                        .normal
+                        .tangential_stiffness_ratio(k.overlap - u * dt_history, k.overlap),
                 r.tangential_damping,
                 c.friction * r.force.abs(),
                 dt_history,
@@ -131,5 +141,34 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
             out.energy.friction += roll.dissipated;
         }
         Some(out)
+    }
+
+    /// Forgets the history of a contact that has opened and returns the spring energy it held
+    /// at the end of the previous step (overlap δ − u Δt), which the ledger books as
+    /// dissipated: the springs are discarded, not unloaded.
+    #[inline]
+    fn forget(
+        &self,
+        c: &PairCoefficients,
+        k: &Kinematics,
+        history: &mut LawHistory<T, R>,
+        u: f64,
+        dt_history: f64,
+    ) -> f64 {
+        if !(T::ACTIVE || R::ACTIVE) || *history == Default::default() {
+            return 0.0;
+        }
+        let before = k.overlap - u * dt_history;
+        let released = if before > 0.0 {
+            let (k_n, k_t) = self.normal.stiffnesses(c, before, k.r_eff, k.m_eff);
+            self.tangential.stored_energy(&history.0, k_t)
+                + self
+                    .rolling
+                    .stored_energy(&history.1, k_n, k.r_eff, c.rolling_friction)
+        } else {
+            0.0
+        };
+        *history = Default::default();
+        released
     }
 }

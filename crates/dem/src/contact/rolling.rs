@@ -48,6 +48,16 @@ pub trait RollingModel: Copy + Send + Sync + 'static {
     /// Torque for a closed contact over a step `dt` [s] (zero: no advance).
     fn torque(&self, history: &mut Self::History, input: &RollingInput, dt: f64)
         -> RollingResponse;
+
+    /// Elastic energy [J] held by `history` for normal stiffness k_n [N/m], effective radius
+    /// R* [m] and rolling friction μ_r.
+    fn stored_energy(&self, history: &Self::History, k_n: f64, r_eff: f64, mu: f64) -> f64;
+}
+
+/// EPSD rolling stiffness k_r = 2.25 k_n μ_r² R*² [N m/rad].
+#[inline]
+fn rolling_stiffness(k_n: f64, r_eff: f64, mu: f64) -> f64 {
+    2.25 * k_n * mu * mu * r_eff * r_eff
 }
 
 /// No rolling resistance.
@@ -57,6 +67,10 @@ pub struct NoRolling;
 impl RollingModel for NoRolling {
     type History = ();
     const ACTIVE: bool = false;
+    #[inline]
+    fn stored_energy(&self, _: &(), _: f64, _: f64, _: f64) -> f64 {
+        0.0
+    }
     #[inline]
     fn torque(&self, _: &mut (), _: &RollingInput, _: f64) -> RollingResponse {
         RollingResponse::default()
@@ -79,6 +93,17 @@ impl RollingModel for Rolling {
     const ACTIVE: bool = true;
 
     #[inline]
+    fn stored_energy(&self, history: &[f64; 3], k_n: f64, r_eff: f64, mu: f64) -> f64 {
+        let k_r = rolling_stiffness(k_n, r_eff, mu);
+        match self {
+            Rolling::ElasticPlastic if k_r > 0.0 => {
+                0.5 * Vector3::from(*history).norm_squared() / k_r
+            }
+            _ => 0.0,
+        }
+    }
+
+    #[inline]
     fn torque(&self, history: &mut [f64; 3], k: &RollingInput, dt: f64) -> RollingResponse {
         let limit = k.mu * k.r_eff * k.normal_force;
         match self {
@@ -95,7 +120,7 @@ impl RollingModel for Rolling {
                 }
             }
             Rolling::ElasticPlastic => {
-                let k_r = 2.25 * k.normal_stiffness * k.mu * k.mu * k.r_eff * k.r_eff;
+                let k_r = rolling_stiffness(k.normal_stiffness, k.r_eff, k.mu);
                 let mut spring = Vector3::from(*history);
                 spring -= k.normal * spring.dot(&k.normal);
                 let stored_before = if k_r > 0.0 {

@@ -21,7 +21,8 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
     const ACTIVE: bool;
 
     /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
-    /// at the contact, unit normal `n`, stiffness k_t [N/m], damping γ_t [kg/s], Coulomb limit
+    /// at the contact, unit normal `n`, stiffness k_t [N/m] (and its value at the previous
+    /// step, `k_t_before`, for the energy ledger), damping γ_t [kg/s], Coulomb limit
     /// `limit` = μ |F_n| [N] and step `dt` [s] (zero: evaluate without advancing the spring).
     fn response(
         &self,
@@ -29,10 +30,14 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
         v_t: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
+        k_t_before: f64,
         gamma_t: f64,
         limit: f64,
         dt: f64,
     ) -> TangentialResponse;
+
+    /// Elastic energy [J] held by `history` at stiffness k_t [N/m].
+    fn stored_energy(&self, history: &Self::History, k_t: f64) -> f64;
 }
 
 /// No tangential force.
@@ -44,11 +49,17 @@ impl TangentialModel for Frictionless {
     const ACTIVE: bool = false;
 
     #[inline]
+    fn stored_energy(&self, _: &(), _: f64) -> f64 {
+        0.0
+    }
+
+    #[inline]
     fn response(
         &self,
         _: &mut (),
         _: Vector3<f64>,
         _: Vector3<f64>,
+        _: f64,
         _: f64,
         _: f64,
         _: f64,
@@ -69,19 +80,28 @@ impl TangentialModel for MindlinHistory {
     const ACTIVE: bool = true;
 
     #[inline]
+    fn stored_energy(&self, history: &[f64; 3], k_t: f64) -> f64 {
+        0.5 * k_t * Vector3::from(*history).norm_squared()
+    }
+
+    #[inline]
     fn response(
         &self,
         history: &mut [f64; 3],
         v_t: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
+        k_t_before: f64,
         gamma_t: f64,
         limit: f64,
         dt: f64,
     ) -> TangentialResponse {
         let mut xi = Vector3::from(*history);
+        // energy stored at the end of the previous step; the projection onto the new tangent
+        // plane and the change of k_t with the overlap release or add spring energy without
+        // work, which the ledger books with the friction
+        let stored_before = 0.5 * k_t_before * xi.norm_squared();
         xi -= n * xi.dot(&n);
-        let stored_before = 0.5 * k_t * xi.norm_squared();
         xi += v_t * dt;
         let mut force = -k_t * xi - gamma_t * v_t;
         let magnitude2 = force.norm_squared();
@@ -94,7 +114,8 @@ impl TangentialModel for MindlinHistory {
             };
         }
         let elastic_energy = 0.5 * k_t * xi.norm_squared();
-        // work taken from the relative motion minus what the spring stored: damping plus slip
+        // work taken from the relative motion minus what the spring stored: damping, slip and
+        // Mindlin's stiffness change
         let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
         *history = xi.into();
         TangentialResponse {
