@@ -111,7 +111,7 @@ fn sticks(v: f64) -> bool {
 fn cohesive_pair_sticks_below_and_separates_above_a_critical_speed() {
     assert!(sticks(0.01), "a slow cohesive collision must stick");
     assert!(!sticks(2.0), "a fast cohesive collision must separate");
-    let (mut lo, mut hi) = (0.01, 2.0);
+    let (mut lo, mut hi) = (0.01f64, 2.0f64);
     for _ in 0..12 {
         let mid = (lo * hi).sqrt();
         if sticks(mid) {
