@@ -26,6 +26,7 @@ pub mod error;
 pub mod insertion;
 pub mod materials;
 pub mod mesh;
+pub mod mesh_wall;
 pub mod neighbor;
 pub mod particles;
 pub mod simulation;
@@ -39,6 +40,8 @@ pub mod prelude {
     pub use crate::diagnostics::{hertz_time, rayleigh_time, EnergyLedger};
     pub use crate::error::DemError;
     pub use crate::materials::{Material, MaterialId, MaterialTable, PairProperties};
+    pub use crate::mesh::TriangleMesh;
+    pub use crate::mesh_wall::{MeshMotion, MeshWall};
     pub use crate::particles::Particles;
     pub use crate::simulation::{Simulation, SimulationConfig};
     pub use crate::walls::{CylinderWall, PlaneWall, WallMaterial, WallSet};

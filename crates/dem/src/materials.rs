@@ -186,13 +186,15 @@ impl MaterialTable {
         self.pairs[a.0 as usize * self.len() + b.0 as usize]
     }
 
-    /// Checks every material and that every pair among `used` has its properties.
-    pub fn validate(&self, used: &[MaterialId]) -> Result<(), DemError> {
+    /// Checks every material and that every pair that can meet has its properties: each pair
+    /// of `particle` materials and each particle material against each `wall` material (walls
+    /// never meet walls).
+    pub fn validate(&self, particle: &[MaterialId], wall: &[MaterialId]) -> Result<(), DemError> {
         for (i, m) in self.materials.iter().enumerate() {
             m.validate(i)?;
         }
-        for &a in used {
-            for &b in used {
+        for &a in particle {
+            for &b in particle.iter().chain(wall) {
                 if self.pair(a, b).is_none() {
                     return Err(DemError::InvalidPair {
                         a: a.0 as usize,

@@ -14,9 +14,10 @@ use crate::contact::{
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::materials::{MaterialId, MaterialTable};
+use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
 use crate::particles::Particles;
-use crate::walls::{WallSet, WallShape};
+use crate::walls::{WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -237,6 +238,14 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     list: NeighborList<LawHistory<T, R>>,
     wall_candidates: Vec<WallCandidates<LawHistory<T, R>>>,
     wall_scratch: Vec<Vec<Option<WallContactOut>>>,
+    /// `mesh_coeffs[m][material]`.
+    mesh_coeffs: Vec<Vec<PairCoefficients>>,
+    mesh_candidates: Vec<MeshCandidates<LawHistory<T, R>>>,
+    mesh_scratch: Vec<Vec<[Option<MeshContactOut>; MAX_MESH_CONTACTS]>>,
+    /// Per mesh: force and normal force on each triangle, accumulated during an evaluation.
+    mesh_triangle_forces: Vec<(Vec<V3>, Vec<f64>)>,
+    /// Distance the wall surfaces may have travelled since the last rebuild [m].
+    wall_travel: f64,
     acc_force: Vec<V3>,
     acc_torque: Vec<V3>,
     dt: f64,
@@ -273,6 +282,42 @@ type WallContactOut = (V3, V3, f64, ContactEnergy, f64);
 /// The pair-history slice of each slab of one colour.
 type SlabHistories<'a, H> = Vec<(usize, &'a mut [H])>;
 
+/// Most contacts one particle can have with one mesh in a step (a sphere in a corner of three
+/// faces has three).
+const MAX_MESH_CONTACTS: usize = 4;
+
+/// History slot of one particle–mesh contact, matched from step to step by its normal.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct MeshSlot<H> {
+    normal: V3,
+    history: H,
+}
+
+/// The contact slots of one particle against one mesh.
+type MeshSlots<H> = [MeshSlot<H>; MAX_MESH_CONTACTS];
+
+/// Candidate particles of one mesh wall and their contact slots.
+#[derive(Debug, Clone, Default)]
+struct MeshCandidates<H> {
+    particle: Vec<u32>,
+    slots: Vec<MeshSlots<H>>,
+}
+
+/// One mesh contact's result: the contact, force and torque on the particle, normal force,
+/// energies and the work done by the moving wall.
+#[derive(Debug, Clone, Copy)]
+struct MeshContactOut {
+    contact: MeshContact,
+    force: V3,
+    torque: V3,
+    normal_force: f64,
+    energy: ContactEnergy,
+    work: f64,
+}
+
+/// Two contact normals closer than this cosine (30°) continue the same contact history.
+const SAME_CONTACT_COS: f64 = 0.866;
+
 /// A contact overlapping by more than this fraction of the smaller radius is a blow-up.
 const OVERLAP_LIMIT: f64 = 0.5;
 
@@ -290,7 +335,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             choice,
             materials,
             mut particles,
-            walls,
+            mut walls,
         } = parts;
         let choice = &choice;
         particles.shrink_to_fit();
@@ -319,11 +364,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 )));
             }
         }
-        let mut used: Vec<MaterialId> = particles.material.clone();
-        used.extend(walls.walls.iter().map(|w| w.material.material));
-        used.sort();
-        used.dedup();
-        for &m in &used {
+        let mut particle_materials: Vec<MaterialId> = particles.material.clone();
+        particle_materials.sort();
+        particle_materials.dedup();
+        let mut wall_materials: Vec<MaterialId> = walls
+            .walls
+            .iter()
+            .map(|w| w.material.material)
+            .chain(walls.meshes.iter().map(|m| m.material.material))
+            .collect();
+        wall_materials.sort();
+        wall_materials.dedup();
+        for &m in particle_materials.iter().chain(&wall_materials) {
             if m.0 as usize >= materials.len() {
                 return Err(DemError::InvalidParameter(format!(
                     "material index {} is not defined",
@@ -331,34 +383,33 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 )));
             }
         }
-        materials.validate(&used)?;
+        materials.validate(&particle_materials, &wall_materials)?;
         let pairs = PairTable::build(&materials, choice)?;
-        let wall_coeffs = walls
-            .walls
-            .iter()
-            .map(|w| {
-                let wm = materials.material(w.material.material);
-                (0..materials.len())
-                    .map(|pm| {
-                        let p = materials.material(MaterialId(pm as u16));
-                        let (cn, cs) = if w.material.rigid {
-                            (0.0, 0.0)
-                        } else {
-                            (wm.normal_compliance(), wm.shear_compliance())
-                        };
-                        match materials.pair(MaterialId(pm as u16), w.material.material) {
-                            Some(pp) => PairCoefficients::new(
-                                p.normal_compliance() + cn,
-                                p.shear_compliance() + cs,
-                                &pp,
-                                choice,
-                            ),
-                            None => PairCoefficients::default(),
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
+        // coefficients of every particle material against one wall material
+        let against = |w: &WallMaterial| -> Vec<PairCoefficients> {
+            let wm = materials.material(w.material);
+            let (cn, cs) = if w.rigid {
+                (0.0, 0.0)
+            } else {
+                (wm.normal_compliance(), wm.shear_compliance())
+            };
+            (0..materials.len())
+                .map(|pm| {
+                    let p = materials.material(MaterialId(pm as u16));
+                    match materials.pair(MaterialId(pm as u16), w.material) {
+                        Some(pp) => PairCoefficients::new(
+                            p.normal_compliance() + cn,
+                            p.shear_compliance() + cs,
+                            &pp,
+                            choice,
+                        ),
+                        None => PairCoefficients::default(),
+                    }
+                })
+                .collect()
+        };
+        let wall_coeffs: Vec<_> = walls.walls.iter().map(|w| against(&w.material)).collect();
+        let mesh_coeffs: Vec<_> = walls.meshes.iter().map(|m| against(&m.material)).collect();
         let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
         let skin = config.skin.unwrap_or(0.4 * r_max);
         if !(skin.is_finite() && skin > 0.0) {
@@ -372,6 +423,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .zip(&particles.material)
             .map(|(&r, &m)| rayleigh_time(r, materials.material(m)))
             .fold(f64::INFINITY, f64::min);
+        for m in &mut walls.meshes {
+            m.mesh.build_index(r_max + skin);
+        }
         let shapes: Vec<WallShape> = walls.walls.iter().map(|w| w.shape).collect();
         let wall_speed = walls
             .walls
@@ -380,9 +434,27 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 WallShape::Plane(p) => p.velocity.norm(),
                 WallShape::Cylinder(c) => c.angular_velocity.abs() * c.radius,
             })
-            .fold(0.0, f64::max);
+            .fold(0.0, f64::max)
+            .max(
+                walls
+                    .meshes
+                    .iter()
+                    .map(|m| m.max_surface_speed())
+                    .fold(0.0, f64::max),
+            );
         let n = particles.len();
         let nw = walls.walls.len();
+        let nm = walls.meshes.len();
+        let mesh_triangle_forces = walls
+            .meshes
+            .iter()
+            .map(|m| {
+                (
+                    vec![V3::zeros(); m.mesh.triangle_count()],
+                    vec![0.0; m.mesh.triangle_count()],
+                )
+            })
+            .collect();
         let mut engine = EngineImpl {
             law,
             pairs,
@@ -393,6 +465,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             list: NeighborList::new(skin),
             wall_candidates: vec![WallCandidates::default(); nw],
             wall_scratch: vec![Vec::new(); nw],
+            mesh_coeffs,
+            mesh_candidates: vec![MeshCandidates::default(); nm],
+            mesh_scratch: vec![Vec::new(); nm],
+            mesh_triangle_forces,
+            wall_travel: 0.0,
             acc_force: vec![V3::zeros(); n],
             acc_torque: vec![V3::zeros(); n],
             dt,
@@ -431,8 +508,53 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     fn rebuild(&mut self) {
+        // mesh contact slots to carry, by particle id
+        let carried: Vec<Vec<(u32, MeshSlots<LawHistory<T, R>>)>> = self
+            .mesh_candidates
+            .iter()
+            .map(|c| {
+                c.particle
+                    .iter()
+                    .zip(&c.slots)
+                    .filter(|(_, s)| s.iter().any(|slot| *slot != MeshSlot::default()))
+                    .map(|(&i, s)| (self.particles.id[i as usize], *s))
+                    .collect()
+            })
+            .collect();
         self.list
             .rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
+        self.wall_travel = 0.0;
+        let index_of = self.particles.index_of_id();
+        let skin = self.list.skin;
+        let mut scratch = Vec::new();
+        for ((wall, cand), carried) in self
+            .walls
+            .meshes
+            .iter()
+            .zip(&mut self.mesh_candidates)
+            .zip(carried)
+        {
+            let p = &self.particles;
+            cand.particle.clear();
+            for i in 0..p.len() {
+                wall.mesh
+                    .candidates(&p.position[i], p.radius[i] + skin, &mut scratch);
+                if !scratch.is_empty() {
+                    cand.particle.push(i as u32);
+                }
+            }
+            cand.slots.clear();
+            cand.slots.resize(cand.particle.len(), Default::default());
+            for (id, slots) in carried {
+                if let Ok(k) = cand.particle.binary_search(&index_of[id as usize]) {
+                    cand.slots[k] = slots;
+                }
+            }
+        }
+        for (s, c) in self.mesh_scratch.iter_mut().zip(&self.mesh_candidates) {
+            s.clear();
+            s.resize(c.particle.len(), [None; MAX_MESH_CONTACTS]);
+        }
         for (s, c) in self.wall_scratch.iter_mut().zip(&self.wall_candidates) {
             s.clear();
             s.resize(c.particle.len(), None);
@@ -472,7 +594,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers.
     fn evaluate_forces(&mut self, dt_history: f64) -> Result<(), DemError> {
         let (energy, blowup) = self.pair_forces(dt_history);
-        let (wall_energy, wall_blowup) = self.wall_forces(dt_history);
+        let (mut wall_energy, mut wall_blowup) = self.wall_forces(dt_history);
+        let (mesh_energy, mesh_blowup) = self.mesh_forces(dt_history);
+        wall_energy += mesh_energy;
+        wall_blowup = wall_blowup.or(mesh_blowup);
         self.elastic = energy.elastic + wall_energy.elastic;
         self.dissipated_damping += energy.damping + wall_energy.damping;
         self.dissipated_friction += energy.friction + wall_energy.friction;
@@ -729,6 +854,116 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         (energy, blowup)
     }
 
+    fn mesh_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+        let dt = self.dt;
+        let reach = self.reach;
+        let EngineImpl {
+            law,
+            mesh_coeffs,
+            particles: p,
+            walls,
+            mesh_candidates,
+            mesh_scratch,
+            mesh_triangle_forces,
+            acc_force,
+            acc_torque,
+            wall_work,
+            ..
+        } = self;
+        let law = &*law;
+        let mut energy = ContactEnergy::default();
+        let mut blowup = None;
+        for (m, wall) in walls.meshes.iter_mut().enumerate() {
+            let mesh = &wall.mesh;
+            let coeffs = &mesh_coeffs[m];
+            let cand = &mut mesh_candidates[m];
+            cand.particle
+                .par_iter()
+                .zip(cand.slots.par_iter_mut())
+                .zip(mesh_scratch[m].par_iter_mut())
+                .with_min_len(64)
+                .for_each_init(
+                    || (Vec::new(), Vec::new()),
+                    |(tri_scratch, contacts), ((&i, slots), out)| {
+                        let i = i as usize;
+                        let (x, r) = (p.position[i], p.radius[i]);
+                        *out = [None; MAX_MESH_CONTACTS];
+                        mesh.sphere_contacts(&x, r, reach, tri_scratch, contacts);
+                        let old = *slots;
+                        let mut taken = [false; MAX_MESH_CONTACTS];
+                        *slots = Default::default();
+                        let m_i = 1.0 / p.inverse_mass[i];
+                        let c = &coeffs[p.material[i].0 as usize];
+                        for (k, contact) in contacts.iter().take(MAX_MESH_CONTACTS).enumerate() {
+                            // continue the history of the previous contact with a close normal
+                            let mut history = Default::default();
+                            if let Some(s) = (0..MAX_MESH_CONTACTS).find(|&s| {
+                                !taken[s]
+                                    && old[s] != Default::default()
+                                    && old[s].normal.dot(&contact.normal) > SAME_CONTACT_COS
+                            }) {
+                                taken[s] = true;
+                                history = old[s].history;
+                            }
+                            let n = contact.normal;
+                            let ci = -(r - 0.5 * contact.overlap) * n;
+                            let vw = mesh.velocity_at(contact.triangle, &contact.barycentric);
+                            let kin = Kinematics {
+                                overlap: contact.overlap,
+                                normal: n,
+                                relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci)
+                                    - vw,
+                                relative_spin: p.angular_velocity[i],
+                                r_i: r,
+                                r_j: None,
+                                r_eff: r,
+                                m_eff: m_i,
+                                rolling_inertia: 1.4 * m_i * r * r,
+                            };
+                            if let Some(f) = law.resolve(c, &kin, &mut history, dt, dt_history) {
+                                let force = f.normal * n + f.tangential;
+                                out[k] = Some(MeshContactOut {
+                                    contact: *contact,
+                                    force,
+                                    torque: ci.cross(&f.tangential) + f.rolling_torque,
+                                    normal_force: f.normal,
+                                    energy: f.energy,
+                                    work: force.dot(&vw) * dt_history,
+                                });
+                            }
+                            slots[k] = MeshSlot { normal: n, history };
+                        }
+                    },
+                );
+            let (tri_force, tri_normal) = &mut mesh_triangle_forces[m];
+            for (k, outs) in mesh_scratch[m].iter().enumerate() {
+                let i = cand.particle[k] as usize;
+                for o in outs.iter().flatten() {
+                    acc_force[i] += o.force;
+                    acc_torque[i] += o.torque;
+                    energy += o.energy;
+                    *wall_work += o.work;
+                    let owners = wall.mesh.owners(&o.contact);
+                    let share = 1.0 / owners.len() as f64;
+                    for &t in owners {
+                        tri_force[t as usize] -= share * o.force;
+                        tri_normal[t as usize] += share * o.normal_force;
+                    }
+                    if o.contact.overlap > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
+                        blowup = Some(Blowup {
+                            i,
+                            j: None,
+                            overlap: o.contact.overlap,
+                        });
+                    }
+                }
+            }
+            let half = if dt_history > 0.0 { 0.5 * dt } else { 0.0 };
+            wall.commit_forces(tri_force, tri_normal, half);
+        }
+        (energy, blowup)
+    }
+
     /// v ← v + Δt/2 (a_new − a_old), ω likewise; F, τ ← new values; the accumulators are left
     /// zeroed for the next evaluation. Returns the first particle whose state is not finite.
     fn correct(&mut self) -> Option<usize> {
@@ -772,8 +1007,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 {
     fn step(&mut self) -> Result<(), DemError> {
         let (v_max, displacement) = self.drift();
+        for m in &mut self.walls.meshes {
+            m.advance(self.dt);
+            self.wall_travel += m.max_surface_speed() * self.dt;
+        }
         self.reach = (v_max + self.wall_speed) * self.dt;
-        if 2.0 * (displacement + self.reach) >= self.list.skin {
+        if 2.0 * (displacement + self.reach) + self.wall_travel >= self.list.skin {
             self.rebuild();
             if 2.0 * self.reach >= self.list.skin {
                 let i = self

@@ -125,10 +125,12 @@ impl Wall {
 }
 
 /// The walls of a scene.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct WallSet {
-    /// The walls, in scene order.
+    /// Plane and cylinder walls, in scene order.
     pub walls: Vec<Wall>,
+    /// Triangle-mesh walls, in scene order.
+    pub meshes: Vec<crate::mesh_wall::MeshWall>,
 }
 
 impl WallSet {
