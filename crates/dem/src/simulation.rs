@@ -296,6 +296,9 @@ struct MeshSlot<H> {
 /// The contact slots of one particle against one mesh.
 type MeshSlots<H> = [MeshSlot<H>; MAX_MESH_CONTACTS];
 
+/// Slots carried across a rebuild, by particle id.
+type CarriedSlots<H> = Vec<(u32, MeshSlots<H>)>;
+
 /// Candidate particles of one mesh wall and their contact slots.
 #[derive(Debug, Clone, Default)]
 struct MeshCandidates<H> {
@@ -509,7 +512,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     fn rebuild(&mut self) {
         // mesh contact slots to carry, by particle id
-        let carried: Vec<Vec<(u32, MeshSlots<LawHistory<T, R>>)>> = self
+        let carried: Vec<CarriedSlots<LawHistory<T, R>>> = self
             .mesh_candidates
             .iter()
             .map(|c| {
