@@ -149,6 +149,18 @@ impl<H: Copy + Default + PartialEq> NeighborList<H> {
             .collect();
 
         let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+        if n == 0 {
+            self.row_start = vec![0];
+            self.partner.clear();
+            self.history.clear();
+            self.slab_start = vec![0, 0];
+            self.build_position.clear();
+            for cand in wall_candidates.iter_mut() {
+                cand.particle.clear();
+                cand.history.clear();
+            }
+            return;
+        }
         let cutoff = 2.0 * r_max + self.skin;
         let grid = Grid::new(particles, cutoff);
         let mut keys: Vec<u64> = (0..n)

@@ -13,6 +13,7 @@ use crate::contact::{
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
+use crate::insertion::Template;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -32,6 +33,9 @@ pub struct SimulationConfig {
     pub gravity: V3,
     /// Verlet skin [m]; `None` takes 0.4 × the largest radius.
     pub skin: Option<f64>,
+    /// Largest particle radius the run will hold, inserted particles included [m]; `None`
+    /// takes the largest initial radius.
+    pub max_radius: Option<f64>,
 }
 
 impl Default for SimulationConfig {
@@ -40,6 +44,7 @@ impl Default for SimulationConfig {
             time_step: 1e-6,
             gravity: V3::new(0.0, 0.0, -9.81),
             skin: None,
+            max_radius: None,
         }
     }
 }
@@ -68,6 +73,7 @@ trait Engine: Send {
     fn steps(&self) -> u64;
     fn neighbor_builds(&self) -> u64;
     fn pair_count(&self) -> usize;
+    fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
 }
 
 impl Simulation {
@@ -159,6 +165,12 @@ impl Simulation {
     pub fn pair_count(&self) -> usize {
         self.engine.pair_count()
     }
+
+    /// Adds particles (from [`crate::insertion`]) at the current time; they get the next ids
+    /// and the neighbour list is rebuilt.
+    pub fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
+        self.engine.insert(templates)
+    }
 }
 
 /// The inputs of [`Simulation::build`], carried through the sub-model dispatch.
@@ -230,6 +242,9 @@ fn with_rolling<N: NormalModel, T: TangentialModel, C: CohesionModel>(
 struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> {
     law: ContactLaw<N, T, C, R>,
     pairs: PairTable,
+    materials: MaterialTable,
+    /// Largest radius the grid and mesh indices accept [m].
+    max_radius: f64,
     /// `wall_coeffs[w][material]`.
     wall_coeffs: Vec<Vec<PairCoefficients>>,
     particles: Particles,
@@ -413,7 +428,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         };
         let wall_coeffs: Vec<_> = walls.walls.iter().map(|w| against(&w.material)).collect();
         let mesh_coeffs: Vec<_> = walls.meshes.iter().map(|m| against(&m.material)).collect();
-        let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+        let r_max = particles
+            .radius
+            .iter()
+            .cloned()
+            .fold(config.max_radius.unwrap_or(0.0), f64::max);
+        if !(r_max.is_finite() && r_max > 0.0) {
+            return Err(DemError::InvalidParameter(
+                "no particles and no max_radius: the neighbour grid needs a particle size".into(),
+            ));
+        }
         let skin = config.skin.unwrap_or(0.4 * r_max);
         if !(skin.is_finite() && skin > 0.0) {
             return Err(DemError::InvalidParameter(format!(
@@ -461,6 +485,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let mut engine = EngineImpl {
             law,
             pairs,
+            materials,
+            max_radius: r_max,
             wall_coeffs,
             particles,
             walls,
@@ -1087,5 +1113,39 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     fn pair_count(&self) -> usize {
         self.list.partner.len()
+    }
+
+    fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
+        for t in templates {
+            let m = t.material;
+            if m.0 as usize >= self.materials.len() || !(t.radius.is_finite() && t.radius > 0.0) {
+                return Err(DemError::InvalidParameter(format!(
+                    "inserted particle: radius {} or material {} invalid",
+                    t.radius, m.0
+                )));
+            }
+            if t.radius > self.max_radius {
+                return Err(DemError::InvalidParameter(format!(
+                    "inserted radius {} exceeds the largest radius {} the neighbour grid and wall indices were built for",
+                    t.radius, self.max_radius
+                )));
+            }
+            self.particles
+                .push(t.position, t.velocity, t.radius, m, &self.materials);
+            let k = self.particles.len() - 1;
+            self.particles.force[k] = self.gravity * self.particles.mass(k);
+            self.acc_force.push(V3::zeros());
+            self.acc_torque.push(V3::zeros());
+        }
+        if !templates.is_empty() {
+            self.critical_dt = self.critical_dt.min(
+                templates
+                    .iter()
+                    .map(|t| rayleigh_time(t.radius, self.materials.material(t.material)))
+                    .fold(f64::INFINITY, f64::min),
+            );
+            self.rebuild();
+        }
+        Ok(())
     }
 }
