@@ -69,6 +69,7 @@ fn main() {
         time_step: 3.5e-5,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         skin: Some(0.0008),
+        max_radius: None,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

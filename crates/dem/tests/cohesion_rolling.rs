@@ -68,6 +68,7 @@ fn cohesive_sphere_hangs_at_the_analytic_overlap() {
         time_step: 4e-5,
         gravity: Vector3::new(0.0, 0.0, -g),
         skin: Some(1e-3),
+        max_radius: None,
     };
     let mut sim = Simulation::build(cfg, cohesive(), mat, p, walls).unwrap();
     sim.run_steps(10_000).unwrap();
@@ -100,6 +101,7 @@ fn sticks(v: f64) -> bool {
         time_step: 2e-6,
         gravity: Vector3::zeros(),
         skin: Some(1e-3),
+        max_radius: None,
     };
     let mut sim = Simulation::build(cfg, cohesive(), mat, p, WallSet::default()).unwrap();
     sim.run_steps(25_000).unwrap();
@@ -145,6 +147,7 @@ fn constant_torque_rolling_decelerates_at_five_sevenths_mu_r_g() {
         time_step: 4e-5,
         gravity: Vector3::new(0.0, 0.0, -g),
         skin: Some(1e-3),
+        max_radius: None,
     };
     let choice = ContactChoice {
         rolling: RollingChoice::ConstantTorque,
@@ -189,6 +192,7 @@ fn elastic_plastic_rolling_brings_a_sphere_to_rest() {
         time_step: 4e-5,
         gravity: Vector3::new(0.0, 0.0, -g),
         skin: Some(1e-3),
+        max_radius: None,
     };
     let choice = ContactChoice {
         rolling: RollingChoice::ElasticPlastic { damping_ratio: 0.3 },

@@ -15,6 +15,7 @@ fn cloud_sim(e: f64, mu: f64, dt: f64, spin: f64) -> Simulation {
         time_step: dt,
         gravity: Vector3::zeros(),
         skin: Some(4e-4),
+        max_radius: None,
     };
     Simulation::build(cfg, ContactChoice::default(), mat, p, WallSet::default()).unwrap()
 }

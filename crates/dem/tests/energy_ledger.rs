@@ -35,6 +35,7 @@ fn falling_bed(friction: f64, tangential: TangentialChoice, dt: f64, skin: f64) 
         time_step: dt,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         skin: Some(skin),
+        max_radius: None,
     };
     let choice = ContactChoice {
         tangential,

@@ -74,6 +74,7 @@ fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
         time_step: dt,
         gravity: Vector3::zeros(),
         skin: None,
+        max_radius: None,
     };
     let sim = Simulation::build(cfg, elastic(), mat, p, WallSet::default()).unwrap();
     let got = measure(
@@ -148,6 +149,7 @@ fn chung_ooi_test2_rigid_plane() {
         time_step: dt,
         gravity: Vector3::zeros(),
         skin: None,
+        max_radius: None,
     };
     let sim = Simulation::build(cfg, elastic(), mat, p, walls).unwrap();
     let got = measure(sim, |s| r - s.particles().position[0].z, dt);

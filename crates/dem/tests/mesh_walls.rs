@@ -81,6 +81,7 @@ fn sim(position: [f64; 3], velocity: [f64; 3], walls: WallSet, gravity: f64) -> 
         time_step: 2e-5,
         gravity: Vector3::new(0.0, 0.0, -gravity),
         skin: Some(1e-3),
+        max_radius: None,
     };
     Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap()
 }
@@ -223,6 +224,7 @@ fn triangle_impulses_balance_momentum() {
         time_step: 2e-5,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         skin: Some(1e-3),
+        max_radius: None,
     };
     let mut s = Simulation::build(cfg, ContactChoice::default(), mat, p, walls)
         .unwrap_or_else(|e| panic!("{e}"));

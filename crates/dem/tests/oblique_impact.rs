@@ -37,6 +37,7 @@ fn gross_sliding_rebound() {
             time_step: 1e-8,
             gravity: Vector3::zeros(),
             skin: Some(1e-4),
+            max_radius: None,
         };
         let mut sim = Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap();
         let mut touched = false;

@@ -67,6 +67,7 @@ fn realized(e_in: f64, choice: ContactChoice, setup: Setup, steps_per_tc: f64) -
         time_step: dt,
         gravity: Vector3::zeros(),
         skin: Some(0.2 * R),
+        max_radius: None,
     };
     let choice = ContactChoice {
         tangential: TangentialChoice::None,

@@ -50,6 +50,7 @@ fn bed() -> Simulation {
         time_step: 1.7e-5,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         skin: Some(4e-4),
+        max_radius: None,
     };
     Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap()
 }
