@@ -1,4 +1,4 @@
-//! `tephra`: run or check a DEM scene.
+//! `tephra`: run or check a DEM scene or a plate on its own.
 //!
 //! Exit codes: 0 success, 1 simulation failure, 2 bad input.
 use clap::{Parser, Subcommand};
@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use tephra_dem::prelude::{DemError, NormalChoice, TangentialChoice};
 use tephra_dem::walls::WallShape;
+use tephra_fem::prelude::FemError;
 use tephra_scene::prelude::*;
 
 /// tephra: DEM–FEM co-simulation.
@@ -45,36 +46,50 @@ fn main() -> ExitCode {
     let scene_path = match &cli.command {
         Command::Run { scene, .. } | Command::Check { scene } => scene,
     };
-    let scene = match Scene::load(scene_path) {
+    let scene = match SceneFile::load(scene_path) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    match cli.command {
-        Command::Check { .. } => {
+    match (cli.command, scene) {
+        (Command::Check { .. }, SceneFile::Particles(scene)) => {
             check(&scene);
             ExitCode::SUCCESS
         }
-        Command::Run {
-            out,
-            threads,
-            quiet,
-            ..
-        } => match run_scene(&scene, &out, threads, quiet) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                // A scene the DEM core rejects before the first step is bad input too.
-                let bad_input = match &e {
-                    RunError::Threads { .. } => true,
-                    RunError::Dem(d) => !matches!(d, DemError::Unstable { .. }),
-                    RunError::Io(_) => false,
-                };
-                ExitCode::from(if bad_input { 2 } else { 1 })
+        (Command::Check { .. }, SceneFile::Plate(plate)) => {
+            check_plate(&plate);
+            ExitCode::SUCCESS
+        }
+        (
+            Command::Run {
+                out,
+                threads,
+                quiet,
+                ..
+            },
+            scene,
+        ) => {
+            let result = match scene {
+                SceneFile::Particles(scene) => run_scene(&scene, &out, threads, quiet),
+                SceneFile::Plate(plate) => run_plate_scene(&plate, &out, threads, quiet),
+            };
+            match result {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    // A scene rejected before the first step is bad input too.
+                    let bad_input = match &e {
+                        RunError::Threads { .. } => true,
+                        RunError::Dem(d) => !matches!(d, DemError::Unstable { .. }),
+                        RunError::Fem(f) => matches!(f, FemError::NotPositiveDefinite { .. }),
+                        RunError::Io(_) => false,
+                    };
+                    ExitCode::from(if bad_input { 2 } else { 1 })
+                }
             }
-        },
+        }
     }
 }
 
@@ -84,12 +99,8 @@ fn print_warnings(scene: &Scene) {
     }
 }
 
-fn run_scene(
-    scene: &Scene,
-    out: &std::path::Path,
-    threads: Option<usize>,
-    quiet: bool,
-) -> Result<(), RunError> {
+/// The progress bar of a run (hidden if `quiet`).
+fn progress_bar(quiet: bool) -> ProgressBar {
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
@@ -97,6 +108,16 @@ fn run_scene(
     };
     let template = "{bar:40} {percent:>3}% t = {msg} [{elapsed_precise} < {eta}]";
     bar.set_style(ProgressStyle::with_template(template).expect("a valid progress template"));
+    bar
+}
+
+fn run_scene(
+    scene: &Scene,
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<(), RunError> {
+    let bar = progress_bar(quiet);
     let result = tephra_scene::run(scene, out, &RunOptions { threads }, |p| {
         bar.set_position((p.fraction * 1000.0).round() as u64);
         bar.set_message(format!("{:.4e} s", p.simulation.time()));
@@ -200,4 +221,92 @@ fn check(scene: &Scene) {
     );
     println!("memory estimate: {} bytes", scene.memory_estimate());
     print_warnings(scene);
+}
+
+fn run_plate_scene(
+    scene: &PlateScene,
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<(), RunError> {
+    let bar = progress_bar(quiet);
+    let result = run_plate(scene, out, &RunOptions { threads }, |p| {
+        bar.set_position((p.fraction * 1000.0).round() as u64);
+        bar.set_message(format!("{:.4e} s", p.time));
+    });
+    bar.finish_and_clear();
+    let s = result?;
+    println!("output: {}", out.display());
+    let t = &s.wall_clock_seconds;
+    println!(
+        "{} analysis, {} {} nodes, {} DOFs ({} free); assembly {:.3} s, factorisation {:.3} s, solve {:.3} s, output {:.3} s",
+        s.analysis, s.element, s.nodes, s.dofs, s.free_dofs, t.assembly, t.factorisation, t.solve, t.output
+    );
+    if let Some(dt) = s.time_step {
+        println!(
+            "{} steps of {dt:.4e} s to t = {:.4e} s",
+            s.steps, s.simulated_time
+        );
+    }
+    for p in &s.probes {
+        let peak = p.magnitude.peak.map_or(String::new(), |m| {
+            format!(
+                ", peak |u| {m:.5e} m at t = {:.4e} s",
+                p.magnitude.peak_time.unwrap_or(0.0)
+            )
+        });
+        println!("probe {}: u = {:?} m{peak}", p.name, p.displacement);
+    }
+    if let Some(r) = s.reaction_total {
+        println!(
+            "applied load {:?} N, reaction total {r:?} N",
+            s.applied_load
+        );
+    }
+    if let Some(f) = &s.frequencies {
+        println!("frequencies [Hz]: {f:.2?}");
+    }
+    Ok(())
+}
+
+fn check_plate(scene: &PlateScene) {
+    let model = &scene.model;
+    let mesh = model.mesh();
+    println!("scene: {}", scene.file.display());
+    println!(
+        "plate: {} elements {}, {} nodes, {} DOFs ({} free)",
+        mesh.n_elements(),
+        scene.element(),
+        mesh.n_nodes(),
+        model.dofs().n_dofs(),
+        model.dofs().n_free()
+    );
+    println!("node sets:");
+    for (name, nodes) in mesh.node_sets() {
+        println!("  {name}: {} nodes", nodes.len());
+    }
+    for f in &scene.fixed {
+        let c: String = ["x", "y", "z"]
+            .iter()
+            .zip(f.components)
+            .filter_map(|(n, on)| on.then_some(*n))
+            .collect();
+        println!("fixed: {} ({c})", f.set);
+    }
+    let total = scene
+        .load
+        .chunks_exact(3)
+        .fold([0.0; 3], |a, f| [a[0] + f[0], a[1] + f[1], a[2] + f[2]]);
+    println!("applied load: {total:?} N");
+    for p in &scene.probes {
+        println!("probe {}: {:?} m", p.name, p.point);
+    }
+    println!("analysis: {}", scene.analysis.name());
+    if let Some((dt, duration)) = scene.analysis.stepping() {
+        println!(
+            "time step: {dt:.4e} s, duration {duration} s, {} steps",
+            scene.step_count()
+        );
+    }
+    println!("critical explicit step: {:.4e} s", scene.critical_step());
 }

@@ -67,17 +67,23 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod plate;
+pub mod plate_run;
 pub mod run;
 pub mod scene;
 pub mod schema;
 
 pub use error::SceneError;
+pub use plate::PlateScene;
+pub use plate_run::{run_plate, PlateProgress, PlateSummary};
 pub use run::{run, Progress, RunError, RunOptions, Summary};
-pub use scene::{Scene, TimeStep};
+pub use scene::{Scene, SceneFile, TimeStep};
 
 /// The types a driver needs.
 pub mod prelude {
     pub use crate::error::SceneError;
+    pub use crate::plate::{Analysis, PlateScene};
+    pub use crate::plate_run::{run_plate, PlateProgress, PlateSummary};
     pub use crate::run::{run, Progress, RunError, RunOptions, Summary};
-    pub use crate::scene::{OutputSchedule, PairRow, Scene, TimeStep};
+    pub use crate::scene::{OutputSchedule, PairRow, Scene, SceneFile, TimeStep};
 }

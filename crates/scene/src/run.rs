@@ -20,6 +20,9 @@ pub enum RunError {
     /// The DEM core rejected the scene or became unstable.
     #[error("simulation failed: {0}")]
     Dem(#[from] DemError),
+    /// The FEM solver failed (e.g. an under-supported plate).
+    #[error("plate analysis failed: {0}")]
+    Fem(#[from] tephra_fem::prelude::FemError),
     /// Writing the output failed.
     #[error("output failed: {0}")]
     Io(#[from] IoError),
@@ -126,9 +129,20 @@ pub fn run<F>(
 where
     F: FnMut(Progress) + Send,
 {
+    let (pool, threads) = thread_pool(out_dir, options, scene.threads)?;
+    pool.install(|| run_in_pool(scene, out_dir, threads, observer))
+}
+
+/// Creates `out_dir` and the worker pool of a run (the option's threads, else the scene's,
+/// else all cores); returns the pool and its size.
+pub(crate) fn thread_pool(
+    out_dir: &Path,
+    options: &RunOptions,
+    scene_threads: Option<usize>,
+) -> Result<(rayon::ThreadPool, usize), RunError> {
     let threads = options
         .threads
-        .or(scene.threads)
+        .or(scene_threads)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -141,7 +155,7 @@ where
         path: out_dir.to_path_buf(),
         source: e,
     })?;
-    pool.install(|| run_in_pool(scene, out_dir, threads, observer))
+    Ok((pool, threads))
 }
 
 /// The output files of a run.

@@ -1,6 +1,7 @@
 //! Loading a scene: parse, cross-check and convert the DTOs into the DEM's domain types, and
 //! choose and check the time step (physics.md §6).
 use crate::error::SceneError;
+use crate::plate::PlateScene;
 use crate::schema::{self, vec3, NormalDto, SceneDto, StepDto, TangentialDto};
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
@@ -82,10 +83,19 @@ impl Scene {
         Scene::parse(&source, path)
     }
 
-    /// Validates the scene text `source`; `file` names it in errors and anchors relative paths.
+    /// Validates the particle scene text `source`; `file` names it in errors and anchors
+    /// relative paths. A plate scene is an error here: load it with [`SceneFile::parse`].
     pub fn parse(source: &str, file: &Path) -> Result<Scene, SceneError> {
-        let dto = deserialize(source, file)?;
-        Builder { source, file }.build(dto)
+        match SceneFile::parse(source, file)? {
+            SceneFile::Particles(scene) => Ok(*scene),
+            SceneFile::Plate(_) => Err(Builder { source, file }.error(
+                "plate",
+                0,
+                "plate",
+                "plate".into(),
+                "a plate scene without particles: load it with `SceneFile`".into(),
+            )),
+        }
     }
 
     /// Builds the DEM simulation of this scene (the initial state; the scene is unchanged).
@@ -107,6 +117,49 @@ impl Scene {
     /// Rough memory need of the run \[bytes\], about 400 B per particle.
     pub fn memory_estimate(&self) -> usize {
         400 * self.particles.len()
+    }
+}
+
+/// A validated scene file: particles (the DEM) or a plate on its own.
+#[derive(Debug)]
+pub enum SceneFile {
+    /// A particle scene.
+    Particles(Box<Scene>),
+    /// A plate without particles.
+    Plate(Box<PlateScene>),
+}
+
+impl SceneFile {
+    /// Reads and validates the scene file at `path`.
+    pub fn load(path: &Path) -> Result<SceneFile, SceneError> {
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::at(path, None, "", format!("cannot read the scene: {e}")))?;
+        SceneFile::parse(&source, path)
+    }
+
+    /// Validates the scene text `source`; `file` names it in errors and anchors relative paths.
+    pub fn parse(source: &str, file: &Path) -> Result<SceneFile, SceneError> {
+        let mut dto = deserialize(source, file)?;
+        let builder = Builder { source, file };
+        match (dto.particles.take(), dto.plate.take()) {
+            (Some(particles), None) => Ok(SceneFile::Particles(Box::new(
+                builder.build(dto, particles)?,
+            ))),
+            (None, Some(plate)) => Ok(SceneFile::Plate(Box::new(builder.plate(&dto, plate)?))),
+            (Some(_), Some(_)) => Err(builder.error(
+                "plate",
+                0,
+                "plate",
+                "plate".into(),
+                "a plate with particles (coupling) is not supported yet: remove `particles` to run the plate alone".into(),
+            )),
+            (None, None) => Err(SceneError::at(
+                file,
+                None,
+                "",
+                "the scene has neither `particles` nor `plate`: give one of them",
+            )),
+        }
     }
 }
 
@@ -157,7 +210,7 @@ fn offset(source: &str, line: usize, column: usize) -> usize {
 }
 
 /// 1-based (line, column) of a byte offset.
-fn line_column(source: &str, at: usize) -> (usize, usize) {
+pub(crate) fn line_column(source: &str, at: usize) -> (usize, usize) {
     let before = &source[..at];
     let line = before.matches('\n').count() + 1;
     let column = at - before.rfind('\n').map_or(0, |i| i + 1) + 1;
@@ -165,7 +218,7 @@ fn line_column(source: &str, at: usize) -> (usize, usize) {
 }
 
 /// Offset of the first `key:` at or after `from` (of its value if `value`).
-fn find_key(source: &str, from: usize, key: &str, value: bool) -> Option<usize> {
+pub(crate) fn find_key(source: &str, from: usize, key: &str, value: bool) -> Option<usize> {
     let mut at = from;
     while let Some(k) = find_token(source, at, key) {
         let after = source[k + key.len()..].trim_start_matches([' ', '\t']);
@@ -186,7 +239,7 @@ fn is_word(b: u8) -> bool {
 }
 
 /// Offset of the first whole-word `token` at or after `from`.
-fn find_token(source: &str, from: usize, token: &str) -> Option<usize> {
+pub(crate) fn find_token(source: &str, from: usize, token: &str) -> Option<usize> {
     let b = source.as_bytes();
     let mut at = from;
     while let Some(i) = source[at..].find(token) {
@@ -201,15 +254,17 @@ fn find_token(source: &str, from: usize, token: &str) -> Option<usize> {
 }
 
 /// Converts the DTOs and reports cross-reference errors at their place in the source.
-struct Builder<'a> {
-    source: &'a str,
-    file: &'a Path,
+pub(crate) struct Builder<'a> {
+    /// The scene text.
+    pub(crate) source: &'a str,
+    /// The scene file.
+    pub(crate) file: &'a Path,
 }
 
 impl Builder<'_> {
     /// An error at the `n`-th (0-based) whole-word occurrence of `token` after the top-level
     /// `section:` key (or at the key, or nowhere, if not found).
-    fn error(
+    pub(crate) fn error(
         &self,
         section: &str,
         n: usize,
@@ -239,7 +294,26 @@ impl Builder<'_> {
         )
     }
 
-    fn build(&self, dto: SceneDto) -> Result<Scene, SceneError> {
+    /// The required particle-scene section `key`, or an error naming it.
+    fn required<T: Clone>(
+        &self,
+        value: &Option<T>,
+        key: &str,
+        example: &str,
+    ) -> Result<T, SceneError> {
+        value.clone().ok_or_else(|| {
+            SceneError::at(
+                self.file,
+                None,
+                key,
+                format!("missing: a particle scene needs `{key}: {example}`"),
+            )
+        })
+    }
+
+    fn build(&self, dto: SceneDto, sources: Vec<schema::SourceDto>) -> Result<Scene, SceneError> {
+        let time = self.required(&dto.time, "time", "{step: auto, duration: …}")?;
+        let output = self.required(&dto.output, "output", "{every: …}")?;
         let names: Vec<String> = dto.materials.keys().cloned().collect();
         if names.len() > u16::MAX as usize {
             return Err(self.error(
@@ -370,7 +444,7 @@ impl Builder<'_> {
         // Particles.
         let mut particles = Particles::default();
         let mut warnings = Vec::new();
-        for (k, s) in dto.particles.iter().enumerate() {
+        for (k, s) in sources.iter().enumerate() {
             let field = format!("particles[{k}]");
             match (&s.lattice, &s.list, &s.csv) {
                 (Some(l), None, None) => {
@@ -523,15 +597,7 @@ impl Builder<'_> {
             .gravity
             .as_ref()
             .map_or(Vector3::new(0.0, 0.0, -9.81), v3);
-        if dto.threads == Some(0) {
-            return Err(self.error(
-                "threads",
-                0,
-                "threads",
-                "threads".into(),
-                "must be at least 1".into(),
-            ));
-        }
+        let threads = self.threads(dto.threads)?;
 
         #[allow(clippy::needless_update)] // SimulationConfig may gain fields with defaults.
         let mut scene = Scene {
@@ -548,12 +614,12 @@ impl Builder<'_> {
             pairs,
             particles,
             walls,
-            duration: dto.time.duration.0,
+            duration: time.duration.0,
             output: OutputSchedule {
-                every: dto.output.every.0,
-                vtk: dto.output.vtk,
+                every: output.every.0,
+                vtk: output.vtk,
             },
-            threads: dto.threads.map(|t| t as usize),
+            threads,
             time_step: TimeStep {
                 step: 0.0,
                 auto: true,
@@ -564,10 +630,24 @@ impl Builder<'_> {
             warnings,
         };
         let mut w = Vec::new();
-        scene.time_step = self.time_step(&scene, &dto.time, &mut w)?;
+        scene.time_step = self.time_step(&scene, &time, &mut w)?;
         scene.warnings.extend(w);
         scene.config.time_step = scene.time_step.step;
         Ok(scene)
+    }
+
+    /// The scene's `threads`, which must be at least 1.
+    pub(crate) fn threads(&self, threads: Option<u32>) -> Result<Option<usize>, SceneError> {
+        if threads == Some(0) {
+            return Err(self.error(
+                "threads",
+                0,
+                "threads",
+                "threads".into(),
+                "must be at least 1".into(),
+            ));
+        }
+        Ok(threads.map(|t| t as usize))
     }
 
     /// `v` normalised, or an error for a zero vector.
@@ -731,7 +811,7 @@ fn bounds(scene: &Scene) -> TimeStep {
 }
 
 /// Offset of a top-level `key:` at the start of a line.
-fn find_line_key(source: &str, key: &str) -> Option<usize> {
+pub(crate) fn find_line_key(source: &str, key: &str) -> Option<usize> {
     let mut at = 0;
     for line in source.split_inclusive('\n') {
         if line

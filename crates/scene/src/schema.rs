@@ -289,12 +289,229 @@ fn yes() -> bool {
     true
 }
 
+/// `element:` of a generated plate mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ElementDto {
+    /// Linear 4-node tetrahedron.
+    Tet4,
+    /// Quadratic 10-node tetrahedron.
+    Tet10,
+}
+
+/// A division count ≥ 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(try_from = "u64")]
+pub struct Divisions(pub usize);
+
+impl TryFrom<u64> for Divisions {
+    type Error = String;
+    fn try_from(v: u64) -> Result<Self, String> {
+        match usize::try_from(v) {
+            Ok(n) if n >= 1 => Ok(Divisions(n)),
+            _ => Err(format!("must be at least 1, got {v}")),
+        }
+    }
+}
+
+/// `box:` — a structured mesh of `[0, size]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxMeshDto {
+    /// Edge lengths \[m\].
+    pub size: [Positive; 3],
+    /// Cells along x, y, z (6 tetrahedra per cell).
+    pub divisions: [Divisions; 3],
+    /// Element type.
+    pub element: ElementDto,
+}
+
+/// `plate.mesh:`; exactly one of `box` and `file`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateMeshDto {
+    /// A generated box mesh.
+    #[serde(rename = "box")]
+    pub box_mesh: Option<BoxMeshDto>,
+    /// A Gmsh `.msh` file relative to the scene file.
+    pub file: Option<String>,
+}
+
+/// A displacement component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ComponentDto {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+/// One entry of `plate.fixed:`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedDto {
+    /// Node-set name.
+    pub set: String,
+    /// Fixed components, default all.
+    pub components: Option<Vec<ComponentDto>>,
+}
+
+/// `pressure:` load.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureDto {
+    /// Node set whose boundary faces carry the pressure.
+    pub set: String,
+    /// Pressure \[Pa\], positive pushes into the body.
+    pub value: Finite,
+}
+
+/// `nodal:` load.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodalDto {
+    /// Node set.
+    pub set: String,
+    /// Force on each node of the set \[N\].
+    pub force: Vec3,
+}
+
+/// One entry of `plate.loads:`; exactly one of `pressure` and `nodal`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadDto {
+    /// Uniform pressure on a set's boundary faces.
+    pub pressure: Option<PressureDto>,
+    /// The same force on every node of a set.
+    pub nodal: Option<NodalDto>,
+}
+
+/// `box:` region of a node set.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxRegionDto {
+    /// Lower corner \[m\].
+    pub min: Vec3,
+    /// Upper corner \[m\].
+    pub max: Vec3,
+}
+
+/// One entry of `plate.sets:`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SetDto {
+    /// The nodes inside a closed box.
+    #[serde(rename = "box")]
+    pub region: BoxRegionDto,
+}
+
+/// `static:` analysis (no parameters).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticDto {}
+
+/// `newmark:` analysis (average acceleration, load applied suddenly at t = 0).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewmarkDto {
+    /// Δt \[s\].
+    pub step: Positive,
+    /// Simulated duration \[s\].
+    pub duration: Positive,
+    /// Rayleigh mass coefficient α \[1/s\] of C = αM + βK, default 0.
+    pub alpha: Option<NonNegative>,
+    /// Rayleigh stiffness coefficient β \[s\], default 0.
+    pub beta: Option<NonNegative>,
+}
+
+/// A safety factor in (0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "f64")]
+pub struct Safety(pub f64);
+
+impl TryFrom<f64> for Safety {
+    type Error = String;
+    fn try_from(v: f64) -> Result<Self, String> {
+        if v > 0.0 && v <= 1.0 {
+            Ok(Safety(v))
+        } else {
+            Err(format!("must lie in (0, 1], got {v}"))
+        }
+    }
+}
+
+/// `explicit:` analysis (central difference, lumped mass).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExplicitDto {
+    /// `auto` (safety × critical step) or Δt \[s\].
+    pub step: StepDto,
+    /// Fraction of the critical step for `step: auto`, default 0.9.
+    pub safety: Option<Safety>,
+    /// Simulated duration \[s\].
+    pub duration: Positive,
+    /// Rayleigh mass coefficient α \[1/s\], default 0.
+    pub alpha: Option<NonNegative>,
+    /// Rayleigh stiffness coefficient β \[s\], default 0.
+    pub beta: Option<NonNegative>,
+}
+
+/// `modal:` analysis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalDto {
+    /// Number of lowest modes.
+    pub count: Divisions,
+}
+
+/// `plate.analysis:`; exactly one of `static`, `newmark`, `explicit` and `modal`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisDto {
+    /// Linear static.
+    #[serde(rename = "static")]
+    pub static_analysis: Option<StaticDto>,
+    /// Implicit Newmark.
+    pub newmark: Option<NewmarkDto>,
+    /// Explicit central difference.
+    pub explicit: Option<ExplicitDto>,
+    /// Lowest natural modes.
+    pub modal: Option<ModalDto>,
+}
+
+/// `plate:` — a linear-elastic solid on its own.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateDto {
+    /// Elastic material.
+    pub material: MaterialDto,
+    /// The mesh.
+    pub mesh: PlateMeshDto,
+    /// Fixed node sets.
+    #[serde(default)]
+    pub fixed: Vec<FixedDto>,
+    /// Loads.
+    #[serde(default)]
+    pub loads: Vec<LoadDto>,
+    /// Extra named node sets.
+    #[serde(default)]
+    pub sets: BTreeMap<String, SetDto>,
+    /// The analysis.
+    pub analysis: AnalysisDto,
+    /// Named probe points \[m\].
+    #[serde(default)]
+    pub probes: BTreeMap<String, Vec3>,
+}
+
 /// The whole scene file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneDto {
-    /// Time stepping.
-    pub time: TimeDto,
+    /// Time stepping (particle scenes).
+    pub time: Option<TimeDto>,
     /// Gravity \[m/s²\], default (0, 0, −9.81).
     pub gravity: Option<Vec3>,
     /// Contact sub-models.
@@ -306,6 +523,7 @@ pub struct SceneDto {
     /// Worker threads.
     pub threads: Option<u32>,
     /// Materials by name.
+    #[serde(default)]
     pub materials: BTreeMap<String, MaterialDto>,
     /// Pair properties.
     #[serde(default)]
@@ -314,9 +532,11 @@ pub struct SceneDto {
     #[serde(default)]
     pub walls: Vec<WallDto>,
     /// Particle sources.
-    pub particles: Vec<SourceDto>,
+    pub particles: Option<Vec<SourceDto>>,
+    /// A plate on its own.
+    pub plate: Option<PlateDto>,
     /// Output schedule.
-    pub output: OutputDto,
+    pub output: Option<OutputDto>,
 }
 
 /// The plain value of a [`Vec3`].
