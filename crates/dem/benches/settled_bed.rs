@@ -3,7 +3,10 @@
 //! history, five plane walls, Δt = 3.5e-5 s, skin 0.8 mm, 200 warm-up and 5000 timed steps, no
 //! output. Prints particle-steps per second and bytes per particle from peak RSS.
 //!
-//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps]`
+//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps] [plane|mesh]`
+//!
+//! `mesh` replaces the floor plane by a triangle-mesh floor of 2 × 71² = 10 082 triangles
+//! covering the same square, to measure the cost of a mesh wall against a plane wall.
 use std::time::Instant;
 use tephra_dem::contact::ContactChoice;
 use tephra_dem::prelude::*;
@@ -27,6 +30,7 @@ fn main() {
     let tag = args.first().map_or("N10k", String::as_str).to_string();
     let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let steps: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5000);
+    let mesh_floor = args.get(3).is_some_and(|s| s == "mesh");
     let l = match tag.as_str() {
         "N10k" => 0.1,
         "N50k" => 0.225,
@@ -55,7 +59,6 @@ fn main() {
         ("x1", [l, 0.0, 0.0], [-1.0, 0.0, 0.0]),
         ("y0", [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
         ("y1", [0.0, l, 0.0], [0.0, -1.0, 0.0]),
-        ("z0", [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
     ] {
         let shape = WallShape::Plane(PlaneWall {
             point: point.into(),
@@ -63,6 +66,22 @@ fn main() {
             velocity: Vector3::zeros(),
         });
         walls.push(Wall::new(name, shape, material));
+    }
+    if mesh_floor {
+        let m = 71;
+        let s = l / m as f64;
+        let vertices: Vec<Vector3<f64>> = (0..=m)
+            .flat_map(|j| (0..=m).map(move |i| Vector3::new(i as f64 * s, j as f64 * s, 0.0)))
+            .collect();
+        let id = |i: usize, j: usize| (j * (m + 1) + i) as u32;
+        let triangles: Vec<[u32; 3]> = (0..m)
+            .flat_map(|j| (0..m).flat_map(move |i| [[id(i, j), id(i + 1, j), id(i + 1, j + 1)], [id(i, j), id(i + 1, j + 1), id(i, j + 1)]]))
+            .collect();
+        let mesh = TriangleMesh::try_new(vertices, triangles).unwrap();
+        walls.meshes.push(MeshWall::new("z0", mesh, material, MeshMotion::Static));
+    } else {
+        let shape = WallShape::Plane(PlaneWall { point: Vector3::zeros(), normal: Vector3::z(), velocity: Vector3::zeros() });
+        walls.push(Wall::new("z0", shape, material));
     }
     let n = particles.len();
     let cfg = SimulationConfig {
@@ -86,8 +105,9 @@ fn main() {
         let peak = peak_rss_bytes();
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
         println!(
-            "bed {tag} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
+            "bed {tag} floor {} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
              pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_MiB {:.1} bytes/particle (peak - before load) {:.0} (peak/N) {:.0}",
+            if mesh_floor { "mesh" } else { "plane" },
             n as f64 * steps as f64 / secs,
             sim.pair_count() as f64 / n as f64,
             sim.neighbor_builds() - builds0,
