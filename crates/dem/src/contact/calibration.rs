@@ -138,18 +138,18 @@ mod tests {
     }
 
     /// physics.md §8: LIGGGHTS with `limitForce on` realizes 0.217 for input 0.06 and
-    /// 0.548 for 0.5 at Δt = t_c/50. The exact clamped law gives 0.22195 and 0.55028
-    /// (converged: h = 1e-3 and 2.5e-4 agree to 4e-6); LIGGGHTS lies below by its own
-    /// time-step error, which at t_c/50 is −7 % for the unclamped e = 0.06 (physics.md §8), so
-    /// agreement is asserted within 3 % and 0.5 %.
+    /// 0.548 for 0.5 at Δt = t_c/50, which carries its own time-step error. Run here at
+    /// Δt = t_c/1000 (in.restitution, pair, E = 7e10, v_rel = 2, `-var lf on`), LIGGGHTS gives
+    /// 0.221727 and 0.550189; the exact clamped law must agree to 1e-3 (LIGGGHTS' own error
+    /// at t_c/1000 is 2e-4 for the unclamped e = 0.06, convergence.csv).
     #[test]
     fn clamped_ode_matches_liggghts_limit_force() {
         let e = ode_restitution(OdeLaw::Hertz, -restitution_beta(0.06), true, 1e-3);
         let fine = ode_restitution(OdeLaw::Hertz, -restitution_beta(0.06), true, 2.5e-4);
         assert!((e - fine).abs() < 1e-5, "{e} {fine}");
-        assert!((e - 0.217205).abs() / 0.217205 < 0.03, "{e}");
+        assert!((e - 0.221727).abs() < 1e-3, "{e}");
         let e = ode_restitution(OdeLaw::Hertz, -restitution_beta(0.5), true, 1e-3);
-        assert!((e - 0.548216).abs() / 0.548216 < 0.005, "{e}");
+        assert!((e - 0.550189).abs() < 1e-3, "{e}");
     }
 
     #[test]
