@@ -1,6 +1,6 @@
 //! tephra-dem: the discrete-element core of tephra.
 //!
-//! Spheres in structure-of-arrays ([`Particles`]), a contact law composed of a normal
+//! Spheres in structure-of-arrays ([`particles::Particles`]), a contact law composed of a normal
 //! sub-model (Hertz or Hooke, with damping calibrated to the input restitution) and a
 //! tangential sub-model (none, or Mindlin with history), plane and cylinder walls, a cell-grid
 //! neighbour search with a Verlet skin, and a velocity-Verlet integrator whose contact
