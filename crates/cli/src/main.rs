@@ -293,11 +293,7 @@ fn check_plate(scene: &PlateScene) {
             .collect();
         println!("fixed: {} ({c})", f.set);
     }
-    let total = scene
-        .load
-        .chunks_exact(3)
-        .fold([0.0; 3], |a, f| [a[0] + f[0], a[1] + f[1], a[2] + f[2]]);
-    println!("applied load: {total:?} N");
+    println!("applied load: {:?} N", scene.applied_load());
     for p in &scene.probes {
         println!("probe {}: {:?} m", p.name, p.point);
     }

@@ -1,5 +1,6 @@
 //! tephra-scene: the YAML scene schema, its validation, the time-step check (physics.md §6)
-//! and the run loop that writes a particle series, energy and wall CSVs and `summary.json`.
+//! and the run loop that writes a particle series, energy and wall CSVs and `summary.json`;
+//! a scene with a `plate:` and no particles runs the plate alone ([`run_plate`]).
 //!
 //! Unknown keys and out-of-range values are errors naming the file, line, column and field
 //! ([`SceneError`]); cross-references (material names, missing pairs) are checked after
@@ -38,6 +39,30 @@
 //! PCG64 generator seeded with `seed` (default 0): the same seed gives the same particles.
 //! Wall–wall material pairs never meet and need no entry. A CSV source's spheres all take
 //! the source's `material` (a `material` column in the file is ignored).
+//!
+//! # A plate on its own
+//! A scene with `plate:` and without `particles` (then `time`, `gravity`, `materials`, `pairs`
+//! and `walls` are errors; `threads` and `output` apply) loads as [`SceneFile::Plate`]:
+//! ```yaml
+//! plate:
+//!   material: {youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}
+//!   mesh: {box: {size: [0.4, 0.4, 0.01], divisions: [16, 16, 2], element: tet10}}
+//!                       # or {file: plate.msh}: Gmsh 2.2/4.1, relative to the scene file
+//!   fixed: [{set: x_min, components: [x, y, z]}, {set: x_max}]  # components default all
+//!   loads: [{pressure: {set: z_max, value: 1.0e4}},             # [Pa] on the set's boundary
+//!           {nodal: {set: corner, force: [0, 0, -10]}}]         # [N] on each node of the set
+//!   sets: {corner: {box: {min: [0, 0, 0], max: [0.05, 0.05, 0.01]}}}  # extra node sets
+//!   analysis: {static: {}}  # or {newmark: {step: 1.0e-5, duration: 0.01, alpha: 0, beta: 0}}
+//!                           #    {explicit: {step: auto, safety: 0.9, duration: 0.01}}
+//!                           #    {modal: {count: 6}}
+//!   probes: {centre: [0.2, 0.2, 0.005]}                         # [m], inside the mesh
+//! output: {every: 1.0e-3, vtk: true}  # optional: without it, frames at t = 0 and the end
+//! ```
+//! Node sets: `x_min` … `z_max` (bounding-box faces), a `.msh` file's physical groups and
+//! `sets:`. Dynamic analyses start at rest with the load applied suddenly; `alpha`, `beta`
+//! are Rayleigh damping C = αM + βK (default 0). An explicit `step: auto` is `safety`
+//! (default 0.9) × the critical step of central difference; a given step above it is an error
+//! that prints it.
 //!
 //! # Time step (physics.md §6)
 //! T_R is the smallest Rayleigh time over the smallest particle of each material; T_H the

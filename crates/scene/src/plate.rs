@@ -120,6 +120,11 @@ impl PlateScene {
         }
     }
 
+    /// Σ f of the applied load \[N\].
+    pub fn applied_load(&self) -> [f64; 3] {
+        node_sum(&self.load)
+    }
+
     /// Number of steps of a dynamic analysis (0 otherwise).
     pub fn step_count(&self) -> u64 {
         self.analysis.stepping().map_or(0, |(step, duration)| {
@@ -443,4 +448,10 @@ impl Builder<'_> {
             assembly_seconds,
         })
     }
+}
+
+/// Σ over the nodes of a full DOF vector (3 components per node).
+pub(crate) fn node_sum(v: &[f64]) -> [f64; 3] {
+    v.chunks_exact(3)
+        .fold([0.0; 3], |a, f| [a[0] + f[0], a[1] + f[1], a[2] + f[2]])
 }

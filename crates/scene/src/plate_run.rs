@@ -1,6 +1,6 @@
 //! The run of a plate on its own: a static, Newmark, explicit or modal analysis writing
 //! `plate_NNNNNN.vtu` frames, `plate.pvd`, `plate.csv` (dynamic) and `summary.json`.
-use crate::plate::{Analysis, PlateScene};
+use crate::plate::{node_sum, Analysis, PlateScene};
 use crate::run::{thread_pool, RunError, RunOptions};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -166,24 +166,13 @@ fn base_summary(scene: &PlateScene, threads: usize) -> PlateSummary {
             ..Default::default()
         },
         threads,
-        applied_load: sum3(&scene.load, |_| true),
+        applied_load: scene.applied_load(),
         load_weighted_deflection: None,
         probes: Vec::new(),
         reactions: Vec::new(),
         reaction_total: None,
         frequencies: None,
     }
-}
-
-/// Σ over nodes of the 3 components of a full DOF vector, for the DOFs `keep` accepts.
-fn sum3(v: &[f64], keep: impl Fn(usize) -> bool) -> [f64; 3] {
-    let mut s = [0.0; 3];
-    for (d, x) in v.iter().enumerate() {
-        if keep(d) {
-            s[d % 3] += x;
-        }
-    }
-    s
 }
 
 fn norm(v: [f64; 3]) -> f64 {
@@ -263,7 +252,7 @@ fn finish(scene: &PlateScene, u: &[f64], tracker: Option<&Tracker>, summary: &mu
             }
         })
         .collect();
-    summary.reaction_total = Some(sum3(&r, |_| true));
+    summary.reaction_total = Some(node_sum(&r));
 }
 
 /// The output files of a plate run.

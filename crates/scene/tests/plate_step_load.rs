@@ -3,14 +3,14 @@
 //! the plate run loop with undamped Newmark: the peak load-weighted deflection fᵀu / |Σf| is
 //! 2× its static value within 3 % — the criterion of crates/fem/tests/suddenly_applied_pressure.rs,
 //! where every mode contributes positively (the centre deflection alone peaks 4 % above 2×
-//! because of the higher modes). `examples/plate_step_load.yaml` with the mesh reduced to
-//! TET10 8 × 8 × 1 (that test's mesh) for speed; `plate.csv` holds the probe history.
+//! because of the higher modes). `examples/plate_step_load.yaml` (TET10 16 × 16 × 2, 360 steps
+//! of 10 µs, about 10 s) against `examples/plate_static.yaml`: measured 1.996 at t = 2.67 ms;
+//! `plate.csv` holds the probe history on the output schedule.
 use std::path::Path;
 use tephra_scene::prelude::*;
 
 fn plate(text: &str, name: &str) -> Box<PlateScene> {
-    let text = text.replace("divisions: [16, 16, 2]", "divisions: [8, 8, 1]");
-    match SceneFile::parse(&text, Path::new(name)).unwrap() {
+    match SceneFile::parse(text, Path::new(name)).unwrap() {
         SceneFile::Plate(p) => p,
         SceneFile::Particles(_) => panic!("a plate scene"),
     }
