@@ -20,7 +20,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Run a scene and write its output.
+    /// Run a scene (particles, or a plate on its own) and write its output.
     Run {
         /// The scene file (YAML).
         scene: PathBuf,
@@ -34,7 +34,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Validate a scene and print its models, materials, walls and time step.
+    /// Validate a scene and print its models, materials, walls and time step (for a plate:
+    /// element, nodes, DOFs, node sets and the critical explicit step).
     Check {
         /// The scene file (YAML).
         scene: PathBuf,

@@ -165,16 +165,6 @@ impl Builder<'_> {
         find_token(self.source, at, token).map(|k| line_column(self.source, k))
     }
 
-    /// An error at `position` in field `field`.
-    fn plate_error(
-        &self,
-        position: Option<(usize, usize)>,
-        field: String,
-        reason: String,
-    ) -> SceneError {
-        SceneError::at(self.file, position, field, reason)
-    }
-
     /// The node set `name` of `mesh`, or an error at its `set:` reference in `section`.
     fn node_set<'m>(
         &self,
@@ -185,7 +175,8 @@ impl Builder<'_> {
     ) -> Result<&'m [usize], SceneError> {
         mesh.node_set(name).map_err(|_| {
             let known: Vec<&str> = mesh.node_sets().keys().map(String::as_str).collect();
-            self.plate_error(
+            SceneError::at(
+                self.file,
                 self.set_reference(section, name),
                 field,
                 format!("unknown node set `{name}` (defined: {})", known.join(", ")),
@@ -240,9 +231,10 @@ impl Builder<'_> {
             (None, Some(file)) => {
                 let path = self.file.parent().unwrap_or(Path::new("")).join(file);
                 let mut mesh = read_msh_file(&path).map_err(|e| {
-                    self.plate_error(
+                    SceneError::at(
+                        self.file,
                         self.plate_token("mesh", file),
-                        "plate.mesh.file".into(),
+                        "plate.mesh.file",
                         format!("{}: {e}", path.display()),
                     )
                 })?;
@@ -273,7 +265,8 @@ impl Builder<'_> {
             let field = format!("plate.sets.{name}");
             let at = self.plate_token("sets", name);
             if mesh.node_sets().contains_key(name) {
-                return Err(self.plate_error(
+                return Err(SceneError::at(
+                    self.file,
                     at,
                     field,
                     format!("node set `{name}` already exists (from the mesh)"),
@@ -281,7 +274,12 @@ impl Builder<'_> {
             }
             let nodes = mesh.nodes_in_box(vec3(&set.region.min), vec3(&set.region.max));
             if nodes.is_empty() {
-                return Err(self.plate_error(at, field, "the box contains no mesh node".into()));
+                return Err(SceneError::at(
+                    self.file,
+                    at,
+                    field,
+                    "the box contains no mesh node",
+                ));
             }
             mesh.insert_node_set(name.clone(), nodes)
                 .expect("box nodes are mesh nodes");
@@ -322,7 +320,8 @@ impl Builder<'_> {
                     let field = format!("plate.loads[{k}].pressure.set");
                     let nodes = self.node_set(mesh, "loads", &p.set, field.clone())?;
                     if model.surface().triangles_in_set(nodes).is_empty() {
-                        return Err(self.plate_error(
+                        return Err(SceneError::at(
+                            self.file,
                             self.set_reference("loads", &p.set),
                             field,
                             format!("node set `{}` covers no boundary face", p.set),
@@ -337,10 +336,11 @@ impl Builder<'_> {
                     add_nodal_force(&mut load, nodes, vec3(&n.force));
                 }
                 _ => {
-                    return Err(self.plate_error(
+                    return Err(SceneError::at(
+                        self.file,
                         self.plate_token("plate", "loads"),
                         format!("plate.loads[{k}]"),
-                        "give exactly one of `pressure` and `nodal`".into(),
+                        "give exactly one of `pressure` and `nodal`",
                     ))
                 }
             }
@@ -351,7 +351,8 @@ impl Builder<'_> {
         for (name, point) in &plate.probes {
             let point = vec3(point);
             let probe = model.locate(point).ok_or_else(|| {
-                self.plate_error(
+                SceneError::at(
+                    self.file,
                     self.plate_token("probes", name),
                     format!("plate.probes.{name}"),
                     format!("the point {point:?} lies outside the mesh"),
@@ -383,17 +384,19 @@ impl Builder<'_> {
                     (StepDto::Auto, s) => (s.map_or(DEFAULT_SAFETY, |s| s.0) * critical_step, true),
                     (StepDto::Given(dt), None) => (dt.0, false),
                     (StepDto::Given(_), Some(_)) => {
-                        return Err(self.plate_error(
+                        return Err(SceneError::at(
+                            self.file,
                             self.plate_token("analysis", "safety"),
-                            "plate.analysis.explicit.safety".into(),
-                            "applies to `step: auto` only".into(),
+                            "plate.analysis.explicit.safety",
+                            "applies to `step: auto` only",
                         ))
                     }
                 };
                 if step > critical_step {
-                    return Err(self.plate_error(
+                    return Err(SceneError::at(
+self.file,
                         self.plate_token("analysis", "step"),
-                        "plate.analysis.explicit.step".into(),
+                        "plate.analysis.explicit.step",
                         format!(
                             "Δt = {step:.4e} s is above the critical step Δt_crit = {critical_step:.4e} s of central difference (lumped mass): use `step: auto` ({DEFAULT_SAFETY} Δt_crit) or a smaller step"
                         ),
@@ -410,19 +413,21 @@ impl Builder<'_> {
             (None, None, None, Some(m)) => {
                 let free = model.dofs().n_free();
                 if m.count.0 > free {
-                    return Err(self.plate_error(
+                    return Err(SceneError::at(
+                        self.file,
                         self.plate_token("analysis", "count"),
-                        "plate.analysis.modal.count".into(),
+                        "plate.analysis.modal.count",
                         format!("cannot compute {} modes of {free} free DOFs", m.count.0),
                     ));
                 }
                 Analysis::Modal { count: m.count.0 }
             }
             _ => {
-                return Err(self.plate_error(
+                return Err(SceneError::at(
+                    self.file,
                     self.plate_token("plate", "analysis"),
-                    "plate.analysis".into(),
-                    "give exactly one of `static`, `newmark`, `explicit` and `modal`".into(),
+                    "plate.analysis",
+                    "give exactly one of `static`, `newmark`, `explicit` and `modal`",
                 ))
             }
         };
