@@ -75,12 +75,25 @@ fn main() {
             .collect();
         let id = |i: usize, j: usize| (j * (m + 1) + i) as u32;
         let triangles: Vec<[u32; 3]> = (0..m)
-            .flat_map(|j| (0..m).flat_map(move |i| [[id(i, j), id(i + 1, j), id(i + 1, j + 1)], [id(i, j), id(i + 1, j + 1), id(i, j + 1)]]))
+            .flat_map(|j| {
+                (0..m).flat_map(move |i| {
+                    [
+                        [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                        [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                    ]
+                })
+            })
             .collect();
         let mesh = TriangleMesh::try_new(vertices, triangles).unwrap();
-        walls.meshes.push(MeshWall::new("z0", mesh, material, MeshMotion::Static));
+        walls
+            .meshes
+            .push(MeshWall::new("z0", mesh, material, MeshMotion::Static));
     } else {
-        let shape = WallShape::Plane(PlaneWall { point: Vector3::zeros(), normal: Vector3::z(), velocity: Vector3::zeros() });
+        let shape = WallShape::Plane(PlaneWall {
+            point: Vector3::zeros(),
+            normal: Vector3::z(),
+            velocity: Vector3::zeros(),
+        });
         walls.push(Wall::new("z0", shape, material));
     }
     let n = particles.len();
