@@ -106,15 +106,19 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         }
         if T::ACTIVE {
             let v_t = k.relative_velocity - k.normal * vn;
+            // k_t at the end of the previous step, for the ledger (zero if it was open)
+            let before = k.overlap - u * dt_history;
+            let k_t_before = if before > 0.0 {
+                self.normal.stiffnesses(c, before, k.r_eff, k.m_eff).1
+            } else {
+                0.0
+            };
             let t = self.tangential.response(
                 &mut history.0,
                 v_t,
                 k.normal,
                 r.tangential_stiffness,
-                r.tangential_stiffness
-                    * self
-                        .normal
-                        .tangential_stiffness_ratio(k.overlap - u * dt_history, k.overlap),
+                k_t_before,
                 r.tangential_damping,
                 c.friction * r.force.abs(),
                 dt_history,

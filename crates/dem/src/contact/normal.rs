@@ -39,10 +39,6 @@ pub trait NormalModel: Copy + Send + Sync + 'static {
         dt: f64,
     ) -> Option<NormalResponse>;
 
-    /// k_t(δ_before) / k_t(δ) [-]: how the tangential stiffness changed over the step (the
-    /// energy ledger books the spring energy this releases or stores without work).
-    fn tangential_stiffness_ratio(&self, overlap_before: f64, overlap: f64) -> f64;
-
     /// Normal tangent stiffness k_n and tangential stiffness k_t [N/m] at overlap δ > 0 [m].
     fn stiffnesses(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, m_eff: f64)
         -> (f64, f64);
@@ -90,11 +86,6 @@ impl NormalModel for Hertz {
     fn stiffnesses(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, _: f64) -> (f64, f64) {
         let q = (r_eff * overlap).sqrt();
         (2.0 * c.youngs_eff * q, 8.0 * c.shear_eff * q)
-    }
-
-    #[inline]
-    fn tangential_stiffness_ratio(&self, overlap_before: f64, overlap: f64) -> f64 {
-        (overlap_before.max(0.0) / overlap).sqrt()
     }
 
     #[inline]
@@ -169,11 +160,6 @@ impl NormalModel for Hooke {
     fn stiffnesses(&self, c: &PairCoefficients, _: f64, r_eff: f64, m_eff: f64) -> (f64, f64) {
         let k = self.stiffness(c.youngs_eff, r_eff, m_eff);
         (k, k)
-    }
-
-    #[inline]
-    fn tangential_stiffness_ratio(&self, _: f64, _: f64) -> f64 {
-        1.0
     }
 
     #[inline]
