@@ -336,7 +336,8 @@ struct MeshContactOut {
 /// Two contact normals closer than this cosine (30°) continue the same contact history.
 const SAME_CONTACT_COS: f64 = 0.866;
 
-/// A contact overlapping by more than this fraction of the smaller radius is a blow-up.
+/// A contact that overlaps, or can overlap within half a step, by more than this fraction of
+/// the smaller radius is a blow-up.
 const OVERLAP_LIMIT: f64 = 0.5;
 
 #[derive(Clone, Copy, Debug)]
@@ -644,7 +645,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 self.particles.id[j]
             ),
             None if overlap > 0.0 => format!("with a wall at overlap {overlap:e} m"),
-            None => "none".into(),
+            None => match self.deepest_pair(i) {
+                Some((j, d)) => format!(
+                    "deepest with particle {} at overlap {d:e} m",
+                    self.particles.id[j]
+                ),
+                None => "none".into(),
+            },
         };
         DemError::Unstable {
             step: self.step,
@@ -653,6 +660,24 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             reason: reason.into(),
             critical_dt: self.critical_dt,
         }
+    }
+
+    /// The listed partner of particle `i` with the largest overlap [m] (for diagnoses).
+    fn deepest_pair(&self, i: usize) -> Option<(usize, f64)> {
+        let (l, p) = (&self.list, &self.particles);
+        let overlap =
+            |a: usize, b: usize| p.radius[a] + p.radius[b] - (p.position[a] - p.position[b]).norm();
+        (0..l.row_start.len().saturating_sub(1))
+            .flat_map(|a| {
+                (l.row_start[a] as usize..l.row_start[a + 1] as usize)
+                    .map(move |k| (a, l.partner[k] as usize))
+            })
+            .filter_map(|(a, b)| match (a == i, b == i) {
+                (true, _) => Some((b, overlap(a, b))),
+                (_, true) => Some((a, overlap(a, b))),
+                _ => None,
+            })
+            .max_by(|x, y| x.1.total_cmp(&y.1))
     }
 
     fn pair_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
@@ -764,7 +789,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                     t[j - base] -= out.rolling_torque;
                                 }
                                 e += out.energy;
-                                if overlap > OVERLAP_LIMIT * ri.min(rj) && bad.is_none() {
+                                if overlap + reach > OVERLAP_LIMIT * ri.min(rj) && bad.is_none() {
                                     bad = Some(Blowup {
                                         i,
                                         j: Some(j),
@@ -864,7 +889,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     energy += *e;
                     *wall_work += work;
                     let overlap = p.radius[i] - shape.distance(&p.position[i]).0;
-                    if overlap > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
+                    if overlap + reach > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
                         blowup = Some(Blowup {
                             i,
                             j: None,
@@ -978,7 +1003,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         tri_force[t as usize] -= share * o.force;
                         tri_normal[t as usize] += share * o.normal_force;
                     }
-                    if o.contact.overlap > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
+                    if o.contact.overlap + reach > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
                         blowup = Some(Blowup {
                             i,
                             j: None,
@@ -1041,27 +1066,27 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             self.wall_travel += m.max_surface_speed() * self.dt;
         }
         self.reach = (v_max + self.wall_speed) * self.dt;
+        if 2.0 * self.reach >= self.list.skin {
+            let i = self
+                .particles
+                .velocity
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()))
+                .map_or(0, |(i, _)| i);
+            return Err(self.unstable(
+                i,
+                None,
+                0.0,
+                &format!(
+                    "it moves {:e} m per step, more than half the skin {:e} m",
+                    v_max * self.dt,
+                    self.list.skin
+                ),
+            ));
+        }
         if 2.0 * (displacement + self.reach) + self.wall_travel >= self.list.skin {
             self.rebuild();
-            if 2.0 * self.reach >= self.list.skin {
-                let i = self
-                    .particles
-                    .velocity
-                    .iter()
-                    .enumerate()
-                    .max_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()))
-                    .map_or(0, |(i, _)| i);
-                return Err(self.unstable(
-                    i,
-                    None,
-                    0.0,
-                    &format!(
-                        "it moves {:e} m per step, more than half the skin {:e} m",
-                        v_max * self.dt,
-                        self.list.skin
-                    ),
-                ));
-            }
         }
         self.evaluate_forces(self.dt)?;
         if let Some(i) = self.correct() {
