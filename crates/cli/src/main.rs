@@ -5,7 +5,9 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tephra_dem::prelude::{DemError, NormalChoice, TangentialChoice};
+use tephra_dem::prelude::{
+    CohesionChoice, DemError, NormalChoice, RollingChoice, TangentialChoice,
+};
 use tephra_dem::walls::WallShape;
 use tephra_fem::prelude::FemError;
 use tephra_scene::prelude::*;
@@ -142,6 +144,21 @@ fn run_scene(
         summary.neighbor_builds,
         summary.energy_balance_relative_error
     );
+    for s in &summary.sources {
+        println!(
+            "source {}: {} of {} inserted, shortfall {}",
+            s.source, s.inserted, s.requested, s.shortfall
+        );
+    }
+    for m in &summary.mesh_walls {
+        println!(
+            "mesh wall {}: normal impulse {:.4e} N s, mean normal force {:.4e} N, mean pressure {:.4e} Pa",
+            m.name, m.normal_impulse, m.mean_normal_force, m.mean_pressure
+        );
+    }
+    for w in &summary.warnings[scene.warnings.len()..] {
+        eprintln!("warning: {w}");
+    }
     Ok(())
 }
 
@@ -157,9 +174,20 @@ fn check(scene: &Scene) {
         TangentialChoice::History => "history (Mindlin, Coulomb limit)",
         TangentialChoice::None => "none",
     };
+    let cohesion = match c.cohesion {
+        CohesionChoice::None => "none",
+        CohesionChoice::Sjkr => "sjkr",
+    };
+    let rolling = match c.rolling {
+        RollingChoice::None => "none".to_string(),
+        RollingChoice::ConstantTorque => "cdt".to_string(),
+        RollingChoice::ElasticPlastic { damping_ratio } => {
+            format!("epsd (damping ratio {damping_ratio})")
+        }
+    };
     println!("scene: {}", scene.file.display());
     println!(
-        "contact: normal {normal}, tangential {tangential}, no_attraction {}",
+        "contact: normal {normal}, tangential {tangential}, cohesion {cohesion}, rolling {rolling}, no_attraction {}",
         c.no_attraction
     );
     println!("materials:");
@@ -175,8 +203,13 @@ fn check(scene: &Scene) {
     println!("pairs:");
     for p in &scene.pairs {
         println!(
-            "  [{}, {}]: e = {}, μ = {}",
-            p.materials[0], p.materials[1], p.properties.restitution, p.properties.friction
+            "  [{}, {}]: e = {}, μ = {}, μ_r = {}, k_c = {} J/m³",
+            p.materials[0],
+            p.materials[1],
+            p.properties.restitution,
+            p.properties.friction,
+            p.properties.rolling_friction,
+            p.properties.cohesion_energy_density
         );
     }
     println!("walls:");
@@ -200,7 +233,32 @@ fn check(scene: &Scene) {
             ),
         }
     }
+    for m in &scene.walls.meshes {
+        let material = &scene.material_names[m.material.material.0 as usize];
+        let rigid = if m.material.rigid { ", rigid" } else { "" };
+        let area: f64 = m.mesh.areas().iter().sum();
+        println!(
+            "  {}: mesh of {} triangles, area {area:.4e} m², {:?}, surface velocity {:?}, material {material}{rigid}",
+            m.name,
+            m.mesh.triangle_count(),
+            m.motion,
+            <[f64; 3]>::from(m.mesh.surface_velocity())
+        );
+    }
     println!("particles: {}", scene.particles.len());
+    for p in &scene.packs {
+        println!("  {}: {} of {} placed", p.label, p.inserted, p.requested);
+    }
+    for s in &scene.streams {
+        println!(
+            "  {}: {:?} from t = {} s to {} s, velocity {:?}",
+            s.label,
+            s.spec.rate,
+            s.spec.start,
+            s.spec.end,
+            <[f64; 3]>::from(s.spec.velocity)
+        );
+    }
     let ts = &scene.time_step;
     println!(
         "time step: {:.4e} s ({}), T_R = {:.4e} s ({:.1} steps), T_H = {} at v_max = {:.4} m/s",

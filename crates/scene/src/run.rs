@@ -1,10 +1,12 @@
 //! The run loop: advance a scene to its duration, writing the particle series, the energy and
 //! wall CSVs on the output schedule, and `summary.json` at the end (also on failure).
-use crate::scene::Scene;
+use crate::scene::{clear_of_meshes, Scene};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
+use tephra_dem::insertion::Stream;
 use tephra_dem::prelude::*;
+use tephra_dem::walls::WallShape;
 use tephra_io::prelude::*;
 
 /// Options of a run that are not part of the scene.
@@ -76,6 +78,40 @@ pub struct WallSummary {
     pub normal_impulse: f64,
 }
 
+/// One mesh wall in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshWallSummary {
+    /// Wall name.
+    pub name: String,
+    /// Number of triangles.
+    pub triangles: usize,
+    /// Surface area \[m²\].
+    pub area: f64,
+    /// Cumulative impulse \[N s\].
+    pub impulse: [f64; 3],
+    /// Cumulative normal impulse, positive pushing into the surface \[N s\].
+    pub normal_impulse: f64,
+    /// Normal force at the end \[N\].
+    pub normal_force: f64,
+    /// Normal impulse / simulated time \[N\].
+    pub mean_normal_force: f64,
+    /// Normal impulse / (area × simulated time) \[Pa\].
+    pub mean_pressure: f64,
+}
+
+/// One `pack` or `stream` source in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SourceSummary {
+    /// Where it is in the scene (`particles[1].stream`).
+    pub source: String,
+    /// Particles asked for (a stream: made due by the end of the run).
+    pub requested: usize,
+    /// Particles placed.
+    pub inserted: usize,
+    /// `requested − inserted`.
+    pub shortfall: usize,
+}
+
 /// The content of `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -106,19 +142,29 @@ pub struct Summary {
     pub threads: usize,
     /// The energy ledger at the end.
     pub final_energy: EnergySummary,
-    /// |total_end − total_start| / max(|total_start|, kinetic + |potential| at the start).
+    /// Kinetic plus potential energy the streams brought in \[J\].
+    pub inserted_energy: f64,
+    /// |total_end − total_start − inserted| / max(|total_start|, kinetic + |potential| at the
+    /// start, |inserted|).
     pub energy_balance_relative_error: f64,
-    /// The walls' forces and impulses at the end.
+    /// The plane and cylinder walls' forces and impulses at the end.
     pub walls: Vec<WallSummary>,
-    /// The scene's warnings.
+    /// The mesh walls' impulses, mean force and mean pressure.
+    pub mesh_walls: Vec<MeshWallSummary>,
+    /// The pack and stream sources' counts.
+    pub sources: Vec<SourceSummary>,
+    /// The scene's warnings, then the run's (insertion shortfalls).
     pub warnings: Vec<String>,
 }
 
 /// Runs `scene` to its duration, writing into `out_dir` (created if needed):
 /// `particles_NNNNNN.vtp` frames and `particles.pvd` (if `output.vtk`), `energy.csv`,
-/// `walls.csv` and `summary.json`. Frames are written at t = 0, every `output.every` and at
-/// the end; `observer` is called after each
-/// and every 0.5 % of the steps. On a DEM failure the outputs up to the last good
+/// `walls.csv` and `summary.json`; per mesh wall `wall_<name>_NNNNNN.vtu` frames in
+/// `wall_<name>.pvd` (if `output.vtk`; cell data `pressure`, `normal_impulse`, `force`) and
+/// `pressure_<name>.csv` (time, the mean normal force since the previous output, and the
+/// windowed pressure of each triangle). Frames are written at t = 0, every `output.every` and
+/// at the end; `observer` is called after each and every 0.5 % of the steps. Stream sources
+/// insert after each step; a shortfall is a warning in the summary. On a DEM failure the outputs up to the last good
 /// state and a summary with `"status": "failed"` are written, and the error is returned.
 pub fn run<F>(
     scene: &Scene,
@@ -164,7 +210,20 @@ struct Writers {
     pvd: Option<PvdSeries>,
     energy: CsvSeries,
     walls: CsvSeries,
+    meshes: Vec<MeshWriter>,
     frames: usize,
+}
+
+/// The pressure outputs of one mesh wall and the ledger at its previous output.
+struct MeshWriter {
+    pvd: Option<PvdSeries>,
+    pressure: CsvSeries,
+    /// Per-triangle normal impulse at the previous output \[N s\].
+    impulse: Vec<f64>,
+    /// Total normal impulse at the previous output \[N s\].
+    total: f64,
+    /// Time of the previous output \[s\].
+    time: f64,
 }
 
 impl Writers {
@@ -177,7 +236,33 @@ impl Writers {
                 wall_header.push(format!("{}_{c}", w.name));
             }
         }
+        for m in &scene.walls.meshes {
+            for c in ["fx", "fy", "fz", "fn", "jx", "jy", "jz", "jn"] {
+                wall_header.push(format!("{}_{c}", m.name));
+            }
+        }
         let wall_header: Vec<&str> = wall_header.iter().map(String::as_str).collect();
+        let meshes = scene
+            .walls
+            .meshes
+            .iter()
+            .map(|m| {
+                let mut header = vec!["time".to_string(), "mean_normal_force".to_string()];
+                header.extend((0..m.mesh.triangle_count()).map(|t| format!("p{t}")));
+                let header: Vec<&str> = header.iter().map(String::as_str).collect();
+                Ok(MeshWriter {
+                    pvd: if scene.output.vtk {
+                        Some(PvdSeries::new(dir.join(format!("wall_{}.pvd", m.name)))?)
+                    } else {
+                        None
+                    },
+                    pressure: CsvSeries::new(dir.join(format!("pressure_{}.csv", m.name)), &header)?,
+                    impulse: m.triangle_normal_impulse.clone(),
+                    total: m.normal_impulse(),
+                    time: 0.0,
+                })
+            })
+            .collect::<Result<_, IoError>>()?;
         Ok(Writers {
             dir: dir.to_path_buf(),
             pvd: if scene.output.vtk {
@@ -187,6 +272,7 @@ impl Writers {
             },
             energy: CsvSeries::new(dir.join("energy.csv"), &energy_header)?,
             walls: CsvSeries::new(dir.join("walls.csv"), &wall_header)?,
+            meshes,
             frames: 0,
         })
     }
@@ -210,9 +296,59 @@ impl Writers {
             row.extend(w.impulse.iter());
             row.push(w.normal_impulse);
         }
+        for m in &sim.walls().meshes {
+            row.extend(m.force().iter());
+            row.push(m.normal_force());
+            row.extend(m.impulse().iter());
+            row.push(m.normal_impulse());
+        }
         self.walls.push(&row)?;
+        for (m, out) in sim.walls().meshes.iter().zip(&mut self.meshes) {
+            out.frame(&self.dir, self.frames - 1, t, m)?;
+        }
         self.energy.flush()?;
         self.walls.flush()
+    }
+}
+
+impl MeshWriter {
+    /// Writes the window since the previous output (zeros at the first) as a CSV row and,
+    /// with VTK on, as frame `frame` of the wall.
+    fn frame(&mut self, dir: &Path, frame: usize, t: f64, m: &MeshWall) -> Result<(), IoError> {
+        let window = t - self.time;
+        let (pressure, mean_force) = if window > 0.0 {
+            (
+                m.pressure_since(&self.impulse, window),
+                (m.normal_impulse() - self.total) / window,
+            )
+        } else {
+            (vec![0.0; m.mesh.triangle_count()], 0.0)
+        };
+        let mut row = vec![t, mean_force];
+        row.extend(&pressure);
+        self.pressure.push(&row)?;
+        self.pressure.flush()?;
+        if let Some(pvd) = &mut self.pvd {
+            let name = format!("wall_{}_{frame:06}.vtu", m.name);
+            let points: Vec<[f64; 3]> = m.mesh.vertices().iter().map(|&x| x.into()).collect();
+            let force: Vec<[f64; 3]> = m.triangle_force.iter().map(|&f| f.into()).collect();
+            write_unstructured_vtu(
+                &dir.join(&name),
+                &points,
+                &Cells::Triangle(m.mesh.triangles()),
+                &[],
+                &[
+                    NamedField::scalar("pressure", &pressure),
+                    NamedField::scalar("normal_impulse", &m.triangle_normal_impulse),
+                    NamedField::vector("force", &force),
+                ],
+            )?;
+            pvd.push(t, &name)?;
+        }
+        self.impulse.clone_from(&m.triangle_normal_impulse);
+        self.total = m.normal_impulse();
+        self.time = t;
+        Ok(())
     }
 }
 
@@ -261,9 +397,52 @@ fn run_in_pool<F: FnMut(Progress)>(
     let mut next_output = scene.output.every;
     let report_every = (total / 200).max(1);
     let mut failure = None;
+    let mut streams = scene
+        .streams
+        .iter()
+        .map(|s| Stream::new(s.spec.clone(), &scene.materials))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Per stream: particles placed but left out for touching a mesh wall, and the last
+    // shortfall reason.
+    let mut rejected = vec![0usize; streams.len()];
+    let mut reasons: Vec<Option<String>> = vec![None; streams.len()];
+    let shapes: Vec<WallShape> = sim.walls().walls.iter().map(|w| w.shape).collect();
+    let mut inserted_energy = 0.0;
     while sim.steps() < total {
         if let Err(e) = sim.step() {
             failure = Some(e);
+            break;
+        }
+        let t = sim.time();
+        for (k, stream) in streams.iter_mut().enumerate() {
+            if stream.due(t) == 0 && stream.backlog() == 0 {
+                continue;
+            }
+            let p = sim.particles();
+            let report = stream.insert_step(t, &p.position, &p.radius, &shapes);
+            if report.shortfall_reason.is_some() {
+                reasons[k] = report.shortfall_reason;
+            }
+            let (kept, dropped) = clear_of_meshes(&sim.walls().meshes, report.particles);
+            rejected[k] += dropped;
+            if !kept.is_empty() {
+                let g = scene.config.gravity;
+                inserted_energy += kept
+                    .iter()
+                    .map(|t| {
+                        let m = scene.materials.material(t.material).density * 4.0 / 3.0
+                            * std::f64::consts::PI
+                            * t.radius.powi(3);
+                        0.5 * m * t.velocity.norm_squared() - m * g.dot(&t.position)
+                    })
+                    .sum::<f64>();
+                if let Err(e) = sim.insert(&kept) {
+                    failure = Some(e);
+                    break;
+                }
+            }
+        }
+        if failure.is_some() {
             break;
         }
         let last = sim.steps() == total;
@@ -282,11 +461,48 @@ fn run_in_pool<F: FnMut(Progress)>(
         }
     }
     let wall_clock_seconds = start.elapsed().as_secs_f64();
+    let mut warnings = scene.warnings.clone();
+    let mut sources: Vec<SourceSummary> = scene
+        .packs
+        .iter()
+        .map(|p| SourceSummary {
+            source: p.label.clone(),
+            requested: p.requested,
+            inserted: p.inserted,
+            shortfall: p.requested.saturating_sub(p.inserted),
+        })
+        .collect();
+    for (k, (stream, s)) in streams.iter().zip(&scene.streams).enumerate() {
+        let shortfall = stream.backlog() + rejected[k];
+        let inserted = stream.inserted_total() - rejected[k];
+        if shortfall > 0 {
+            let mut w = format!(
+                "{}: {inserted} of {} due particles inserted, shortfall {shortfall}",
+                s.label,
+                inserted + shortfall
+            );
+            if rejected[k] > 0 {
+                w += &format!(" ({} left out for touching a mesh wall)", rejected[k]);
+            }
+            if let Some(r) = &reasons[k] {
+                w += &format!("; last: {r}");
+            }
+            warnings.push(w);
+        }
+        sources.push(SourceSummary {
+            source: s.label.clone(),
+            requested: inserted + shortfall,
+            inserted,
+            shortfall,
+        });
+    }
+    let time = sim.time();
     let end = sim.energy();
     let scale = initial
         .total()
         .abs()
-        .max(initial.kinetic_translational + initial.kinetic_rotational + initial.potential.abs());
+        .max(initial.kinetic_translational + initial.kinetic_rotational + initial.potential.abs())
+        .max(inserted_energy.abs());
     let summary = Summary {
         status: if failure.is_some() { "failed" } else { "ok" },
         error: failure.as_ref().map(|e| e.to_string()),
@@ -302,8 +518,9 @@ fn run_in_pool<F: FnMut(Progress)>(
         neighbor_builds: sim.neighbor_builds(),
         threads,
         final_energy: EnergySummary(end),
+        inserted_energy,
         energy_balance_relative_error: if scale > 0.0 {
-            (end.total() - initial.total()).abs() / scale
+            (end.total() - initial.total() - inserted_energy).abs() / scale
         } else {
             0.0
         },
@@ -319,7 +536,27 @@ fn run_in_pool<F: FnMut(Progress)>(
                 normal_impulse: w.normal_impulse,
             })
             .collect(),
-        warnings: scene.warnings.clone(),
+        mesh_walls: sim
+            .walls()
+            .meshes
+            .iter()
+            .map(|m| {
+                let area: f64 = m.mesh.areas().iter().sum();
+                let per_second = if time > 0.0 { 1.0 / time } else { 0.0 };
+                MeshWallSummary {
+                    name: m.name.clone(),
+                    triangles: m.mesh.triangle_count(),
+                    area,
+                    impulse: m.impulse().into(),
+                    normal_impulse: m.normal_impulse(),
+                    normal_force: m.normal_force(),
+                    mean_normal_force: m.normal_impulse() * per_second,
+                    mean_pressure: m.normal_impulse() * per_second / area,
+                }
+            })
+            .collect(),
+        sources,
+        warnings,
     };
     write_json_atomic(&dir.join("summary.json"), &summary)?;
     match failure {

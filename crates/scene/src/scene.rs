@@ -2,14 +2,51 @@
 //! choose and check the time step (physics.md §6).
 use crate::error::SceneError;
 use crate::plate::PlateScene;
-use crate::schema::{self, vec3, NormalDto, SceneDto, StepDto, TangentialDto};
+use crate::schema::{
+    self, vec3, CohesionDto, DistributionDto, FractionBasisDto, NormalDto, RollingDto, SceneDto,
+    StepDto, TangentialDto,
+};
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
+use tephra_dem::insertion::{
+    FractionBasis, InsertionFace, InsertionRegion, Pack, PackTarget, SizeClass, SizeDistribution,
+    StreamRate, StreamSpec,
+};
+use tephra_dem::mesh::closest_point_on_triangle;
 use tephra_dem::prelude::*;
 use tephra_dem::walls::{Wall, WallShape};
 
 /// Default fraction of the Rayleigh time for `step: auto`.
 pub const DEFAULT_STEP_FACTOR: f64 = 0.15;
+
+/// Default viscous damping ratio η_r of `rolling: epsd` (Ai et al. 2011).
+pub const DEFAULT_ROLLING_DAMPING: f64 = 0.3;
+
+/// Default position trials per particle of a pack.
+pub const DEFAULT_PACK_ATTEMPTS: u64 = 1000;
+
+/// Default position trials per particle and step of a stream.
+pub const DEFAULT_STREAM_ATTEMPTS: u64 = 100;
+
+/// A `stream:` source, inserted by the run loop.
+#[derive(Debug, Clone)]
+pub struct SceneStream {
+    /// Where it is in the scene (`particles[2].stream`).
+    pub label: String,
+    /// The stream's input (its `end` is at most the duration).
+    pub spec: StreamSpec,
+}
+
+/// How a `pack:` source went when the scene was loaded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PackResult {
+    /// Where it is in the scene (`particles[0].pack`).
+    pub label: String,
+    /// Particles asked for (the count, or the estimate that reaches the volume fraction).
+    pub requested: usize,
+    /// Particles placed (clear of walls, mesh walls included).
+    pub inserted: usize,
+}
 
 /// The time step chosen and the bounds it was checked against (physics.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,8 +96,12 @@ pub struct Scene {
     pub material_names: Vec<String>,
     /// The pairs as given in the file.
     pub pairs: Vec<PairRow>,
-    /// Initial particles.
+    /// Initial particles (lattice, list, CSV and pack sources).
     pub particles: Particles,
+    /// The pack sources' counts.
+    pub packs: Vec<PackResult>,
+    /// The stream sources, inserted during the run.
+    pub streams: Vec<SceneStream>,
     /// Walls.
     pub walls: WallSet,
     /// Simulated duration \[s\].
@@ -114,9 +155,18 @@ impl Scene {
         (self.duration / self.time_step.step - 1e-9).ceil().max(0.0) as u64
     }
 
-    /// Rough memory need of the run \[bytes\], about 400 B per particle.
+    /// Rough memory need of the run \[bytes\], about 400 B per particle (streamed ones
+    /// included at their particle rate).
     pub fn memory_estimate(&self) -> usize {
-        400 * self.particles.len()
+        let streamed: f64 = self
+            .streams
+            .iter()
+            .map(|s| match s.spec.rate {
+                StreamRate::ParticlesPerSecond(r) => r * (s.spec.end - s.spec.start),
+                StreamRate::KilogramsPerSecond(_) => 0.0,
+            })
+            .sum();
+        400 * (self.particles.len() + streamed as usize)
     }
 }
 
@@ -360,7 +410,11 @@ impl Builder<'_> {
         for (k, p) in dto.pairs.iter().enumerate() {
             let a = lookup("pairs", &p.materials[0], format!("pairs[{k}].materials"))?;
             let b = lookup("pairs", &p.materials[1], format!("pairs[{k}].materials"))?;
-            let properties = PairProperties::new(p.restitution.0, p.friction.0);
+            let properties = PairProperties {
+                rolling_friction: p.rolling_friction.map_or(0.0, |r| r.0),
+                cohesion_energy_density: p.cohesion_energy_density.map_or(0.0, |c| c.0),
+                ..PairProperties::new(p.restitution.0, p.friction.0)
+            };
             if table.pair(a, b).is_some() {
                 return Err(self.error(
                     "pairs",
@@ -389,13 +443,43 @@ impl Builder<'_> {
             let field = |f: &str| format!("walls[{k}].{f}");
             let material = lookup("walls", &w.material, field("material"))?;
             wall_materials.push(material);
-            let shape = match (&w.plane, &w.cylinder) {
-                (Some(p), None) => WallShape::Plane(PlaneWall {
+            let wall_material = WallMaterial {
+                material,
+                rigid: w.rigid,
+            };
+            if walls.walls.iter().any(|o| o.name == w.name)
+                || walls.meshes.iter().any(|o| o.name == w.name)
+            {
+                return Err(self.error(
+                    "walls",
+                    1,
+                    &w.name,
+                    field("name"),
+                    format!("wall name `{}` is used twice", w.name),
+                ));
+            }
+            if w.mesh.is_none() && (w.motion.is_some() || w.surface_velocity.is_some()) {
+                return Err(self.error(
+                    "walls",
+                    0,
+                    &w.name,
+                    field(if w.motion.is_some() { "motion" } else { "surface_velocity" }),
+                    "`motion` and `surface_velocity` apply to a `mesh` wall only".into(),
+                ));
+            }
+            let shape = match (&w.plane, &w.cylinder, &w.mesh) {
+                (None, None, Some(m)) => {
+                    walls
+                        .meshes
+                        .push(self.mesh_wall(w, m, wall_material, &field)?);
+                    continue;
+                }
+                (Some(p), None, None) => WallShape::Plane(PlaneWall {
                     point: v3(&p.point),
                     normal: self.unit(&p.normal, &w.name, field("plane.normal"))?,
                     velocity: w.velocity.as_ref().map_or(Vector3::zeros(), v3),
                 }),
-                (None, Some(c)) => {
+                (None, Some(c), None) => {
                     if w.velocity.is_some() {
                         return Err(self.error(
                             "walls",
@@ -418,36 +502,140 @@ impl Builder<'_> {
                         0,
                         &w.name,
                         format!("walls[{k}]"),
-                        "give exactly one of `plane` and `cylinder`".into(),
+                        "give exactly one of `plane`, `cylinder` and `mesh`".into(),
                     ))
                 }
             };
-            if walls.walls.iter().any(|o| o.name == w.name) {
-                return Err(self.error(
-                    "walls",
-                    1,
-                    &w.name,
-                    field("name"),
-                    format!("wall name `{}` is used twice", w.name),
-                ));
-            }
-            walls.push(Wall::new(
-                w.name.clone(),
-                shape,
-                WallMaterial {
-                    material,
-                    rigid: w.rigid,
-                },
-            ));
+            walls.push(Wall::new(w.name.clone(), shape, wall_material));
         }
+        let shapes: Vec<WallShape> = walls.walls.iter().map(|w| w.shape).collect();
 
         // Particles.
         let mut particles = Particles::default();
         let mut warnings = Vec::new();
+        let (mut packs, mut streams) = (Vec::new(), Vec::new());
+        let mut stream_materials = Vec::new();
+        let mut max_radius: f64 = 0.0;
         for (k, s) in sources.iter().enumerate() {
             let field = format!("particles[{k}]");
-            match (&s.lattice, &s.list, &s.csv) {
-                (Some(l), None, None) => {
+            match (&s.lattice, &s.list, &s.csv, &s.pack, &s.stream) {
+                (None, None, None, Some(pk), None) => {
+                    let label = format!("{field}.pack");
+                    let n = packs.len();
+                    let distribution =
+                        self.distribution(&pk.distribution, &label, &mut lookup)?;
+                    let region = match (&pk.region.box_region, &pk.region.cylinder) {
+                        (Some(b), None) => InsertionRegion::Box {
+                            min: v3(&b.min),
+                            max: v3(&b.max),
+                        },
+                        (None, Some(c)) => InsertionRegion::Cylinder {
+                            base_center: v3(&c.base_center),
+                            axis: v3(&c.axis),
+                            radius: c.radius.0,
+                            height: c.height.0,
+                        },
+                        _ => {
+                            return Err(self.error(
+                                "particles",
+                                n,
+                                "region",
+                                format!("{label}.region"),
+                                "give exactly one of `box` and `cylinder`".into(),
+                            ))
+                        }
+                    };
+                    let target = match (pk.count, pk.volume_fraction) {
+                        (Some(c), None) => PackTarget::Count(c as usize),
+                        (None, Some(f)) => PackTarget::VolumeFraction(f.0),
+                        _ => {
+                            return Err(self.error(
+                                "particles",
+                                n,
+                                "pack",
+                                label,
+                                "give exactly one of `count` and `volume_fraction`".into(),
+                            ))
+                        }
+                    };
+                    let pack = Pack {
+                        region,
+                        target,
+                        distribution,
+                        velocity: pk.velocity.as_ref().map_or(Vector3::zeros(), v3),
+                        seed: pk.seed,
+                        max_attempts: pk.max_attempts.unwrap_or(DEFAULT_PACK_ATTEMPTS) as usize,
+                    };
+                    let report = pack
+                        .generate(&particles.position, &particles.radius, &shapes, &table)
+                        .map_err(|e| {
+                            self.error("particles", n, "pack", label.clone(), e.to_string())
+                        })?;
+                    if let Some(reason) = &report.shortfall_reason {
+                        warnings.push(format!(
+                            "{label}: placed {} of {}: {reason}",
+                            report.inserted, report.requested
+                        ));
+                    }
+                    let (kept, dropped) = clear_of_meshes(&walls.meshes, report.particles);
+                    if dropped > 0 {
+                        warnings.push(format!(
+                            "{label}: {dropped} particles would have touched a mesh wall and were left out"
+                        ));
+                    }
+                    for t in &kept {
+                        particles.push(t.position, t.velocity, t.radius, t.material, &table);
+                    }
+                    packs.push(PackResult {
+                        label,
+                        requested: report.requested,
+                        inserted: kept.len(),
+                    });
+                }
+                (None, None, None, None, Some(st)) => {
+                    let label = format!("{field}.stream");
+                    let n = streams.len();
+                    let distribution =
+                        self.distribution(&st.distribution, &label, &mut lookup)?;
+                    max_radius = max_radius.max(distribution.max_radius());
+                    stream_materials.extend(smallest_radii(&distribution).into_iter().map(|r| r.0));
+                    let face = self.face(&st.face, &label, n)?;
+                    let rate = match (st.rate.particles_per_second, st.rate.kilograms_per_second) {
+                        (Some(r), None) => StreamRate::ParticlesPerSecond(r.0),
+                        (None, Some(r)) => StreamRate::KilogramsPerSecond(r.0),
+                        _ => {
+                            return Err(self.error(
+                                "particles",
+                                n,
+                                "rate",
+                                format!("{label}.rate"),
+                                "give exactly one of `particles_per_second` and `kilograms_per_second`".into(),
+                            ))
+                        }
+                    };
+                    let start = st.start.map_or(0.0, |s| s.0);
+                    let end = st.end.map_or(time.duration.0, |e| e.0.min(time.duration.0));
+                    let spec = StreamSpec {
+                        face,
+                        extrusion: st.extrusion.0,
+                        rate,
+                        velocity: st.velocity.as_ref().map_or(Vector3::zeros(), v3),
+                        distribution,
+                        seed: st.seed,
+                        start,
+                        end: end.max(start),
+                        max_attempts_per_particle: st
+                            .max_attempts
+                            .unwrap_or(DEFAULT_STREAM_ATTEMPTS)
+                            as usize,
+                    };
+                    // The stream checks its own input (fractions, room in the extrusion, …).
+                    tephra_dem::insertion::Stream::new(spec.clone(), &table).map_err(|e| {
+                        self.error("particles", n, "stream", label.clone(), e.to_string())
+                    })?;
+                    streams.push(SceneStream { label, spec });
+                }
+                (Some(l), None, None, None, None) => {
                     let m = lookup(
                         "particles",
                         &l.material,
@@ -479,7 +667,7 @@ impl Builder<'_> {
                         }
                     }
                 }
-                (None, Some(list), None) => {
+                (None, Some(list), None, None, None) => {
                     for (i, p) in list.iter().enumerate() {
                         let m = lookup(
                             "particles",
@@ -490,7 +678,7 @@ impl Builder<'_> {
                         particles.push(v3(&p.position), v, p.radius.0, m, &table);
                     }
                 }
-                (None, None, Some(c)) => {
+                (None, None, Some(c), None, None) => {
                     let m = lookup("particles", &c.material, format!("{field}.csv.material"))?;
                     let path = self.file.parent().unwrap_or(Path::new("")).join(&c.file);
                     let bed = tephra_io::csv::read_particle_csv(&path).map_err(|e| {
@@ -513,12 +701,12 @@ impl Builder<'_> {
                         0,
                         "particles",
                         field,
-                        "give exactly one of `lattice`, `list` and `csv`".into(),
+                        "give exactly one of `lattice`, `list`, `csv`, `pack` and `stream`".into(),
                     ))
                 }
             }
         }
-        if particles.is_empty() {
+        if particles.is_empty() && streams.is_empty() {
             return Err(self.error(
                 "particles",
                 0,
@@ -527,9 +715,11 @@ impl Builder<'_> {
                 "the scene has no particles".into(),
             ));
         }
+        let max_radius = particles.radius.iter().copied().fold(max_radius, f64::max);
 
         // Every pair in use must be given; wall–wall pairs never meet, so they get placeholders.
         let mut used_particle: Vec<MaterialId> = particles.material.clone();
+        used_particle.extend(stream_materials);
         used_particle.sort();
         used_particle.dedup();
         let mut used_wall = wall_materials.clone();
@@ -559,8 +749,6 @@ impl Builder<'_> {
             }
         }
 
-        // `..Default::default()`: sub-models the schema does not expose yet (cohesion,
-        // rolling) stay off.
         let contact = ContactChoice {
             normal: match (dto.contact.normal, dto.contact.characteristic_velocity) {
                 (NormalDto::Hertz, None) => NormalChoice::Hertz,
@@ -591,28 +779,49 @@ impl Builder<'_> {
                 TangentialDto::None => TangentialChoice::None,
             },
             no_attraction: dto.contact.no_attraction,
-            ..Default::default()
+            cohesion: match dto.contact.cohesion {
+                CohesionDto::None => CohesionChoice::None,
+                CohesionDto::Sjkr => CohesionChoice::Sjkr,
+            },
+            rolling: match (dto.contact.rolling, dto.contact.rolling_damping) {
+                (RollingDto::None, None) => RollingChoice::None,
+                (RollingDto::Cdt, None) => RollingChoice::ConstantTorque,
+                (RollingDto::Epsd, d) => RollingChoice::ElasticPlastic {
+                    damping_ratio: d.map_or(DEFAULT_ROLLING_DAMPING, |d| d.0),
+                },
+                (_, Some(_)) => {
+                    return Err(self.error(
+                        "contact",
+                        0,
+                        "rolling_damping",
+                        "contact.rolling_damping".into(),
+                        "applies to `rolling: epsd` only".into(),
+                    ))
+                }
+            },
         };
+        contact_warnings(&contact, &pairs, &mut warnings);
         let gravity = dto
             .gravity
             .as_ref()
             .map_or(Vector3::new(0.0, 0.0, -9.81), v3);
         let threads = self.threads(dto.threads)?;
 
-        #[allow(clippy::needless_update)] // SimulationConfig may gain fields with defaults.
         let mut scene = Scene {
             file: self.file.to_path_buf(),
             config: SimulationConfig {
                 time_step: 0.0,
                 gravity,
                 skin: dto.neighbor.skin.map(|s| s.0),
-                ..Default::default()
+                max_radius: Some(max_radius),
             },
             contact,
             materials: table,
             material_names: names,
             pairs,
             particles,
+            packs,
+            streams,
             walls,
             duration: time.duration.0,
             output: OutputSchedule {
@@ -648,6 +857,237 @@ impl Builder<'_> {
             ));
         }
         Ok(threads.map(|t| t as usize))
+    }
+
+    /// The vertices (scaled, then translated) and triangles of the STL `file` (relative to
+    /// the scene file); an error in `section` names the file.
+    fn read_mesh(
+        &self,
+        section: &str,
+        file: &str,
+        scale: Option<schema::Positive>,
+        translate: Option<&schema::Vec3>,
+        field: String,
+    ) -> Result<(Vec<Vector3<f64>>, Vec<[u32; 3]>), SceneError> {
+        let path = self.file.parent().unwrap_or(Path::new("")).join(file);
+        let mesh = tephra_io::stl::read_stl(&path).map_err(|e| {
+            self.error(
+                section,
+                0,
+                file,
+                field,
+                format!("cannot read the mesh `{file}`: {e}"),
+            )
+        })?;
+        let (scale, offset) = (
+            scale.map_or(1.0, |s| s.0),
+            translate.map_or(Vector3::zeros(), v3),
+        );
+        let vertices = mesh
+            .vertices
+            .iter()
+            .map(|x| Vector3::from(*x) * scale + offset)
+            .collect();
+        Ok((vertices, mesh.triangles))
+    }
+
+    /// The mesh wall of entry `w` (`m` its `mesh:`).
+    fn mesh_wall(
+        &self,
+        w: &schema::WallDto,
+        m: &schema::MeshFileDto,
+        material: WallMaterial,
+        field: &dyn Fn(&str) -> String,
+    ) -> Result<MeshWall, SceneError> {
+        if w.velocity.is_some() {
+            return Err(self.error(
+                "walls",
+                0,
+                &w.name,
+                field("velocity"),
+                "a mesh takes `motion` or `surface_velocity`, not `velocity`".into(),
+            ));
+        }
+        let (vertices, triangles) = self.read_mesh(
+            "walls",
+            &m.file,
+            m.scale,
+            m.translate.as_ref(),
+            field("mesh.file"),
+        )?;
+        let mut mesh = TriangleMesh::try_new(vertices, triangles).map_err(|e| {
+            self.error(
+                "walls",
+                0,
+                &m.file,
+                field("mesh.file"),
+                format!("the mesh `{}` is unusable: {e}", m.file),
+            )
+        })?;
+        if let Some(v) = &w.surface_velocity {
+            mesh.set_surface_velocity(v3(v));
+        }
+        let motion = match &w.motion {
+            None => MeshMotion::Static,
+            Some(schema::MotionDto {
+                rotation: Some(r),
+                translation: None,
+            }) => MeshMotion::Rotation {
+                point: v3(&r.point),
+                axis: self.unit(&r.axis, &w.name, field("motion.rotation.axis"))?,
+                angular_velocity: r.angular_velocity.0,
+            },
+            Some(schema::MotionDto {
+                rotation: None,
+                translation: Some(t),
+            }) => MeshMotion::Translation {
+                velocity: v3(&t.velocity),
+            },
+            Some(_) => {
+                return Err(self.error(
+                    "walls",
+                    0,
+                    &w.name,
+                    field("motion"),
+                    "give exactly one of `rotation` and `translation`".into(),
+                ))
+            }
+        };
+        Ok(MeshWall::new(w.name.clone(), mesh, material, motion))
+    }
+
+    /// The size distribution of source `label`, materials resolved through `lookup`.
+    fn distribution(
+        &self,
+        d: &DistributionDto,
+        label: &str,
+        lookup: &mut dyn FnMut(&str, &str, String) -> Result<MaterialId, SceneError>,
+    ) -> Result<SizeDistribution, SceneError> {
+        let field = format!("{label}.distribution");
+        let mut material = |name: &str, f: &str| lookup("particles", name, format!("{field}.{f}"));
+        Ok(
+            match (
+                (&d.radius, &d.material),
+                &d.discrete,
+                &d.uniform,
+                &d.normal,
+                &d.lognormal,
+            ) {
+                ((Some(r), Some(m)), None, None, None, None) => SizeDistribution::Discrete {
+                    classes: vec![SizeClass {
+                        radius: r.0,
+                        material: material(m, "material")?,
+                        fraction: 1.0,
+                    }],
+                    by: FractionBasis::Number,
+                },
+                ((None, None), Some(c), None, None, None) => SizeDistribution::Discrete {
+                    classes: c
+                        .classes
+                        .iter()
+                        .enumerate()
+                        .map(|(i, c)| {
+                            Ok(SizeClass {
+                                radius: c.radius.0,
+                                material: material(
+                                    &c.material,
+                                    &format!("discrete.classes[{i}].material"),
+                                )?,
+                                fraction: c.fraction.0,
+                            })
+                        })
+                        .collect::<Result<_, SceneError>>()?,
+                    by: match c.by {
+                        FractionBasisDto::Mass => FractionBasis::Mass,
+                        FractionBasisDto::Number => FractionBasis::Number,
+                    },
+                },
+                ((None, None), None, Some(u), None, None) => SizeDistribution::Uniform {
+                    min: u.min.0,
+                    max: u.max.0,
+                    material: material(&u.material, "uniform.material")?,
+                },
+                ((None, None), None, None, Some(n), None) => SizeDistribution::Normal {
+                    mean: n.mean.0,
+                    std: n.std.0,
+                    min: n.min.0,
+                    max: n.max.0,
+                    material: material(&n.material, "normal.material")?,
+                },
+                ((None, None), None, None, None, Some(l)) => SizeDistribution::LogNormal {
+                    median: l.median.0,
+                    sigma: l.sigma.0,
+                    min: l.min.0,
+                    max: l.max.0,
+                    material: material(&l.material, "lognormal.material")?,
+                },
+                _ => {
+                    return Err(self.error(
+                        "particles",
+                        0,
+                        "distribution",
+                        field,
+                        "give `radius` with `material`, or exactly one of `discrete`, `uniform`, `normal` and `lognormal`".into(),
+                    ))
+                }
+            },
+        )
+    }
+
+    /// The insertion face of the `n`-th stream `label`.
+    fn face(
+        &self,
+        f: &schema::FaceDto,
+        label: &str,
+        n: usize,
+    ) -> Result<InsertionFace, SceneError> {
+        Ok(match (&f.rectangle, &f.disk, &f.mesh_triangle) {
+            (Some(r), None, None) => InsertionFace::Rectangle {
+                center: v3(&r.center),
+                u: v3(&r.u),
+                v: v3(&r.v),
+                normal: v3(&r.normal),
+            },
+            (None, Some(d), None) => InsertionFace::Disk {
+                center: v3(&d.center),
+                normal: v3(&d.normal),
+                radius: d.radius.0,
+            },
+            (None, None, Some(m)) => {
+                let field = format!("{label}.face.mesh_triangle");
+                let (vertices, triangles) = self.read_mesh(
+                    "particles",
+                    &m.file,
+                    m.scale,
+                    m.translate.as_ref(),
+                    format!("{field}.file"),
+                )?;
+                let Some(t) = triangles.get(m.index as usize) else {
+                    return Err(self.error(
+                        "particles",
+                        0,
+                        "index",
+                        format!("{field}.index"),
+                        format!(
+                            "the mesh `{}` has {} triangles (0-based index)",
+                            m.file,
+                            triangles.len()
+                        ),
+                    ));
+                };
+                let [a, b, c] = t.map(|i| vertices[i as usize]);
+                InsertionFace::Triangle { a, b, c }
+            }
+            _ => {
+                return Err(self.error(
+                    "particles",
+                    n,
+                    "face",
+                    format!("{label}.face"),
+                    "give exactly one of `rectangle`, `disk` and `mesh_triangle`".into(),
+                ))
+            }
+        })
     }
 
     /// `v` normalised, or an error for a zero vector.
@@ -735,7 +1175,11 @@ fn bounds(scene: &Scene) -> TimeStep {
     let table = &scene.materials;
     // Smallest particle radius of each material in use.
     let mut smallest: Vec<Option<f64>> = vec![None; table.len()];
-    for (&r, &m) in p.radius.iter().zip(&p.material) {
+    let streamed = scene
+        .streams
+        .iter()
+        .flat_map(|s| smallest_radii(&s.spec.distribution));
+    for (m, r) in p.material.iter().copied().zip(p.radius.iter().copied()).chain(streamed) {
         let s = &mut smallest[m.0 as usize];
         *s = Some(s.map_or(r, |x: f64| x.min(r)));
     }
@@ -755,7 +1199,21 @@ fn bounds(scene: &Scene) -> TimeStep {
             .chain(scene.walls.walls.iter().map(|w| match w.shape {
                 WallShape::Plane(pl) => pl.point.dot(&down),
                 WallShape::Cylinder(c) => c.axis_point.dot(&down),
-            }));
+            }))
+            .chain(
+                scene
+                    .walls
+                    .meshes
+                    .iter()
+                    .flat_map(|m| m.mesh.vertices().iter().map(|x| x.dot(&down))),
+            )
+            .chain(
+                scene
+                    .streams
+                    .iter()
+                    .flat_map(|s| stream_points(&s.spec))
+                    .map(|x| x.dot(&down)),
+            );
         let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
             (lo.min(h), hi.max(h))
         });
@@ -763,7 +1221,14 @@ fn bounds(scene: &Scene) -> TimeStep {
     } else {
         0.0
     };
-    let v0 = p.velocity.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    // Initial, inserted and wall-surface speeds.
+    let v0 = p
+        .velocity
+        .iter()
+        .map(|v| v.norm())
+        .chain(scene.streams.iter().map(|s| s.spec.velocity.norm()))
+        .chain(scene.walls.meshes.iter().map(|m| m.max_surface_speed()))
+        .fold(0.0, f64::max);
     let max_speed = 2.0 * v0 + (2.0 * g.norm() * height).sqrt();
     let mass = |r: f64, m: usize| {
         table.material(MaterialId(m as u16)).density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
@@ -790,11 +1255,12 @@ fn bounds(scene: &Scene) -> TimeStep {
                     max_speed,
                 ));
             }
-            for w in &scene.walls.walls {
-                let cw = if w.material.rigid {
+            let wall_materials = scene.walls.walls.iter().map(|w| w.material);
+            for w in wall_materials.chain(scene.walls.meshes.iter().map(|m| m.material)) {
+                let cw = if w.rigid {
                     0.0
                 } else {
-                    table.material(w.material.material).normal_compliance()
+                    table.material(w.material).normal_compliance()
                 };
                 t = t.min(hertz_time(mass(ra, a), ra, 1.0 / (ca + cw), max_speed));
             }
@@ -807,6 +1273,92 @@ fn bounds(scene: &Scene) -> TimeStep {
         rayleigh_time,
         hertz_time,
         max_speed,
+    }
+}
+
+/// The templates that keep clear of every mesh wall (no triangle nearer than the radius),
+/// and how many were left out: the insertion generators see plane and cylinder walls only.
+pub(crate) fn clear_of_meshes(
+    meshes: &[MeshWall],
+    templates: Vec<tephra_dem::insertion::Template>,
+) -> (Vec<tephra_dem::insertion::Template>, usize) {
+    let mut candidates = Vec::new();
+    let before = templates.len();
+    let kept: Vec<_> = templates
+        .into_iter()
+        .filter(|t| {
+            meshes.iter().all(|m| {
+                m.mesh
+                    .candidates(&t.position, t.radius, &mut candidates);
+                let v = m.mesh.vertices();
+                candidates.iter().all(|&k| {
+                    let [a, b, c] = m.mesh.triangles()[k as usize].map(|i| v[i as usize]);
+                    let (q, _, _) = closest_point_on_triangle(&t.position, &a, &b, &c);
+                    (q - t.position).norm() >= t.radius
+                })
+            })
+        })
+        .collect();
+    let dropped = before - kept.len();
+    (kept, dropped)
+}
+
+/// The smallest radius of each material a distribution can give \[m\].
+fn smallest_radii(d: &SizeDistribution) -> Vec<(MaterialId, f64)> {
+    match d {
+        SizeDistribution::Discrete { classes, .. } => classes
+            .iter()
+            .filter(|c| c.fraction > 0.0)
+            .map(|c| (c.material, c.radius))
+            .collect(),
+        SizeDistribution::Uniform { min, material, .. }
+        | SizeDistribution::Normal { min, material, .. }
+        | SizeDistribution::LogNormal { min, material, .. } => vec![(*material, *min)],
+    }
+}
+
+/// Points bounding the extruded insertion region of a stream \[m\].
+fn stream_points(spec: &StreamSpec) -> Vec<Vector3<f64>> {
+    let face: Vec<Vector3<f64>> = match spec.face {
+        InsertionFace::Rectangle { center, u, v, .. } => {
+            vec![center + u + v, center + u - v, center - u + v, center - u - v]
+        }
+        InsertionFace::Disk { center, radius, .. } => [-1.0, 1.0]
+            .iter()
+            .flat_map(|s| (0..3).map(move |k| center + Vector3::ith(k, s * radius)))
+            .collect(),
+        InsertionFace::Triangle { a, b, c } => vec![a, b, c],
+    };
+    let depth = spec.face.unit_normal() * spec.extrusion;
+    face.iter().flat_map(|x| [*x, x + depth]).collect()
+}
+
+/// Warnings for a contact model whose pair parameters are all zero, and the converse.
+fn contact_warnings(contact: &ContactChoice, pairs: &[PairRow], warnings: &mut Vec<String>) {
+    let any_cohesion = pairs
+        .iter()
+        .any(|p| p.properties.cohesion_energy_density > 0.0);
+    let any_rolling = pairs.iter().any(|p| p.properties.rolling_friction > 0.0);
+    match (contact.cohesion, any_cohesion) {
+        (CohesionChoice::Sjkr, false) => warnings.push(
+            "contact.cohesion: sjkr, but every pair has cohesion_energy_density 0: no cohesion acts"
+                .into(),
+        ),
+        (CohesionChoice::None, true) => warnings.push(
+            "pairs give cohesion_energy_density, but contact.cohesion is none: it is ignored"
+                .into(),
+        ),
+        _ => {}
+    }
+    match (contact.rolling, any_rolling) {
+        (RollingChoice::None, true) => warnings.push(
+            "pairs give rolling_friction, but contact.rolling is none: it is ignored".into(),
+        ),
+        (RollingChoice::None, false) | (_, true) => {}
+        (_, false) => warnings.push(
+            "contact.rolling is set, but every pair has rolling_friction 0: no rolling resistance acts"
+                .into(),
+        ),
     }
 }
 

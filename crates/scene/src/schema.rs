@@ -123,6 +123,30 @@ pub enum TangentialDto {
     None,
 }
 
+/// `contact.cohesion`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CohesionDto {
+    /// No cohesion.
+    #[default]
+    None,
+    /// SJKR with the pairs' `cohesion_energy_density` (physics.md §4).
+    Sjkr,
+}
+
+/// `contact.rolling`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RollingDto {
+    /// No rolling resistance.
+    #[default]
+    None,
+    /// Constant directional torque (physics.md §5).
+    Cdt,
+    /// Elastic–plastic spring–dashpot (physics.md §5), damped by `rolling_damping`.
+    Epsd,
+}
+
 /// `contact:` — the sub-models.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -138,6 +162,14 @@ pub struct ContactDto {
     pub no_attraction: bool,
     /// Hooke's characteristic impact speed \[m/s\].
     pub characteristic_velocity: Option<Positive>,
+    /// Cohesion model, default `none`.
+    #[serde(default)]
+    pub cohesion: CohesionDto,
+    /// Rolling-resistance model, default `none`.
+    #[serde(default)]
+    pub rolling: RollingDto,
+    /// Viscous damping ratio η_r of `rolling: epsd` \[-\], default 0.3.
+    pub rolling_damping: Option<NonNegative>,
 }
 
 /// `neighbor:` — the Verlet skin.
@@ -170,6 +202,10 @@ pub struct PairDto {
     pub restitution: Restitution,
     /// Coulomb friction coefficient.
     pub friction: NonNegative,
+    /// Rolling friction coefficient μ_r \[-\], default 0.
+    pub rolling_friction: Option<NonNegative>,
+    /// SJKR cohesion energy density k_c \[J/m³\], default 0.
+    pub cohesion_energy_density: Option<NonNegative>,
 }
 
 /// `plane:` of a wall.
@@ -196,7 +232,49 @@ pub struct CylinderDto {
     pub angular_velocity: Option<Finite>,
 }
 
-/// One entry of `walls:`; exactly one of `plane` and `cylinder`.
+/// An STL file, relative to the scene file, scaled then translated.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshFileDto {
+    /// ASCII or binary STL file relative to the scene file.
+    pub file: String,
+    /// Factor applied to every coordinate \[-\], default 1.
+    pub scale: Option<Positive>,
+    /// Offset added after scaling \[m\], default 0.
+    pub translate: Option<Vec3>,
+}
+
+/// `rotation:` motion of a mesh wall.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationDto {
+    /// A point of the axis \[m\].
+    pub point: Vec3,
+    /// Axis direction (normalised on load; right-hand rule).
+    pub axis: Vec3,
+    /// Angular velocity \[rad/s\].
+    pub angular_velocity: Finite,
+}
+
+/// `translation:` motion of a mesh wall.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TranslationDto {
+    /// Velocity \[m/s\].
+    pub velocity: Vec3,
+}
+
+/// `motion:` of a mesh wall; exactly one of `rotation` and `translation`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionDto {
+    /// Rigid rotation about an axis.
+    pub rotation: Option<RotationDto>,
+    /// Rigid translation.
+    pub translation: Option<TranslationDto>,
+}
+
+/// One entry of `walls:`; exactly one of `plane`, `cylinder` and `mesh`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallDto {
@@ -206,6 +284,12 @@ pub struct WallDto {
     pub plane: Option<PlaneDto>,
     /// A cylinder wall (particles inside).
     pub cylinder: Option<CylinderDto>,
+    /// A triangle-mesh wall from an STL file.
+    pub mesh: Option<MeshFileDto>,
+    /// Prescribed motion of a mesh wall, default static.
+    pub motion: Option<MotionDto>,
+    /// Surface velocity of a mesh wall (a conveyor belt) \[m/s\], default 0.
+    pub surface_velocity: Option<Vec3>,
     /// Material name.
     pub material: String,
     /// Rigid (no compliance), default false.
@@ -262,7 +346,251 @@ pub struct CsvDto {
     pub material: String,
 }
 
-/// One entry of `particles:`; exactly one of `lattice`, `list`, `csv`.
+/// A volume fraction in (0, 1).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "f64")]
+pub struct Fraction(pub f64);
+
+impl TryFrom<f64> for Fraction {
+    type Error = String;
+    fn try_from(v: f64) -> Result<Self, String> {
+        if v > 0.0 && v < 1.0 {
+            Ok(Fraction(v))
+        } else {
+            Err(format!("must lie in (0, 1), got {v}"))
+        }
+    }
+}
+
+/// One class of a `discrete:` distribution.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SizeClassDto {
+    /// Radius \[m\].
+    pub radius: Positive,
+    /// Material name.
+    pub material: String,
+    /// Share \[-\]; the shares of all classes sum to 1.
+    pub fraction: NonNegative,
+}
+
+/// Basis of a discrete distribution's fractions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FractionBasisDto {
+    /// Share of the mass.
+    Mass,
+    /// Share of the count.
+    Number,
+}
+
+/// `discrete:` size distribution.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiscreteDto {
+    /// The classes.
+    pub classes: Vec<SizeClassDto>,
+    /// Basis of the fractions.
+    pub by: FractionBasisDto,
+}
+
+/// `uniform:` radius distribution.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformDto {
+    /// Smallest radius \[m\].
+    pub min: Positive,
+    /// Largest radius \[m\].
+    pub max: Positive,
+    /// Material name.
+    pub material: String,
+}
+
+/// `normal:` radius distribution, truncated to [min, max].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalRadiusDto {
+    /// Mean \[m\].
+    pub mean: Positive,
+    /// Standard deviation \[m\].
+    pub std: Positive,
+    /// Smallest radius \[m\].
+    pub min: Positive,
+    /// Largest radius \[m\].
+    pub max: Positive,
+    /// Material name.
+    pub material: String,
+}
+
+/// `lognormal:` radius distribution, truncated to [min, max].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogNormalDto {
+    /// Median \[m\].
+    pub median: Positive,
+    /// Standard deviation of ln r \[-\].
+    pub sigma: Positive,
+    /// Smallest radius \[m\].
+    pub min: Positive,
+    /// Largest radius \[m\].
+    pub max: Positive,
+    /// Material name.
+    pub material: String,
+}
+
+/// `distribution:`; `radius` with `material` (one size), or exactly one of `discrete`,
+/// `uniform`, `normal` and `lognormal`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DistributionDto {
+    /// The one radius \[m\].
+    pub radius: Option<Positive>,
+    /// Material of the one size.
+    pub material: Option<String>,
+    /// Discrete classes.
+    pub discrete: Option<DiscreteDto>,
+    /// Uniform radius.
+    pub uniform: Option<UniformDto>,
+    /// Truncated normal radius.
+    pub normal: Option<NormalRadiusDto>,
+    /// Truncated lognormal radius.
+    pub lognormal: Option<LogNormalDto>,
+}
+
+/// `cylinder:` region of a pack.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderRegionDto {
+    /// Centre of the base disk \[m\].
+    pub base_center: Vec3,
+    /// Axis direction (any length).
+    pub axis: Vec3,
+    /// Radius \[m\].
+    pub radius: Positive,
+    /// Height along the axis \[m\].
+    pub height: Positive,
+}
+
+/// `region:` of a pack; exactly one of `box` and `cylinder`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionDto {
+    /// An axis-aligned box.
+    #[serde(rename = "box")]
+    pub box_region: Option<BoxRegionDto>,
+    /// A cylinder.
+    pub cylinder: Option<CylinderRegionDto>,
+}
+
+/// `pack:` particle source: fill a region at once; exactly one of `count` and `volume_fraction`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackDto {
+    /// Where (whole spheres inside).
+    pub region: RegionDto,
+    /// Number of particles.
+    pub count: Option<u64>,
+    /// Solid volume / region volume, in (0, 1).
+    pub volume_fraction: Option<Fraction>,
+    /// Sizes and materials.
+    pub distribution: DistributionDto,
+    /// Initial velocity \[m/s\], default 0.
+    pub velocity: Option<Vec3>,
+    /// Seed, default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// Position trials per particle, default 1000.
+    pub max_attempts: Option<u64>,
+}
+
+/// `rectangle:` insertion face `center ± u ± v`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectangleDto {
+    /// Centre \[m\].
+    pub center: Vec3,
+    /// First half-extent vector \[m\].
+    pub u: Vec3,
+    /// Second half-extent vector \[m\], perpendicular to `u`.
+    pub v: Vec3,
+    /// Extrusion direction (any length).
+    pub normal: Vec3,
+}
+
+/// `disk:` insertion face.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiskDto {
+    /// Centre \[m\].
+    pub center: Vec3,
+    /// Extrusion direction (any length).
+    pub normal: Vec3,
+    /// Radius \[m\].
+    pub radius: Positive,
+}
+
+/// `mesh_triangle:` insertion face: one triangle of an STL file (extruded along its normal).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshTriangleDto {
+    /// STL file relative to the scene file.
+    pub file: String,
+    /// 0-based triangle index.
+    pub index: u64,
+    /// Factor applied to every coordinate \[-\], default 1.
+    pub scale: Option<Positive>,
+    /// Offset added after scaling \[m\], default 0.
+    pub translate: Option<Vec3>,
+}
+
+/// `face:` of a stream; exactly one of `rectangle`, `disk` and `mesh_triangle`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaceDto {
+    /// A rectangle.
+    pub rectangle: Option<RectangleDto>,
+    /// A disk.
+    pub disk: Option<DiskDto>,
+    /// A triangle of an STL mesh.
+    pub mesh_triangle: Option<MeshTriangleDto>,
+}
+
+/// `rate:` of a stream; exactly one of the two.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RateDto {
+    /// Particles per second \[1/s\].
+    pub particles_per_second: Option<Positive>,
+    /// Mass per second \[kg/s\].
+    pub kilograms_per_second: Option<Positive>,
+}
+
+/// `stream:` particle source: a continuous inflow through an extruded face.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StreamDto {
+    /// The insertion face.
+    pub face: FaceDto,
+    /// Extrusion depth along the face normal \[m\], at least the largest diameter.
+    pub extrusion: Positive,
+    /// Insertion rate.
+    pub rate: RateDto,
+    /// Initial velocity \[m/s\], default 0.
+    pub velocity: Option<Vec3>,
+    /// Sizes and materials.
+    pub distribution: DistributionDto,
+    /// Seed, default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// Start time \[s\], default 0.
+    pub start: Option<NonNegative>,
+    /// End time \[s\], default the end of the run.
+    pub end: Option<NonNegative>,
+    /// Position trials per particle and step, default 100.
+    pub max_attempts: Option<u64>,
+}
+
+/// One entry of `particles:`; exactly one of `lattice`, `list`, `csv`, `pack` and `stream`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SourceDto {
@@ -272,6 +600,10 @@ pub struct SourceDto {
     pub list: Option<Vec<ListParticleDto>>,
     /// A CSV file.
     pub csv: Option<CsvDto>,
+    /// A region filled at load time.
+    pub pack: Option<PackDto>,
+    /// A stream inserting during the run.
+    pub stream: Option<StreamDto>,
 }
 
 /// `output:` — the schedule.
@@ -280,7 +612,7 @@ pub struct SourceDto {
 pub struct OutputDto {
     /// Simulated seconds between frames and CSV rows.
     pub every: Positive,
-    /// Write `.vtp` frames, default true.
+    /// Write `.vtp` frames (and mesh-wall `.vtu` frames), default true.
     #[serde(default = "yes")]
     pub vtk: bool,
 }
