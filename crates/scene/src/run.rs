@@ -256,7 +256,10 @@ impl Writers {
                     } else {
                         None
                     },
-                    pressure: CsvSeries::new(dir.join(format!("pressure_{}.csv", m.name)), &header)?,
+                    pressure: CsvSeries::new(
+                        dir.join(format!("pressure_{}.csv", m.name)),
+                        &header,
+                    )?,
                     impulse: m.triangle_normal_impulse.clone(),
                     total: m.normal_impulse(),
                     time: 0.0,

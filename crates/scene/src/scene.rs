@@ -28,6 +28,9 @@ pub const DEFAULT_PACK_ATTEMPTS: u64 = 1000;
 /// Default position trials per particle and step of a stream.
 pub const DEFAULT_STREAM_ATTEMPTS: u64 = 100;
 
+/// Vertices \[m\] and triangles of a surface read from an STL file.
+type Surface = (Vec<Vector3<f64>>, Vec<[u32; 3]>);
+
 /// A `stream:` source, inserted by the run loop.
 #[derive(Debug, Clone)]
 pub struct SceneStream {
@@ -463,7 +466,11 @@ impl Builder<'_> {
                     "walls",
                     0,
                     &w.name,
-                    field(if w.motion.is_some() { "motion" } else { "surface_velocity" }),
+                    field(if w.motion.is_some() {
+                        "motion"
+                    } else {
+                        "surface_velocity"
+                    }),
                     "`motion` and `surface_velocity` apply to a `mesh` wall only".into(),
                 ));
             }
@@ -522,8 +529,7 @@ impl Builder<'_> {
                 (None, None, None, Some(pk), None) => {
                     let label = format!("{field}.pack");
                     let n = packs.len();
-                    let distribution =
-                        self.distribution(&pk.distribution, &label, &mut lookup)?;
+                    let distribution = self.distribution(&pk.distribution, &label, &mut lookup)?;
                     let region = match (&pk.region.box_region, &pk.region.cylinder) {
                         (Some(b), None) => InsertionRegion::Box {
                             min: v3(&b.min),
@@ -595,23 +601,21 @@ impl Builder<'_> {
                 (None, None, None, None, Some(st)) => {
                     let label = format!("{field}.stream");
                     let n = streams.len();
-                    let distribution =
-                        self.distribution(&st.distribution, &label, &mut lookup)?;
+                    let distribution = self.distribution(&st.distribution, &label, &mut lookup)?;
                     max_radius = max_radius.max(distribution.max_radius());
                     stream_materials.extend(smallest_radii(&distribution).into_iter().map(|r| r.0));
                     let face = self.face(&st.face, &label, n)?;
                     let rate = match (st.rate.particles_per_second, st.rate.kilograms_per_second) {
                         (Some(r), None) => StreamRate::ParticlesPerSecond(r.0),
                         (None, Some(r)) => StreamRate::KilogramsPerSecond(r.0),
-                        _ => {
-                            return Err(self.error(
-                                "particles",
-                                n,
-                                "rate",
-                                format!("{label}.rate"),
-                                "give exactly one of `particles_per_second` and `kilograms_per_second`".into(),
-                            ))
-                        }
+                        _ => return Err(self.error(
+                            "particles",
+                            n,
+                            "rate",
+                            format!("{label}.rate"),
+                            "give exactly one of `particles_per_second` and `kilograms_per_second`"
+                                .into(),
+                        )),
                     };
                     let start = st.start.map_or(0.0, |s| s.0);
                     let end = st.end.map_or(time.duration.0, |e| e.0.min(time.duration.0));
@@ -868,7 +872,7 @@ impl Builder<'_> {
         scale: Option<schema::Positive>,
         translate: Option<&schema::Vec3>,
         field: String,
-    ) -> Result<(Vec<Vector3<f64>>, Vec<[u32; 3]>), SceneError> {
+    ) -> Result<Surface, SceneError> {
         let path = self.file.parent().unwrap_or(Path::new("")).join(file);
         let mesh = tephra_io::stl::read_stl(&path).map_err(|e| {
             self.error(
@@ -1179,7 +1183,13 @@ fn bounds(scene: &Scene) -> TimeStep {
         .streams
         .iter()
         .flat_map(|s| smallest_radii(&s.spec.distribution));
-    for (m, r) in p.material.iter().copied().zip(p.radius.iter().copied()).chain(streamed) {
+    for (m, r) in p
+        .material
+        .iter()
+        .copied()
+        .zip(p.radius.iter().copied())
+        .chain(streamed)
+    {
         let s = &mut smallest[m.0 as usize];
         *s = Some(s.map_or(r, |x: f64| x.min(r)));
     }
@@ -1288,8 +1298,7 @@ pub(crate) fn clear_of_meshes(
         .into_iter()
         .filter(|t| {
             meshes.iter().all(|m| {
-                m.mesh
-                    .candidates(&t.position, t.radius, &mut candidates);
+                m.mesh.candidates(&t.position, t.radius, &mut candidates);
                 let v = m.mesh.vertices();
                 candidates.iter().all(|&k| {
                     let [a, b, c] = m.mesh.triangles()[k as usize].map(|i| v[i as usize]);
@@ -1321,7 +1330,12 @@ fn smallest_radii(d: &SizeDistribution) -> Vec<(MaterialId, f64)> {
 fn stream_points(spec: &StreamSpec) -> Vec<Vector3<f64>> {
     let face: Vec<Vector3<f64>> = match spec.face {
         InsertionFace::Rectangle { center, u, v, .. } => {
-            vec![center + u + v, center + u - v, center - u + v, center - u - v]
+            vec![
+                center + u + v,
+                center + u - v,
+                center - u + v,
+                center - u - v,
+            ]
         }
         InsertionFace::Disk { center, radius, .. } => [-1.0, 1.0]
             .iter()

@@ -128,13 +128,25 @@ fn cohesion_and_rolling_options() {
         }
     );
     let p = s.materials.pair(MaterialId(0), MaterialId(0)).unwrap();
-    assert_eq!((p.rolling_friction, p.cohesion_energy_density), (0.1, 1.0e5));
+    assert_eq!(
+        (p.rolling_friction, p.cohesion_energy_density),
+        (0.1, 1.0e5)
+    );
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
 
-    let text = scene("{cohesion: sjkr, rolling: cdt}", "", &floor_wall(""), LIST, 0.01);
+    let text = scene(
+        "{cohesion: sjkr, rolling: cdt}",
+        "",
+        &floor_wall(""),
+        LIST,
+        0.01,
+    );
     let s = parse(&text).1.unwrap();
     assert_eq!(s.contact.rolling, RollingChoice::ConstantTorque);
-    assert!(s.warnings.iter().any(|w| w.contains("cohesion_energy_density 0")));
+    assert!(s
+        .warnings
+        .iter()
+        .any(|w| w.contains("cohesion_energy_density 0")));
     assert!(s.warnings.iter().any(|w| w.contains("rolling_friction 0")));
 }
 
@@ -225,7 +237,9 @@ fn time_step_includes_streamed_particles() {
   - stream: {face: {disk: {center: [0, 0, 0.1], normal: [0, 0, 1], radius: 0.03}}, extrusion: 0.01,
              rate: {kilograms_per_second: 0.01}, velocity: [0, 0, -10],
              distribution: {radius: 0.001, material: glass}}";
-    let s = parse(&scene("{}", "", &floor_wall(""), particles, 0.01)).1.unwrap();
+    let s = parse(&scene("{}", "", &floor_wall(""), particles, 0.01))
+        .1
+        .unwrap();
     let glass = Material::new(1e7, 0.3, 2500.0).unwrap();
     assert!((s.time_step.rayleigh_time - rayleigh_time(0.001, &glass)).abs() < 1e-15);
     assert!(s.time_step.max_speed > 20.0, "{}", s.time_step.max_speed);
@@ -238,7 +252,9 @@ fn pack_reaches_its_count() {
            distribution: {discrete: {classes: [{radius: 0.003, material: glass, fraction: 0.5},
                                                {radius: 0.005, material: glass, fraction: 0.5}], by: mass}},
            seed: 9}";
-    let s = parse(&scene("{}", "", &floor_wall(""), particles, 0.01)).1.unwrap();
+    let s = parse(&scene("{}", "", &floor_wall(""), particles, 0.01))
+        .1
+        .unwrap();
     assert_eq!(s.particles.len(), 150);
     assert_eq!(s.packs[0].inserted, 150);
     assert_eq!(s.packs[0].requested, 150);

@@ -1,0 +1,41 @@
+# The sand-impact scene of physics.md §12 with two sizes: 2000 sand spheres of radii 15 mm and
+# 30 mm, 50/50 by mass (8 small per large one), streamed at 8 m/s
+# downward from a face near the top of a 0.4 m × 0.4 m box onto an aluminium floor given as a
+# two-triangle STL mesh; the floor's per-triangle pressure (impulse-based, windowed over each
+# output interval) is the result: pressure_bottom.csv and the `pressure` cell field of
+# wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history.
+# Δt = 4e-6 s: the study's 1e-5 s is 0.62 T_R of the 15 mm spheres (T_R = 1.6e-5 s) and blows
+# up at t ≈ 0.17 s (an overlap beyond half a radius in the pile); 4e-6 s is 0.25 T_R (a
+# warning) and 0.08 T_H at v_max = 21.4 m/s, 2.5 times the steps of sand_impact.yaml.
+# Run: tephra run examples/sand_impact_two_sizes.yaml --out out/sand_impact_two_sizes
+# Release wall clock: 75.9 s on 2 threads (250 000 steps). At rest the floor carries 1280 N of
+# the 1331 N weight: 8.0 kPa against the weight per area 8.3 kPa.
+time: {step: 4.0e-6, duration: 1.0}
+gravity: [0, 0, -9.81]
+contact: {normal: hertz, tangential: history}
+materials:
+  sand: {youngs_modulus: 66.3e9, poisson_ratio: 0.15, density: 2700}
+  aluminium: {youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}
+pairs:
+  - {materials: [sand, sand], restitution: 0.2, friction: 0.7}
+  - {materials: [sand, aluminium], restitution: 0.1, friction: 0.6}
+  - {materials: [aluminium, aluminium], restitution: 0.3, friction: 0.6}
+walls:
+  - {name: bottom, mesh: {file: ../meshes/box_bottom.stl, scale: 1.0, translate: [0, 0, 0]}, material: aluminium}
+  - {name: x_min, plane: {point: [-0.2, 0, 0], normal: [1, 0, 0]}, material: aluminium}
+  - {name: x_max, plane: {point: [0.2, 0, 0], normal: [-1, 0, 0]}, material: aluminium}
+  - {name: y_min, plane: {point: [0, -0.2, 0], normal: [0, 1, 0]}, material: aluminium}
+  - {name: y_max, plane: {point: [0, 0.2, 0], normal: [0, -1, 0]}, material: aluminium}
+particles:
+  - stream:
+      face: {rectangle: {center: [0, 0, 1.4], u: [0.2, 0, 0], v: [0, 0.2, 0], normal: [0, 0, 1]}}
+      extrusion: 0.08
+      rate: {particles_per_second: 8000}
+      velocity: [0, 0, -8]
+      distribution:
+        discrete: {classes: [{radius: 0.015, material: sand, fraction: 0.5},
+                             {radius: 0.03, material: sand, fraction: 0.5}], by: mass}
+      seed: 1
+      end: 0.25
+      max_attempts: 200
+output: {every: 0.01, vtk: true}
