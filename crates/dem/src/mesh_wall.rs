@@ -123,6 +123,18 @@ impl MeshWall {
         normal.iter_mut().for_each(|f| *f = 0.0);
     }
 
+    /// Angular velocity of the prescribed motion [rad/s] (zero unless rotating).
+    pub fn angular_velocity(&self) -> V3 {
+        match self.motion {
+            MeshMotion::Rotation {
+                axis,
+                angular_velocity,
+                ..
+            } => axis * angular_velocity,
+            _ => V3::zeros(),
+        }
+    }
+
     /// Largest surface speed of the prescribed motion plus the surface velocity [m/s].
     pub fn max_surface_speed(&self) -> f64 {
         let motion = match self.motion {

@@ -873,7 +873,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                             torque,
                             c.normal,
                             c.energy,
-                            force.dot(&vw) * dt_history,
+                            // power of the moving surface: force and rolling torque
+                            (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity()))
+                                * dt_history,
                         ));
                     }
                 });
@@ -929,6 +931,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let mut blowup = None;
         for (m, wall) in walls.meshes.iter_mut().enumerate() {
             let mesh = &wall.mesh;
+            let wall_spin = wall.angular_velocity();
             let coeffs = &mesh_coeffs[m];
             let cand = &mut mesh_candidates[m];
             cand.particle
@@ -967,7 +970,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 normal: n,
                                 relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci)
                                     - vw,
-                                relative_spin: p.angular_velocity[i],
+                                relative_spin: p.angular_velocity[i] - wall_spin,
                                 r_i: r,
                                 r_j: None,
                                 r_eff: r,
@@ -982,7 +985,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                     torque: ci.cross(&f.tangential) + f.rolling_torque,
                                     normal_force: f.normal,
                                     energy: f.energy,
-                                    work: force.dot(&vw) * dt_history,
+                                    work: (force.dot(&vw) + f.rolling_torque.dot(&wall_spin))
+                                        * dt_history,
                                 });
                             }
                             slots[k] = MeshSlot { normal: n, history };

@@ -106,19 +106,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         }
         if T::ACTIVE {
             let v_t = k.relative_velocity - k.normal * vn;
-            // k_t at the end of the previous step, for the ledger (zero if it was open)
-            let before = k.overlap - u * dt_history;
-            let k_t_before = if before > 0.0 {
-                self.normal.stiffnesses(c, before, k.r_eff, k.m_eff).1
-            } else {
-                0.0
-            };
             let t = self.tangential.response(
                 &mut history.0,
                 v_t,
                 k.normal,
                 r.tangential_stiffness,
-                k_t_before,
                 r.tangential_damping,
                 c.friction * r.force.abs(),
                 dt_history,
@@ -148,8 +140,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
     }
 
     /// Forgets the history of a contact that has opened and returns the spring energy it held
-    /// at the end of the previous step (overlap δ − u Δt), which the ledger books as
-    /// dissipated: the springs are discarded, not unloaded.
+    /// at the end of the previous step (the rolling spring's at overlap δ − u Δt), which the
+    /// ledger books as dissipated: the springs are discarded, not unloaded.
     #[inline]
     fn forget(
         &self,
@@ -163,15 +155,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
             return 0.0;
         }
         let before = k.overlap - u * dt_history;
-        let released = if before > 0.0 {
-            let (k_n, k_t) = self.normal.stiffnesses(c, before, k.r_eff, k.m_eff);
-            self.tangential.stored_energy(&history.0, k_t)
-                + self
-                    .rolling
-                    .stored_energy(&history.1, k_n, k.r_eff, c.rolling_friction)
+        let rolling = if before > 0.0 {
+            let k_n = self.normal.normal_stiffness(c, before, k.r_eff, k.m_eff);
+            self.rolling
+                .stored_energy(&history.1, k_n, k.r_eff, c.rolling_friction)
         } else {
             0.0
         };
+        let released = self.tangential.stored_energy(&history.0) + rolling;
         *history = Default::default();
         released
     }

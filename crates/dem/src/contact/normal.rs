@@ -39,9 +39,8 @@ pub trait NormalModel: Copy + Send + Sync + 'static {
         dt: f64,
     ) -> Option<NormalResponse>;
 
-    /// Normal tangent stiffness k_n and tangential stiffness k_t [N/m] at overlap δ > 0 [m].
-    fn stiffnesses(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, m_eff: f64)
-        -> (f64, f64);
+    /// Normal tangent stiffness k_n [N/m] at overlap δ > 0 [m].
+    fn normal_stiffness(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, m_eff: f64) -> f64;
 }
 
 /// Where the contact is during the kick interval.
@@ -83,9 +82,8 @@ pub struct Hertz {
 
 impl NormalModel for Hertz {
     #[inline]
-    fn stiffnesses(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, _: f64) -> (f64, f64) {
-        let q = (r_eff * overlap).sqrt();
-        (2.0 * c.youngs_eff * q, 8.0 * c.shear_eff * q)
+    fn normal_stiffness(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, _: f64) -> f64 {
+        2.0 * c.youngs_eff * (r_eff * overlap).sqrt()
     }
 
     #[inline]
@@ -157,9 +155,8 @@ impl Hooke {
 
 impl NormalModel for Hooke {
     #[inline]
-    fn stiffnesses(&self, c: &PairCoefficients, _: f64, r_eff: f64, m_eff: f64) -> (f64, f64) {
-        let k = self.stiffness(c.youngs_eff, r_eff, m_eff);
-        (k, k)
+    fn normal_stiffness(&self, c: &PairCoefficients, _: f64, r_eff: f64, m_eff: f64) -> f64 {
+        self.stiffness(c.youngs_eff, r_eff, m_eff)
     }
 
     #[inline]

@@ -21,8 +21,7 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
     const ACTIVE: bool;
 
     /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
-    /// at the contact, unit normal `n`, stiffness k_t [N/m] (and its value at the previous
-    /// step, `k_t_before`, for the energy ledger), damping γ_t [kg/s], Coulomb limit
+    /// at the contact, unit normal `n`, stiffness k_t [N/m], damping γ_t [kg/s], Coulomb limit
     /// `limit` = μ |F_n| [N] and step `dt` [s] (zero: evaluate without advancing the spring).
     fn response(
         &self,
@@ -30,14 +29,13 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
         v_t: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
-        k_t_before: f64,
         gamma_t: f64,
         limit: f64,
         dt: f64,
     ) -> TangentialResponse;
 
-    /// Elastic energy [J] held by `history` at stiffness k_t [N/m].
-    fn stored_energy(&self, history: &Self::History, k_t: f64) -> f64;
+    /// Elastic energy [J] held by `history`.
+    fn stored_energy(&self, history: &Self::History) -> f64;
 }
 
 /// No tangential force.
@@ -49,7 +47,7 @@ impl TangentialModel for Frictionless {
     const ACTIVE: bool = false;
 
     #[inline]
-    fn stored_energy(&self, _: &(), _: f64) -> f64 {
+    fn stored_energy(&self, _: &()) -> f64 {
         0.0
     }
 
@@ -59,7 +57,6 @@ impl TangentialModel for Frictionless {
         _: &mut (),
         _: Vector3<f64>,
         _: Vector3<f64>,
-        _: f64,
         _: f64,
         _: f64,
         _: f64,
@@ -76,31 +73,32 @@ impl TangentialModel for Frictionless {
 pub struct MindlinHistory;
 
 impl TangentialModel for MindlinHistory {
-    type History = [f64; 3];
+    /// ξ [m] and the stiffness k_t [N/m] it was stored with (so that the ledger knows the
+    /// energy it holds exactly, however the overlap changed since).
+    type History = [f64; 4];
     const ACTIVE: bool = true;
 
     #[inline]
-    fn stored_energy(&self, history: &[f64; 3], k_t: f64) -> f64 {
-        0.5 * k_t * Vector3::from(*history).norm_squared()
+    fn stored_energy(&self, h: &[f64; 4]) -> f64 {
+        0.5 * h[3] * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
     }
 
     #[inline]
     fn response(
         &self,
-        history: &mut [f64; 3],
+        history: &mut [f64; 4],
         v_t: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
-        k_t_before: f64,
         gamma_t: f64,
         limit: f64,
         dt: f64,
     ) -> TangentialResponse {
-        let mut xi = Vector3::from(*history);
+        let mut xi = Vector3::new(history[0], history[1], history[2]);
         // energy stored at the end of the previous step; the projection onto the new tangent
         // plane and the change of k_t with the overlap release or add spring energy without
         // work, which the ledger books with the friction
-        let stored_before = 0.5 * k_t_before * xi.norm_squared();
+        let stored_before = self.stored_energy(history);
         xi -= n * xi.dot(&n);
         xi += v_t * dt;
         let mut force = -k_t * xi - gamma_t * v_t;
@@ -117,7 +115,7 @@ impl TangentialModel for MindlinHistory {
         // work taken from the relative motion minus what the spring stored: damping, slip and
         // Mindlin's stiffness change
         let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
-        *history = xi.into();
+        *history = [xi.x, xi.y, xi.z, k_t];
         TangentialResponse {
             force,
             elastic_energy,
