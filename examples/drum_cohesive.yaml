@@ -7,10 +7,13 @@
 # EPSD rolling friction μ_r = 0.1. Three revolutions (3π s); the drum's per-triangle pressure
 # is in pressure_drum.csv and wall_drum_NNNNNN.vtu.
 # Run: tephra run examples/drum_cohesive.yaml --out out/drum_cohesive
-# Release wall clock: 81.0 s on 2 threads (179 957 steps of 5.2e-5 s = 0.15 T_R). The mean
-# wall impulse rate is (0, 0, −1.893) N, the weight; the summed normal force is only 0.27 N
-# (2.78 N without cohesion): the cohesive pull on the wall counts negative.
-time: {step: auto, step_factor: 0.15, duration: 9.42}
+# Step 0.075 T_R, half the non-cohesive drum's: cohesion holds contacts at larger, stiffer
+# overlaps, and at 0.15 T_R their tangential springs go unstable (energy balance error 114 after
+# 1 s of rotation; 0.03 at 0.075 T_R, measured). Release wall clock: a 1 s run takes 10.9 s on
+# 2 threads (38 208 steps), so the 3 revolutions take about 100 s (extrapolated). The mean wall
+# impulse rate equals the bed's weight; the summed normal force is smaller than without
+# cohesion because the cohesive pull on the wall counts negative.
+time: {step: auto, step_factor: 0.075, duration: 9.42}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history, cohesion: sjkr, rolling: epsd, rolling_damping: 0.3}
 materials:

@@ -1169,6 +1169,15 @@ impl Builder<'_> {
                 0.2 * ts.rayleigh_time
             ));
         }
+        // measured: a cohesive bed at 0.15 T_R books 100x its true friction loss (the
+        // tangential springs of the stiffer cohesive contacts go unstable); at 0.075 T_R the
+        // energy ledger closes
+        if scene.contact.cohesion == CohesionChoice::Sjkr && step > 0.075 * ts.rayleigh_time {
+            warnings.push(format!(
+                "cohesion holds contacts at larger overlaps, stiffer than the Rayleigh bound assumes: use Δt ≤ 0.075 T_R = {:.4e} s (at 0.15 T_R a cohesive bed's tangential springs go unstable)",
+                0.075 * ts.rayleigh_time
+            ));
+        }
         Ok(ts)
     }
 }
