@@ -132,7 +132,12 @@ fn cohesion_and_rolling_options() {
         (p.rolling_friction, p.cohesion_energy_density),
         (0.1, 1.0e5)
     );
-    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    // the only warning is the cohesive time-step advice (this scene uses 0.15 T_R)
+    assert!(
+        s.warnings.len() == 1 && s.warnings[0].contains("0.075 T_R"),
+        "{:?}",
+        s.warnings
+    );
 
     let text = scene(
         "{cohesion: sjkr, rolling: cdt}",
