@@ -831,24 +831,29 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let law = &*law;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
-        for (w, wall) in walls.walls.iter_mut().enumerate() {
-            let shape = wall.shape;
-            let coeffs = &wall_coeffs[w];
-            let cand = &mut wall_candidates[w];
-            let scratch = &mut wall_scratch[w];
-            cand.particle
-                .par_iter()
-                .zip(cand.history.par_iter_mut())
-                .zip(scratch.par_iter_mut())
-                .with_min_len(256)
-                .for_each(|((&i, hist), out)| {
+        // one parallel region for all walls (each wall's candidates in order), then the
+        // forces are applied in wall order
+        walls
+            .walls
+            .par_iter()
+            .zip(wall_coeffs.par_iter())
+            .zip(wall_candidates.par_iter_mut())
+            .zip(wall_scratch.par_iter_mut())
+            .for_each(|(((wall, coeffs), cand), scratch)| {
+                let shape = wall.shape;
+                for ((&i, hist), out) in cand
+                    .particle
+                    .iter()
+                    .zip(cand.history.iter_mut())
+                    .zip(scratch.iter_mut())
+                {
                     let i = i as usize;
                     let (x, r) = (p.position[i], p.radius[i]);
                     let (dist, n) = shape.distance(&x);
                     let overlap = r - dist;
                     *out = None;
                     if overlap + reach <= 0.0 && *hist == Default::default() {
-                        return;
+                        continue;
                     }
                     let ci = -(r - 0.5 * overlap) * n;
                     let vw = shape.velocity_at(&(x + ci));
@@ -878,7 +883,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 * dt_history,
                         ));
                     }
-                });
+                }
+            });
+        for (w, wall) in walls.walls.iter_mut().enumerate() {
+            let shape = wall.shape;
+            let cand = &wall_candidates[w];
+            let scratch = &wall_scratch[w];
             let mut wall_force = V3::zeros();
             let mut wall_normal = 0.0;
             for (k, out) in scratch.iter().enumerate() {

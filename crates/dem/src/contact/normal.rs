@@ -51,7 +51,7 @@ enum Window {
     Partial { hi: f64 },
 }
 
-#[inline]
+#[inline(always)]
 fn window(overlap: f64, approach_rate: f64, dt: f64) -> Option<Window> {
     let half = 0.5 * dt * approach_rate.abs();
     if overlap + half <= 0.0 {
@@ -63,7 +63,7 @@ fn window(overlap: f64, approach_rate: f64, dt: f64) -> Option<Window> {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn clamp(force: f64, no_attraction: bool) -> f64 {
     if no_attraction {
         force.max(0.0)
@@ -81,12 +81,12 @@ pub struct Hertz {
 }
 
 impl NormalModel for Hertz {
-    #[inline]
+    #[inline(always)]
     fn normal_stiffness(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, _: f64) -> f64 {
         2.0 * c.youngs_eff * (r_eff * overlap).sqrt()
     }
 
-    #[inline]
+    #[inline(always)]
     fn response(
         &self,
         c: &PairCoefficients,
@@ -145,7 +145,7 @@ pub struct Hooke {
 
 impl Hooke {
     /// Normal stiffness k_n [N/m] for effective Y* [Pa], R* [m], m* [kg].
-    #[inline]
+    #[inline(always)]
     pub fn stiffness(&self, youngs_eff: f64, r_eff: f64, m_eff: f64) -> f64 {
         let sy = r_eff.sqrt() * youngs_eff;
         let vc = self.characteristic_velocity;
@@ -154,12 +154,12 @@ impl Hooke {
 }
 
 impl NormalModel for Hooke {
-    #[inline]
+    #[inline(always)]
     fn normal_stiffness(&self, c: &PairCoefficients, _: f64, r_eff: f64, m_eff: f64) -> f64 {
         self.stiffness(c.youngs_eff, r_eff, m_eff)
     }
 
-    #[inline]
+    #[inline(always)]
     fn response(
         &self,
         c: &PairCoefficients,

@@ -46,12 +46,12 @@ impl TangentialModel for Frictionless {
     type History = ();
     const ACTIVE: bool = false;
 
-    #[inline]
+    #[inline(always)]
     fn stored_energy(&self, _: &()) -> f64 {
         0.0
     }
 
-    #[inline]
+    #[inline(always)]
     fn response(
         &self,
         _: &mut (),
@@ -78,12 +78,12 @@ impl TangentialModel for MindlinHistory {
     type History = [f64; 4];
     const ACTIVE: bool = true;
 
-    #[inline]
+    #[inline(always)]
     fn stored_energy(&self, h: &[f64; 4]) -> f64 {
         0.5 * h[3] * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
     }
 
-    #[inline]
+    #[inline(always)]
     fn response(
         &self,
         history: &mut [f64; 4],
