@@ -16,27 +16,9 @@ use std::time::Instant;
 use tephra_fem::assembly::{stiffness_into, Assembler};
 use tephra_fem::prelude::*;
 
-const A: f64 = 0.4;
-const H: f64 = 0.01;
-const Q: f64 = 1e4;
-const W_REF: f64 = 5.046e-5;
-
-fn plate(kind: ElementKind, n: usize, nz: usize) -> (FemModel, Vec<f64>) {
-    let mesh = box_mesh(kind, [A, A, H], [n, n, nz]).unwrap();
-    let mut bc = Constraints::new();
-    for side in ["x_min", "x_max", "y_min", "y_max"] {
-        bc.fix(mesh.node_set(side).unwrap(), [true; 3]);
-    }
-    let top = mesh.node_set("z_max").unwrap().to_vec();
-    let model = FemModel::try_new(
-        mesh,
-        ElasticMaterial::try_new(69e9, 0.334, 2700.0).unwrap(),
-        &bc,
-    )
-    .unwrap();
-    let f = model.pressure_load(&top, Q);
-    (model, f)
-}
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::{clamped_plate as plate, A, H, Q, W_REF};
 
 fn peak_rss_mib() -> f64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
