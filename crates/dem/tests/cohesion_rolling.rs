@@ -126,16 +126,14 @@ fn cohesive_pair_sticks_below_and_separates_above_a_critical_speed() {
     assert!(hi / lo < 1.01);
 }
 
-#[test]
-fn constant_torque_rolling_decelerates_at_five_sevenths_mu_r_g() {
-    let (r, mu_r, g, v0) = (0.005, 0.05, 9.81, 0.5);
+/// A sphere (R = 5 mm, drum material with rolling friction μ_r) on a floor plane, its centre
+/// `overlap` [m] into the floor, moving along x at `v0` [m/s], with the given rolling model.
+fn rolling_sphere(mu_r: f64, overlap: f64, v0: f64, rolling: RollingChoice) -> Simulation {
+    let r = 0.005;
     let mat = drum_material(0.0, mu_r);
     let mut p = Particles::default();
-    let m = 1200.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-    let y = 5e6 / (2.0 * (1.0 - 0.45 * 0.45));
-    let static_overlap = (m * g / (4.0 / 3.0 * y * r.sqrt())).powf(2.0 / 3.0);
     p.push(
-        Vector3::new(0.0, 0.0, r - static_overlap),
+        Vector3::new(0.0, 0.0, r - overlap),
         Vector3::new(v0, 0.0, 0.0),
         r,
         MaterialId(0),
@@ -145,15 +143,24 @@ fn constant_torque_rolling_decelerates_at_five_sevenths_mu_r_g() {
     walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
     let cfg = SimulationConfig {
         time_step: 4e-5,
-        gravity: Vector3::new(0.0, 0.0, -g),
+        gravity: Vector3::new(0.0, 0.0, -9.81),
         skin: Some(1e-3),
         max_radius: None,
     };
     let choice = ContactChoice {
-        rolling: RollingChoice::ConstantTorque,
+        rolling,
         ..Default::default()
     };
-    let mut sim = Simulation::build(cfg, choice, mat, p, walls).unwrap();
+    Simulation::build(cfg, choice, mat, p, walls).unwrap()
+}
+
+#[test]
+fn constant_torque_rolling_decelerates_at_five_sevenths_mu_r_g() {
+    let (r, mu_r, g, v0) = (0.005, 0.05, 9.81, 0.5);
+    let m = 1200.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let y = 5e6 / (2.0 * (1.0 - 0.45 * 0.45));
+    let static_overlap = (m * g / (4.0 / 3.0 * y * r.sqrt())).powf(2.0 / 3.0);
+    let mut sim = rolling_sphere(mu_r, static_overlap, v0, RollingChoice::ConstantTorque);
     // let the sphere pick up its rolling spin by friction, then measure
     sim.run_steps(2_500).unwrap();
     let (t1, v1) = (sim.time(), sim.particles().velocity[0].x);
@@ -176,29 +183,13 @@ fn constant_torque_rolling_decelerates_at_five_sevenths_mu_r_g() {
 /// comes to rest instead of rocking about ω = 0.
 #[test]
 fn elastic_plastic_rolling_brings_a_sphere_to_rest() {
-    let (r, g) = (0.005, 9.81);
-    let mat = drum_material(0.0, 0.2);
-    let mut p = Particles::default();
-    p.push(
-        Vector3::new(0.0, 0.0, r - 2e-6),
-        Vector3::new(0.05, 0.0, 0.0),
-        r,
-        MaterialId(0),
-        &mat,
+    let r = 0.005;
+    let mut sim = rolling_sphere(
+        0.2,
+        2e-6,
+        0.05,
+        RollingChoice::ElasticPlastic { damping_ratio: 0.3 },
     );
-    let mut walls = WallSet::default();
-    walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
-    let cfg = SimulationConfig {
-        time_step: 4e-5,
-        gravity: Vector3::new(0.0, 0.0, -g),
-        skin: Some(1e-3),
-        max_radius: None,
-    };
-    let choice = ContactChoice {
-        rolling: RollingChoice::ElasticPlastic { damping_ratio: 0.3 },
-        ..Default::default()
-    };
-    let mut sim = Simulation::build(cfg, choice, mat, p, walls).unwrap();
     sim.run_steps(25_000).unwrap();
     let v = sim.particles().velocity[0].norm();
     let w = sim.particles().angular_velocity[0].norm();
