@@ -28,6 +28,7 @@ pub mod materials;
 pub mod mesh;
 pub mod mesh_wall;
 pub mod neighbor;
+mod pair_kernel;
 pub mod particles;
 pub mod simulation;
 pub mod walls;

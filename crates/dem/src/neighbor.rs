@@ -8,6 +8,7 @@
 //!
 //! Contact history (tangential springs) is carried across rebuilds: every pair whose history
 //! is not the default is looked up in the new list by its particle ids.
+use crate::contact::ContactHistory;
 use crate::particles::Particles;
 use crate::walls::WallShape;
 use nalgebra::Vector3;
@@ -99,7 +100,7 @@ impl Grid {
     }
 }
 
-impl<H: Copy + Default + PartialEq> NeighborList<H> {
+impl<H: ContactHistory> NeighborList<H> {
     /// An empty list with the given skin [m].
     pub fn new(skin: f64) -> Self {
         NeighborList {
@@ -130,7 +131,7 @@ impl<H: Copy + Default + PartialEq> NeighborList<H> {
         let mut carried: Vec<(u32, u32, H)> = Vec::new();
         for i in 0..self.row_start.len().saturating_sub(1) {
             for k in self.row_start[i] as usize..self.row_start[i + 1] as usize {
-                if self.history[k] != H::default() {
+                if !self.history[k].is_empty() {
                     let j = self.partner[k] as usize;
                     carried.push((particles.id[i], particles.id[j], self.history[k]));
                 }
@@ -142,7 +143,7 @@ impl<H: Copy + Default + PartialEq> NeighborList<H> {
                 w.particle
                     .iter()
                     .zip(&w.history)
-                    .filter(|(_, h)| **h != H::default())
+                    .filter(|(_, h)| !h.is_empty())
                     .map(|(&p, &h)| (particles.id[p as usize], h))
                     .collect()
             })

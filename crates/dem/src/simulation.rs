@@ -6,10 +6,10 @@
 //! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
 //! velocity Verlet; the prediction makes the damping force centred in time.
 use crate::contact::{
-    CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactLaw, Frictionless, Hertz,
-    Hooke, Kinematics, LawHistory, MindlinHistory, NoCohesion, NoRolling, NormalChoice,
-    NormalModel, PairCoefficients, PairTable, Rolling, RollingChoice, RollingModel, Sjkr,
-    TangentialChoice, TangentialModel,
+    CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw,
+    Frictionless, Hertz, Hooke, Kinematics, LawHistory, MindlinHistory, NoCohesion, NoRolling,
+    NormalChoice, NormalModel, PairCoefficients, PairTable, Rolling, RollingChoice, RollingModel,
+    Sjkr, TangentialChoice, TangentialModel,
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
@@ -17,6 +17,7 @@ use crate::insertion::Template;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
+use crate::pair_kernel::PairContext;
 use crate::particles::Particles;
 use crate::walls::{WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
@@ -338,13 +339,14 @@ const SAME_CONTACT_COS: f64 = 0.866;
 
 /// A contact that overlaps, or can overlap within half a step, by more than this fraction of
 /// the smaller radius is a blow-up.
-const OVERLAP_LIMIT: f64 = 0.5;
+pub(crate) const OVERLAP_LIMIT: f64 = 0.5;
 
+/// A contact found too deep: particle `i`, partner `j` (`None`: a wall), overlap [m].
 #[derive(Clone, Copy, Debug)]
-struct Blowup {
-    i: usize,
-    j: Option<usize>,
-    overlap: f64,
+pub(crate) struct Blowup {
+    pub i: usize,
+    pub j: Option<usize>,
+    pub overlap: f64,
 }
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> EngineImpl<N, T, C, R> {
@@ -546,7 +548,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 c.particle
                     .iter()
                     .zip(&c.slots)
-                    .filter(|(_, s)| s.iter().any(|slot| *slot != MeshSlot::default()))
+                    .filter(|(_, s)| s.iter().any(|slot| !slot.history.is_empty()))
                     .map(|(&i, s)| (self.particles.id[i as usize], *s))
                     .collect()
             })
@@ -692,7 +694,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             acc_torque,
             ..
         } = self;
-        let (law, pairs) = (&*law, &*pairs);
         let slab = &list.slab_start;
         let ns = slab.len() - 1;
         let row_start = &list.row_start;
@@ -702,6 +703,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .map(|&s| row_start[s as usize] as usize)
             .collect();
         let hist_slabs = split_mut(&mut list.history[..], &hist_cuts);
+        let kernel = PairContext {
+            law,
+            pairs,
+            particles: p,
+            row_start,
+            partner,
+            dt,
+            dt_history,
+            reach,
+        };
         let mut by_color: [SlabHistories<LawHistory<T, R>>; 2] = [Vec::new(), Vec::new()];
         for (k, h) in hist_slabs.into_iter().enumerate() {
             by_color[k % 2].push((k, h));
@@ -722,86 +733,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 .zip(forces.into_par_iter())
                 .zip(torques.into_par_iter())
                 .map(|(((k, hist), f), t)| {
-                    let base = slab[k] as usize;
-                    let hist_base = row_start[base] as usize;
-                    let mut e = ContactEnergy::default();
-                    let mut bad: Option<Blowup> = None;
-                    for i in base..slab[k + 1] as usize {
-                        let (xi, vi, wi, ri, imi, mi) = (
-                            p.position[i],
-                            p.velocity[i],
-                            p.angular_velocity[i],
-                            p.radius[i],
-                            p.inverse_mass[i],
-                            p.material[i].0,
-                        );
-                        let (mut fi, mut ti) = (V3::zeros(), V3::zeros());
-                        for kp in row_start[i] as usize..row_start[i + 1] as usize {
-                            let j = partner[kp] as usize;
-                            let h = &mut hist[kp - hist_base];
-                            let rj = p.radius[j];
-                            let d = xi - p.position[j];
-                            let dist2 = d.norm_squared();
-                            let sum_r = ri + rj;
-                            // far apart and nothing to forget: skip
-                            if dist2 >= (sum_r + reach) * (sum_r + reach)
-                                && *h == Default::default()
-                            {
-                                continue;
-                            }
-                            let dist = dist2.sqrt();
-                            let overlap = sum_r - dist;
-                            let n = d * (1.0 / dist);
-                            let ci = -(ri - 0.5 * overlap) * n;
-                            let cj = (rj - 0.5 * overlap) * n;
-                            let imj = p.inverse_mass[j];
-                            let vrel = vi + wi.cross(&ci)
-                                - p.velocity[j]
-                                - p.angular_velocity[j].cross(&cj);
-                            let kin = Kinematics {
-                                overlap,
-                                normal: n,
-                                relative_velocity: vrel,
-                                relative_spin: wi - p.angular_velocity[j],
-                                r_i: ri,
-                                r_j: Some(rj),
-                                r_eff: ri * rj / sum_r,
-                                m_eff: 1.0 / (imi + imj),
-                                rolling_inertia: if R::ACTIVE {
-                                    // I + m R² = (7/5) m R² for a solid sphere
-                                    let (ai, aj) = (1.4 * ri * ri / imi, 1.4 * rj * rj / imj);
-                                    ai * aj / (ai + aj)
-                                } else {
-                                    0.0
-                                },
-                            };
-                            let c = pairs.get(mi, p.material[j].0);
-                            if let Some(out) = law.resolve(c, &kin, h, dt, dt_history) {
-                                let force = out.normal * n + out.tangential;
-                                fi += force;
-                                f[j - base] -= force;
-                                if T::ACTIVE {
-                                    ti += ci.cross(&out.tangential);
-                                    t[j - base] -= cj.cross(&out.tangential);
-                                }
-                                if R::ACTIVE {
-                                    ti += out.rolling_torque;
-                                    t[j - base] -= out.rolling_torque;
-                                }
-                                e += out.energy;
-                                if overlap + reach > OVERLAP_LIMIT * ri.min(rj) && bad.is_none() {
-                                    bad = Some(Blowup {
-                                        i,
-                                        j: Some(j),
-                                        overlap,
-                                    });
-                                }
-                            }
-                        }
-                        f[i - base] += fi;
-                        t[i - base] += ti;
-                    }
-                    (e, bad)
+                    kernel.slab(slab[k] as usize..slab[k + 1] as usize, hist, f, t)
                 })
                 .collect();
             for (e, b) in results {
@@ -852,7 +784,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     let (dist, n) = shape.distance(&x);
                     let overlap = r - dist;
                     *out = None;
-                    if overlap + reach <= 0.0 && *hist == Default::default() {
+                    if overlap + reach <= 0.0 && hist.is_empty() {
                         continue;
                     }
                     let ci = -(r - 0.5 * overlap) * n;
@@ -870,7 +802,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         rolling_inertia: 1.4 * m * r * r,
                     };
                     let c = &coeffs[p.material[i].0 as usize];
-                    if let Some(c) = law.resolve(c, &kin, hist, dt, dt_history) {
+                    let roots = law.roots(c, &kin);
+                    if let Some(c) = law.resolve(c, &kin, &roots, hist, dt, dt_history) {
                         let force = c.normal * n + c.tangential;
                         let torque = ci.cross(&c.tangential) + c.rolling_torque;
                         *out = Some((
@@ -966,7 +899,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                             let mut history = Default::default();
                             if let Some(s) = (0..MAX_MESH_CONTACTS).find(|&s| {
                                 !taken[s]
-                                    && old[s] != Default::default()
+                                    && !old[s].history.is_empty()
                                     && old[s].normal.dot(&contact.normal) > SAME_CONTACT_COS
                             }) {
                                 taken[s] = true;
@@ -987,7 +920,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 m_eff: m_i,
                                 rolling_inertia: 1.4 * m_i * r * r,
                             };
-                            if let Some(f) = law.resolve(c, &kin, &mut history, dt, dt_history) {
+                            let roots = law.roots(c, &kin);
+                            if let Some(f) =
+                                law.resolve(c, &kin, &roots, &mut history, dt, dt_history)
+                            {
                                 let force = f.normal * n + f.tangential;
                                 out[k] = Some(MeshContactOut {
                                     contact: *contact,

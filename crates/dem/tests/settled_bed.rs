@@ -78,12 +78,19 @@ fn floor_carries_the_weight_and_impulses_balance_momentum() {
         "floor force {floor_force:.6} N, weight {weight:.6} N, ratio {:.6}, KE {ke:.3e} J",
         floor_force / weight
     );
-    assert!(ke < 1e-9 * weight * L, "bed not at rest: KE {ke}");
+    // "At rest" as the balance needs it: the bed's momentum, at most √(2 M KE), can change
+    // the window's mean force by at most 2√(2 M KE)/window; require that below 1e-4 of the
+    // weight. (KE does not reach zero: a surface sphere rolling without slip in the pocket of
+    // its neighbours is undamped in this law, which has no rolling resistance; a probe showed
+    // such modes holding 2e-12 J for 0.3 s.)
+    let total_mass = weight / 9.81;
+    let momentum_bound = 2.0 * (2.0 * total_mass * ke).sqrt() / window;
+    assert!(
+        momentum_bound < 1e-4 * weight,
+        "bed not at rest: KE {ke} J allows a momentum change of {momentum_bound} N"
+    );
     assert!((floor_force - weight).abs() / weight < 1e-3);
 
-    let total_mass: f64 = (0..sim.particles().len())
-        .map(|k| sim.particles().mass(k))
-        .sum();
     let gravity_impulse = Vector3::new(0.0, 0.0, -9.81) * total_mass * sim.time();
     let wall_impulse: Vector3<f64> = sim.walls().walls.iter().map(|w| w.impulse).sum();
     let dp = momentum(&sim) - p0;

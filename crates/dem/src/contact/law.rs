@@ -2,8 +2,8 @@
 //! (normal with damping and the optional no-attraction clamp, cohesion, tangential with its
 //! Coulomb limit, rolling).
 use super::{
-    CohesionModel, ContactEnergy, NormalModel, PairCoefficients, RollingInput, RollingModel,
-    TangentialModel,
+    CohesionModel, ContactEnergy, ContactHistory, NormalModel, PairCoefficients, RollingInput,
+    RollingModel, TangentialModel,
 };
 use nalgebra::Vector3;
 
@@ -65,20 +65,32 @@ pub struct ContactLaw<N, T, C, R> {
 }
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> ContactLaw<N, T, C, R> {
-    /// Evaluates one contact over a step `dt` [s]; histories advance by `dt_history` (zero
-    /// for an evaluation that must not advance them). `None`: open during the whole step.
+    /// The normal model's roots for the contact `k` (see [`NormalModel::roots`]).
     #[inline(always)]
+    pub fn roots(&self, c: &PairCoefficients, k: &Kinematics) -> N::Roots {
+        self.normal.roots(c.youngs_eff, k.overlap, k.r_eff, k.m_eff)
+    }
+
+    /// Evaluates one contact with its `roots` over a step `dt` [s]; histories advance by
+    /// `dt_history` (zero for an evaluation that must not advance them). `None`: open during
+    /// the whole step.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn resolve(
         &self,
         c: &PairCoefficients,
         k: &Kinematics,
+        roots: &N::Roots,
         history: &mut LawHistory<T, R>,
         dt: f64,
         dt_history: f64,
     ) -> Option<ContactForce> {
         let vn = k.relative_velocity.dot(&k.normal);
         let u = -vn;
-        let Some(r) = self.normal.response(c, k.overlap, u, k.r_eff, k.m_eff, dt) else {
+        let Some(r) = self
+            .normal
+            .response(c, roots, k.overlap, u, k.r_eff, k.m_eff, dt)
+        else {
             let released = self.forget(c, k, history, u, dt_history);
             return (released != 0.0).then(|| ContactForce {
                 energy: ContactEnergy {
@@ -151,7 +163,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         u: f64,
         dt_history: f64,
     ) -> f64 {
-        if !(T::ACTIVE || R::ACTIVE) || *history == Default::default() {
+        if !(T::ACTIVE || R::ACTIVE) || history.is_empty() {
             return 0.0;
         }
         let before = k.overlap - u * dt_history;

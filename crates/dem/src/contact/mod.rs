@@ -196,6 +196,37 @@ impl PairTable {
     }
 }
 
+/// Per-contact state whose default value means "no contact".
+pub trait ContactHistory: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug {
+    /// Whether this is bitwise the default state (cheaper than `==` on floats, which must
+    /// treat NaN and −0 specially; the pair kernel asks it for every listed pair).
+    fn is_empty(&self) -> bool;
+}
+
+impl ContactHistory for () {
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        true
+    }
+}
+
+impl<const K: usize> ContactHistory for [f64; K]
+where
+    [f64; K]: Default,
+{
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        self.iter().fold(0, |bits, x| bits | x.to_bits()) == 0
+    }
+}
+
+impl<A: ContactHistory, B: ContactHistory> ContactHistory for (A, B) {
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        self.0.is_empty() & self.1.is_empty()
+    }
+}
+
 /// What one contact evaluation produced, for the energy ledger.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactEnergy {

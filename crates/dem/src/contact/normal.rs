@@ -25,13 +25,27 @@ pub struct NormalResponse {
 }
 
 /// A normal contact law.
+///
+/// Its square roots and powers are split off into [`NormalModel::roots`], which depends on
+/// the geometry alone: the pair kernel evaluates them for a whole batch of contacts back to
+/// back, where they overlap in the pipeline instead of stalling one contact each.
 pub trait NormalModel: Copy + Send + Sync + 'static {
-    /// Response at overlap δ [m] (negative: gap), approach rate u = dδ/dt [m/s], effective
-    /// radius R* [m] and mass m* [kg], over a step Δt [s]. Returns `None` if the contact is
-    /// open during the whole kick interval.
+    /// The law's roots at one overlap (model-specific).
+    type Roots: Copy + Default + Send + Sync;
+
+    /// Roots for effective Young's modulus Y* [Pa] at overlap δ [m] (negative: gap),
+    /// effective radius R* [m] and mass m* [kg]; free of branches, so that a batch of them
+    /// vectorises.
+    fn roots(&self, youngs_eff: f64, overlap: f64, r_eff: f64, m_eff: f64) -> Self::Roots;
+
+    /// Response at overlap δ [m] (negative: gap) with its `roots`, approach rate u = dδ/dt
+    /// [m/s], effective radius R* [m] and mass m* [kg], over a step Δt [s]. Returns `None` if
+    /// the contact is open during the whole kick interval.
+    #[allow(clippy::too_many_arguments)]
     fn response(
         &self,
         c: &PairCoefficients,
+        roots: &Self::Roots,
         overlap: f64,
         approach_rate: f64,
         r_eff: f64,
@@ -80,16 +94,39 @@ pub struct Hertz {
     pub no_attraction: bool,
 }
 
+/// The roots of the Hertz law at one overlap δ (zero if open).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HertzRoots {
+    /// q = √(R* δ) [m].
+    pub q: f64,
+    /// √(S_n m*) = √(2 Y* m* q) [kg/s].
+    pub root_sn_m: f64,
+}
+
 impl NormalModel for Hertz {
+    type Roots = HertzRoots;
+
     #[inline(always)]
     fn normal_stiffness(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, _: f64) -> f64 {
         2.0 * c.youngs_eff * (r_eff * overlap).sqrt()
+    }
+
+    /// With q = √(R* δ): F_e = (4/3) Y* q δ, k_t = 8 G* q, √(S_n m*) = √(2 Y* m* q) and
+    /// √(S_t m*) = √(S_n m*) √(4 G*/Y*), so two roots serve the whole law.
+    #[inline(always)]
+    fn roots(&self, youngs_eff: f64, overlap: f64, r_eff: f64, m_eff: f64) -> HertzRoots {
+        let q = (r_eff * overlap.max(0.0)).sqrt();
+        HertzRoots {
+            q,
+            root_sn_m: (2.0 * youngs_eff * m_eff * q).sqrt(),
+        }
     }
 
     #[inline(always)]
     fn response(
         &self,
         c: &PairCoefficients,
+        roots: &HertzRoots,
         overlap: f64,
         u: f64,
         r_eff: f64,
@@ -97,15 +134,10 @@ impl NormalModel for Hertz {
         dt: f64,
     ) -> Option<NormalResponse> {
         let w = window(overlap, u, dt)?;
-        // With q = √(R* δ): F_e = (4/3) Y* q δ, k_t = 8 G* q and √(S_n m*) = √(2 Y* m*) √q;
-        // √(S_t m*) = √(S_n m*) √(4 G*/Y*), so three roots serve the whole law.
-        let sqrt_ym = (2.0 * c.youngs_eff * m_eff).sqrt();
         let mut r = NormalResponse::default();
         // √(S_n m*) at the current overlap (zero if open)
-        let mut root_sn_m = 0.0;
+        let HertzRoots { q, root_sn_m } = *roots;
         if overlap > 0.0 {
-            let q = (r_eff * overlap).sqrt();
-            root_sn_m = sqrt_ym * q.sqrt();
             r.elastic_force = 4.0 / 3.0 * c.youngs_eff * q * overlap;
             r.elastic_energy = 0.4 * r.elastic_force * overlap;
             r.normal_stiffness = 2.0 * c.youngs_eff * q;
@@ -120,6 +152,7 @@ impl NormalModel for Hertz {
             Window::Partial { hi } => {
                 // mean of K δ^{3/2} + D δ^{1/4} u over the closed part of the window
                 let sqrt_r = r_eff.sqrt();
+                let sqrt_ym = (2.0 * c.youngs_eff * m_eff).sqrt();
                 let stiff = 4.0 / 3.0 * c.youngs_eff * sqrt_r;
                 let damp = 2.0 * SQRT_5_6 * c.damping_ratio_normal * sqrt_ym * sqrt_r.sqrt();
                 let sqrt_hi = hi.sqrt();
@@ -153,32 +186,53 @@ impl Hooke {
     }
 }
 
+/// The stiffness of the Hooke law and its root (independent of the overlap).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HookeRoots {
+    /// k_n [N/m].
+    pub stiffness: f64,
+    /// √(m* k_n) [kg/s].
+    pub root_mk: f64,
+}
+
 impl NormalModel for Hooke {
+    type Roots = HookeRoots;
+
     #[inline(always)]
     fn normal_stiffness(&self, c: &PairCoefficients, _: f64, r_eff: f64, m_eff: f64) -> f64 {
         self.stiffness(c.youngs_eff, r_eff, m_eff)
     }
 
     #[inline(always)]
+    fn roots(&self, youngs_eff: f64, _: f64, r_eff: f64, m_eff: f64) -> HookeRoots {
+        let stiffness = self.stiffness(youngs_eff, r_eff, m_eff);
+        HookeRoots {
+            stiffness,
+            root_mk: (m_eff * stiffness).sqrt(),
+        }
+    }
+
+    #[inline(always)]
     fn response(
         &self,
         c: &PairCoefficients,
+        roots: &HookeRoots,
         overlap: f64,
         u: f64,
-        r_eff: f64,
-        m_eff: f64,
+        _: f64,
+        _: f64,
         dt: f64,
     ) -> Option<NormalResponse> {
         let w = window(overlap, u, dt)?;
-        let k = self.stiffness(c.youngs_eff, r_eff, m_eff);
-        let gamma = 2.0 * c.damping_ratio_normal * (m_eff * k).sqrt();
+        let k = roots.stiffness;
+        let gamma = 2.0 * c.damping_ratio_normal * roots.root_mk;
         let mut r = NormalResponse::default();
         if overlap > 0.0 {
             r.elastic_force = k * overlap;
             r.elastic_energy = 0.5 * k * overlap * overlap;
             r.normal_stiffness = k;
             r.tangential_stiffness = k;
-            r.tangential_damping = 2.0 * c.damping_ratio_tangential * (m_eff * k).sqrt();
+            r.tangential_damping = 2.0 * c.damping_ratio_tangential * roots.root_mk;
         }
         let force = match w {
             Window::Closed => r.elastic_force + gamma * u,
@@ -211,9 +265,9 @@ mod tests {
     fn hertz_point_force_matches_formula() {
         let c = coeffs();
         let d = 1e-6;
-        let r = Hertz::default()
-            .response(&c, d, 0.0, 1.25e-3, 1e-4, 1e-9)
-            .unwrap();
+        let h = Hertz::default();
+        let roots = h.roots(c.youngs_eff, d, 1.25e-3, 1e-4);
+        let r = h.response(&c, &roots, d, 0.0, 1.25e-3, 1e-4, 1e-9).unwrap();
         let expected = 4.0 / 3.0 * c.youngs_eff * (1.25e-3f64).sqrt() * d.powf(1.5);
         assert!((r.force - expected).abs() / expected < 1e-14);
         assert!((r.tangential_stiffness - 8.0 * c.shear_eff * (1.25e-3 * d).sqrt()).abs() < 1e-3);
@@ -226,9 +280,9 @@ mod tests {
         let c = coeffs();
         let (u, dt) = (1.0, 1e-7);
         let overlap = 0.2 * u * dt; // closed from s = -0.2 dt to +0.5 dt
-        let r = Hertz::default()
-            .response(&c, overlap, u, 1e-3, 1e-4, dt)
-            .unwrap();
+        let h = Hertz::default();
+        let roots = h.roots(c.youngs_eff, overlap, 1e-3, 1e-4);
+        let r = h.response(&c, &roots, overlap, u, 1e-3, 1e-4, dt).unwrap();
         let stiff = 4.0 / 3.0 * c.youngs_eff * (1e-3f64).sqrt();
         // numeric mean by the midpoint rule over the closed part
         let n = 200_000;

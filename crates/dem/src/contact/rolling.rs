@@ -5,6 +5,7 @@
 //! Both act on the rolling part of the relative spin, ω_r = (ω_i − ω_j) projected on the
 //! tangent plane; twisting is not resisted. The torque on j is minus the torque on i, so total
 //! angular momentum is conserved.
+use super::ContactHistory;
 use nalgebra::Vector3;
 
 /// Inputs of a rolling model for one closed contact.
@@ -42,7 +43,7 @@ pub struct RollingResponse {
 /// A rolling-resistance law with its per-contact history.
 pub trait RollingModel: Copy + Send + Sync + 'static {
     /// Per-contact state.
-    type History: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug;
+    type History: ContactHistory;
     /// Whether the model produces any torque.
     const ACTIVE: bool;
     /// Torque for a closed contact over a step `dt` [s] (zero: no advance).

@@ -1,5 +1,6 @@
 //! Tangential sub-models: none, or the Mindlin spring with history and Coulomb limit of
 //! physics.md §2 (LIGGGHTS `tangential history`).
+use super::ContactHistory;
 use nalgebra::Vector3;
 
 /// The tangential response of one contact.
@@ -16,7 +17,7 @@ pub struct TangentialResponse {
 /// A tangential contact law with its per-contact history.
 pub trait TangentialModel: Copy + Send + Sync + 'static {
     /// Per-contact state (`()` when stateless); `Default` is "no contact".
-    type History: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug;
+    type History: ContactHistory;
     /// Whether the model produces any force (lets the pipeline skip the kinematics).
     const ACTIVE: bool;
 

@@ -1,0 +1,243 @@
+//! The pair-force kernel of one slab of the neighbour list (see [`crate::neighbor`] for the
+//! slab colouring that makes it deterministic).
+//!
+//! A contact's cost is dominated by the latency of its square roots and divisions, which
+//! depend on each other (distance, normal, overlap, Hertz roots). The kernel therefore runs in
+//! three stages over batches of up to [`BATCH`] listed pairs:
+//! 1. gather, without branches, the pairs that are within reach or still hold a history;
+//! 2. evaluate their distances, effective radii and masses and the normal model's roots back
+//!    to back, where independent roots overlap in the pipeline;
+//! 3. resolve the contact law and scatter the forces and torques, in list order.
+use crate::contact::{
+    CohesionModel, ContactEnergy, ContactHistory, ContactLaw, Kinematics, LawHistory, NormalModel,
+    PairTable, RollingModel, TangentialModel,
+};
+use crate::particles::Particles;
+use crate::simulation::{Blowup, OVERLAP_LIMIT};
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// Listed pairs per batch.
+pub(crate) const BATCH: usize = 64;
+
+/// The pairs of one batch in structure-of-arrays form.
+struct Batch<Roots> {
+    len: usize,
+    i: [u32; BATCH],
+    j: [u32; BATCH],
+    /// Index of the pair's history in the slab's history slice.
+    slot: [u32; BATCH],
+    /// x_i − x_j [m].
+    separation: [V3; BATCH],
+    /// |x_i − x_j|² [m²].
+    dist2: [f64; BATCH],
+    /// r_i, r_j [m], 1/m_i + 1/m_j [1/kg] and the pair's Y* [Pa].
+    r_i: [f64; BATCH],
+    r_j: [f64; BATCH],
+    inverse_mass_sum: [f64; BATCH],
+    youngs_eff: [f64; BATCH],
+    /// Stage 2: overlap δ [m], 1/|x_i − x_j| [1/m], R* [m], m* [kg] and the roots.
+    overlap: [f64; BATCH],
+    inverse_distance: [f64; BATCH],
+    r_eff: [f64; BATCH],
+    m_eff: [f64; BATCH],
+    roots: [Roots; BATCH],
+}
+
+/// Everything a slab needs that is shared by all slabs of a step.
+pub(crate) struct PairContext<'a, N, T, C, R> {
+    /// The contact law.
+    pub law: &'a ContactLaw<N, T, C, R>,
+    /// Pair coefficients by material pair.
+    pub pairs: &'a PairTable,
+    /// Particle state (positions and velocities predicted at the end of the step).
+    pub particles: &'a Particles,
+    /// Row starts of the half list.
+    pub row_start: &'a [u32],
+    /// Partners of the half list.
+    pub partner: &'a [u32],
+    /// Step Δt [s].
+    pub dt: f64,
+    /// Step by which histories advance [s] (zero: do not advance).
+    pub dt_history: f64,
+    /// Largest distance a contact can close within half a step [m].
+    pub reach: f64,
+}
+
+impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
+    PairContext<'_, N, T, C, R>
+{
+    /// Forces of the pairs whose first particle lies in `rows` into `force` and `torque`
+    /// (which start at particle `rows.start`); `history` starts at the first pair of the
+    /// slab. Returns the slab's contact energies and its first blow-up, if any.
+    pub(crate) fn slab(
+        &self,
+        rows: std::ops::Range<usize>,
+        history: &mut [LawHistory<T, R>],
+        force: &mut [V3],
+        torque: &mut [V3],
+    ) -> (ContactEnergy, Option<Blowup>) {
+        let p = self.particles;
+        let hist_base = self.row_start[rows.start] as usize;
+        let reach = self.reach;
+        let mut batch = Batch {
+            len: 0,
+            i: [0; BATCH],
+            j: [0; BATCH],
+            slot: [0; BATCH],
+            separation: [V3::zeros(); BATCH],
+            dist2: [0.0; BATCH],
+            r_i: [0.0; BATCH],
+            r_j: [0.0; BATCH],
+            inverse_mass_sum: [0.0; BATCH],
+            youngs_eff: [0.0; BATCH],
+            overlap: [0.0; BATCH],
+            inverse_distance: [0.0; BATCH],
+            r_eff: [0.0; BATCH],
+            m_eff: [0.0; BATCH],
+            roots: [N::Roots::default(); BATCH],
+        };
+        let mut energy = ContactEnergy::default();
+        let mut blowup = None;
+        let base = rows.start;
+        for i in rows {
+            let (xi, ri, imi, mi) = (
+                p.position[i],
+                p.radius[i],
+                p.inverse_mass[i],
+                p.material[i].0,
+            );
+            for kp in self.row_start[i] as usize..self.row_start[i + 1] as usize {
+                let j = self.partner[kp] as usize;
+                let slot = kp - hist_base;
+                let d = xi - p.position[j];
+                let dist2 = d.norm_squared();
+                let rj = p.radius[j];
+                let cut = ri + rj + reach;
+                // within reach, or a history to forget; `|` keeps it free of branches
+                let keep = (dist2 < cut * cut) | !history[slot].is_empty();
+                let l = batch.len;
+                batch.i[l] = i as u32;
+                batch.j[l] = j as u32;
+                batch.slot[l] = slot as u32;
+                batch.separation[l] = d;
+                batch.dist2[l] = dist2;
+                batch.r_i[l] = ri;
+                batch.r_j[l] = rj;
+                batch.inverse_mass_sum[l] = imi + p.inverse_mass[j];
+                batch.youngs_eff[l] = self.pairs.get(mi, p.material[j].0).youngs_eff;
+                batch.len += keep as usize;
+                if batch.len == BATCH {
+                    self.flush(
+                        &mut batch,
+                        base,
+                        history,
+                        force,
+                        torque,
+                        &mut energy,
+                        &mut blowup,
+                    );
+                }
+            }
+        }
+        self.flush(
+            &mut batch,
+            base,
+            history,
+            force,
+            torque,
+            &mut energy,
+            &mut blowup,
+        );
+        (energy, blowup)
+    }
+
+    /// Stages 2 and 3 on the gathered pairs; empties the batch.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn flush(
+        &self,
+        b: &mut Batch<N::Roots>,
+        base: usize,
+        history: &mut [LawHistory<T, R>],
+        force: &mut [V3],
+        torque: &mut [V3],
+        energy: &mut ContactEnergy,
+        blowup: &mut Option<Blowup>,
+    ) {
+        let p = self.particles;
+        let n = b.len;
+        // all lanes, so that the loop has a fixed length and vectorises (lanes past `n` hold
+        // stale but finite data, or zeros)
+        for l in 0..BATCH {
+            let (ri, rj) = (b.r_i[l], b.r_j[l]);
+            let sum_r = ri + rj;
+            let dist = b.dist2[l].sqrt();
+            b.overlap[l] = sum_r - dist;
+            b.inverse_distance[l] = 1.0 / dist;
+            b.r_eff[l] = ri * rj / sum_r;
+            b.m_eff[l] = 1.0 / b.inverse_mass_sum[l];
+            b.roots[l] =
+                self.law
+                    .normal
+                    .roots(b.youngs_eff[l], b.overlap[l], b.r_eff[l], b.m_eff[l]);
+        }
+        for l in 0..n {
+            let (i, j) = (b.i[l] as usize, b.j[l] as usize);
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let overlap = b.overlap[l];
+            let normal = b.separation[l] * b.inverse_distance[l];
+            let ci = -(ri - 0.5 * overlap) * normal;
+            let cj = (rj - 0.5 * overlap) * normal;
+            let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
+            let kin = Kinematics {
+                overlap,
+                normal,
+                relative_velocity: p.velocity[i] + wi.cross(&ci) - p.velocity[j] - wj.cross(&cj),
+                relative_spin: wi - wj,
+                r_i: ri,
+                r_j: Some(rj),
+                r_eff: b.r_eff[l],
+                m_eff: b.m_eff[l],
+                rolling_inertia: if R::ACTIVE {
+                    // I + m R² = (7/5) m R² for a solid sphere
+                    let ai = 1.4 * ri * ri / p.inverse_mass[i];
+                    let aj = 1.4 * rj * rj / p.inverse_mass[j];
+                    ai * aj / (ai + aj)
+                } else {
+                    0.0
+                },
+            };
+            let c = self.pairs.get(p.material[i].0, p.material[j].0);
+            let h = &mut history[b.slot[l] as usize];
+            let Some(out) = self
+                .law
+                .resolve(c, &kin, &b.roots[l], h, self.dt, self.dt_history)
+            else {
+                continue;
+            };
+            let f = out.normal * normal + out.tangential;
+            let (si, sj) = (i - base, j - base);
+            force[si] += f;
+            force[sj] -= f;
+            if T::ACTIVE {
+                torque[si] += ci.cross(&out.tangential);
+                torque[sj] -= cj.cross(&out.tangential);
+            }
+            if R::ACTIVE {
+                torque[si] += out.rolling_torque;
+                torque[sj] -= out.rolling_torque;
+            }
+            *energy += out.energy;
+            if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && blowup.is_none() {
+                *blowup = Some(Blowup {
+                    i,
+                    j: Some(j),
+                    overlap,
+                });
+            }
+        }
+        b.len = 0;
+    }
+}
