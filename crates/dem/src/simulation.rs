@@ -19,7 +19,7 @@ use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
 use crate::pair_kernel::PairContext;
 use crate::particles::Particles;
-use crate::walls::{WallMaterial, WallSet, WallShape};
+use crate::walls::{Wall, WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -66,7 +66,7 @@ impl std::fmt::Debug for Simulation {
 }
 
 trait Engine: Send {
-    fn step(&mut self) -> Result<(), DemError>;
+    fn run(&mut self, n: u64) -> Result<(), DemError>;
     fn particles(&self) -> &Particles;
     fn walls(&self) -> &WallSet;
     fn energy(&self) -> EnergyLedger;
@@ -121,15 +121,12 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), DemError> {
-        self.engine.step()
+        self.engine.run(1)
     }
 
     /// Advances `n` time steps.
     pub fn run_steps(&mut self, n: u64) -> Result<(), DemError> {
-        for _ in 0..n {
-            self.engine.step()?;
-        }
-        Ok(())
+        self.engine.run(n)
     }
 
     /// The particles (index order may change at neighbour rebuilds; use `id`).
@@ -593,40 +590,104 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         }
     }
 
-    /// Drift and predict; returns the largest predicted speed [m/s] and displacement since the
-    /// last rebuild [m].
-    fn drift(&mut self) -> (f64, f64) {
+    /// The particle passes of the integrator, fused: first (if `correct`) the correction
+    /// v ← v + Δt/2 (a_new − a_old), ω likewise, F, τ ← new values, accumulators zeroed;
+    /// then (if `drift`) the drift and prediction of the next step, x ← x + Δt (v + Δt/2 a),
+    /// v ← v + Δt a. Returns the first particle whose corrected state is not finite, the
+    /// largest predicted speed [m/s] and the largest displacement since the last rebuild [m].
+    fn integrate(&mut self, correct: bool, drift: bool) -> (Option<usize>, f64, f64) {
         let dt = self.dt;
         let h = 0.5 * dt;
+        let g = self.gravity;
         let p = &mut self.particles;
         p.position
             .par_iter_mut()
             .zip(p.velocity.par_iter_mut())
             .zip(p.angular_velocity.par_iter_mut())
-            .zip(p.force.par_iter())
-            .zip(p.torque.par_iter())
+            .zip(p.force.par_iter_mut())
+            .zip(p.torque.par_iter_mut())
+            .zip(self.acc_force.par_iter_mut())
+            .zip(self.acc_torque.par_iter_mut())
             .zip(p.inverse_mass.par_iter())
             .zip(p.radius.par_iter())
             .zip(self.list.build_position.par_iter())
             .with_min_len(1024)
-            .map(|(((((((x, v), w), f), t), &im), &r), x0)| {
-                let a = f * im;
-                *x += dt * (*v + h * a);
-                *v += dt * a;
-                *w += dt * (2.5 * im / (r * r)) * t;
-                (
-                    v.norm_squared(),
-                    NeighborList::<T::History>::displacement(x, x0),
-                )
-            })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
-            .pipe(|(v2, d)| (v2.sqrt(), d))
+            .enumerate()
+            .map(
+                |(k, (((((((((x, v), w), f), t), fa), ta), &im), &r), x0))| {
+                    let angular = 2.5 * im / (r * r);
+                    let mut bad = None;
+                    if correct {
+                        let f_new = *fa + g / im;
+                        *v += h * im * (f_new - *f);
+                        *w += h * angular * (*ta - *t);
+                        *f = f_new;
+                        *t = *ta;
+                        *fa = V3::zeros();
+                        *ta = V3::zeros();
+                        if !(v.iter().chain(w.iter()).all(|c| c.is_finite())) {
+                            bad = Some(k);
+                        }
+                    }
+                    if !drift {
+                        return (bad, 0.0, 0.0);
+                    }
+                    let a = *f * im;
+                    *x += dt * (*v + h * a);
+                    *v += dt * a;
+                    *w += dt * angular * *t;
+                    (
+                        bad,
+                        v.norm_squared(),
+                        NeighborList::<T::History>::displacement(x, x0),
+                    )
+                },
+            )
+            .reduce(
+                || (None, 0.0, 0.0),
+                |a, b| (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2)),
+            )
+            .pipe(|(bad, v2, d)| (bad, v2.sqrt(), d))
+    }
+
+    /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin and
+    /// rebuilds the neighbour list if the particles (largest `displacement` since the last
+    /// rebuild [m]) or the walls may have left it.
+    fn prepare_step(&mut self, v_max: f64, displacement: f64) -> Result<(), DemError> {
+        for m in &mut self.walls.meshes {
+            m.advance(self.dt);
+            self.wall_travel += m.max_surface_speed() * self.dt;
+        }
+        self.reach = (v_max + self.wall_speed) * self.dt;
+        if 2.0 * self.reach >= self.list.skin {
+            let i = self
+                .particles
+                .velocity
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()))
+                .map_or(0, |(i, _)| i);
+            return Err(self.unstable(
+                i,
+                None,
+                0.0,
+                &format!(
+                    "it moves {:e} m per step, more than half the skin {:e} m",
+                    v_max * self.dt,
+                    self.list.skin
+                ),
+            ));
+        }
+        if 2.0 * (displacement + self.reach) + self.wall_travel >= self.list.skin {
+            self.rebuild();
+        }
+        Ok(())
     }
 
     /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers.
     fn evaluate_forces(&mut self, dt_history: f64) -> Result<(), DemError> {
-        let (energy, blowup) = self.pair_forces(dt_history);
-        let (mut wall_energy, mut wall_blowup) = self.wall_forces(dt_history);
+        let (energy, blowup) = self.pair_and_wall_contacts(dt_history);
+        let (mut wall_energy, mut wall_blowup) = self.apply_wall_contacts(dt_history);
         let (mesh_energy, mesh_blowup) = self.mesh_forces(dt_history);
         wall_energy += mesh_energy;
         wall_blowup = wall_blowup.or(mesh_blowup);
@@ -682,7 +743,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .max_by(|x, y| x.1.total_cmp(&y.1))
     }
 
-    fn pair_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+    /// Pair contacts into the accumulators, and the plane and cylinder wall contacts into
+    /// their scratch (found alongside the first colour, applied later by
+    /// [`Self::apply_wall_contacts`]).
+    fn pair_and_wall_contacts(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
@@ -692,8 +756,25 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             list,
             acc_force,
             acc_torque,
+            walls,
+            wall_coeffs,
+            wall_candidates,
+            wall_scratch,
             ..
         } = self;
+        let mut walls_job = Some(|| {
+            wall_contacts(
+                law,
+                &walls.walls,
+                wall_coeffs,
+                wall_candidates,
+                wall_scratch,
+                p,
+                dt,
+                dt_history,
+                reach,
+            )
+        });
         let slab = &list.slab_start;
         let ns = slab.len() - 1;
         let row_start = &list.row_start;
@@ -728,29 +809,38 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             let start = cuts[0];
             let forces = split_mut(&mut acc_force[start..], &cuts);
             let torques = split_mut(&mut acc_torque[start..], &cuts);
-            let results: Vec<(ContactEnergy, Option<Blowup>)> = tasks
-                .into_par_iter()
-                .zip(forces.into_par_iter())
-                .zip(torques.into_par_iter())
-                .map(|(((k, hist), f), t)| {
-                    kernel.slab(slab[k] as usize..slab[k + 1] as usize, hist, f, t)
-                })
-                .collect();
+            let slabs = || -> Vec<(ContactEnergy, Option<Blowup>)> {
+                tasks
+                    .into_par_iter()
+                    .zip(forces.into_par_iter())
+                    .zip(torques.into_par_iter())
+                    .map(|(((k, hist), f), t)| {
+                        kernel.slab(slab[k] as usize..slab[k + 1] as usize, hist, f, t)
+                    })
+                    .collect()
+            };
+            // the walls read only the particles: they run alongside the first colour
+            let results = match walls_job.take() {
+                Some(job) => rayon::join(slabs, job).0,
+                None => slabs(),
+            };
             for (e, b) in results {
                 energy += e;
                 blowup = blowup.or(b);
             }
         }
+        if let Some(mut job) = walls_job {
+            job();
+        }
         (energy, blowup)
     }
 
-    fn wall_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
-        let dt = self.dt;
-        let h = 0.5 * dt;
+    /// Applies the plane and cylinder wall contacts found by [`wall_contacts`] to the
+    /// particles and the wall ledgers, in wall order.
+    fn apply_wall_contacts(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+        let h = 0.5 * self.dt;
         let reach = self.reach;
         let EngineImpl {
-            law,
-            wall_coeffs,
             particles: p,
             walls,
             wall_candidates,
@@ -760,64 +850,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_work,
             ..
         } = self;
-        let law = &*law;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
-        // one parallel region for all walls (each wall's candidates in order), then the
-        // forces are applied in wall order
-        walls
-            .walls
-            .par_iter()
-            .zip(wall_coeffs.par_iter())
-            .zip(wall_candidates.par_iter_mut())
-            .zip(wall_scratch.par_iter_mut())
-            .for_each(|(((wall, coeffs), cand), scratch)| {
-                let shape = wall.shape;
-                for ((&i, hist), out) in cand
-                    .particle
-                    .iter()
-                    .zip(cand.history.iter_mut())
-                    .zip(scratch.iter_mut())
-                {
-                    let i = i as usize;
-                    let (x, r) = (p.position[i], p.radius[i]);
-                    let (dist, n) = shape.distance(&x);
-                    let overlap = r - dist;
-                    *out = None;
-                    if overlap + reach <= 0.0 && hist.is_empty() {
-                        continue;
-                    }
-                    let ci = -(r - 0.5 * overlap) * n;
-                    let vw = shape.velocity_at(&(x + ci));
-                    let m = 1.0 / p.inverse_mass[i];
-                    let kin = Kinematics {
-                        overlap,
-                        normal: n,
-                        relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
-                        relative_spin: p.angular_velocity[i] - shape.angular_velocity(),
-                        r_i: r,
-                        r_j: None,
-                        r_eff: r,
-                        m_eff: m,
-                        rolling_inertia: 1.4 * m * r * r,
-                    };
-                    let c = &coeffs[p.material[i].0 as usize];
-                    let roots = law.roots(c, &kin);
-                    if let Some(c) = law.resolve(c, &kin, &roots, hist, dt, dt_history) {
-                        let force = c.normal * n + c.tangential;
-                        let torque = ci.cross(&c.tangential) + c.rolling_torque;
-                        *out = Some((
-                            force,
-                            torque,
-                            c.normal,
-                            c.energy,
-                            // power of the moving surface: force and rolling torque
-                            (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity()))
-                                * dt_history,
-                        ));
-                    }
-                }
-            });
         for (w, wall) in walls.walls.iter_mut().enumerate() {
             let shape = wall.shape;
             let cand = &wall_candidates[w];
@@ -967,36 +1001,74 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         }
         (energy, blowup)
     }
+}
 
-    /// v ← v + Δt/2 (a_new − a_old), ω likewise; F, τ ← new values; the accumulators are left
-    /// zeroed for the next evaluation. Returns the first particle whose state is not finite.
-    fn correct(&mut self) -> Option<usize> {
-        let h = 0.5 * self.dt;
-        let g = self.gravity;
-        let p = &mut self.particles;
-        p.velocity
-            .par_iter_mut()
-            .zip(p.angular_velocity.par_iter_mut())
-            .zip(p.force.par_iter_mut())
-            .zip(p.torque.par_iter_mut())
-            .zip(self.acc_force.par_iter_mut())
-            .zip(self.acc_torque.par_iter_mut())
-            .zip(p.inverse_mass.par_iter())
-            .zip(p.radius.par_iter())
-            .with_min_len(1024)
-            .enumerate()
-            .filter_map(|(k, (((((((v, w), f), t), fa), ta), &im), &r))| {
-                let f_new = *fa + g / im;
-                *v += h * im * (f_new - *f);
-                *w += h * (2.5 * im / (r * r)) * (*ta - *t);
-                *f = f_new;
-                *t = *ta;
-                *fa = V3::zeros();
-                *ta = V3::zeros();
-                (!(v.iter().chain(w.iter()).all(|c| c.is_finite()))).then_some(k)
-            })
-            .min()
-    }
+/// The contacts of every plane and cylinder wall with its candidates, into `scratch` (one
+/// parallel region for all walls, each wall's candidates in order).
+#[allow(clippy::too_many_arguments)]
+fn wall_contacts<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>(
+    law: &ContactLaw<N, T, C, R>,
+    walls: &[Wall],
+    wall_coeffs: &[Vec<PairCoefficients>],
+    wall_candidates: &mut [WallCandidates<LawHistory<T, R>>],
+    wall_scratch: &mut [Vec<Option<WallContactOut>>],
+    p: &Particles,
+    dt: f64,
+    dt_history: f64,
+    reach: f64,
+) {
+    walls
+        .par_iter()
+        .zip(wall_coeffs.par_iter())
+        .zip(wall_candidates.par_iter_mut())
+        .zip(wall_scratch.par_iter_mut())
+        .for_each(|(((wall, coeffs), cand), scratch)| {
+            let shape = wall.shape;
+            for ((&i, hist), out) in cand
+                .particle
+                .iter()
+                .zip(cand.history.iter_mut())
+                .zip(scratch.iter_mut())
+            {
+                let i = i as usize;
+                let (x, r) = (p.position[i], p.radius[i]);
+                let (dist, n) = shape.distance(&x);
+                let overlap = r - dist;
+                *out = None;
+                if overlap + reach <= 0.0 && hist.is_empty() {
+                    continue;
+                }
+                let ci = -(r - 0.5 * overlap) * n;
+                let vw = shape.velocity_at(&(x + ci));
+                let m = 1.0 / p.inverse_mass[i];
+                let kin = Kinematics {
+                    overlap,
+                    normal: n,
+                    relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
+                    relative_spin: p.angular_velocity[i] - shape.angular_velocity(),
+                    r_i: r,
+                    r_j: None,
+                    r_eff: r,
+                    m_eff: m,
+                    rolling_inertia: 1.4 * m * r * r,
+                };
+                let c = &coeffs[p.material[i].0 as usize];
+                let roots = law.roots(c, &kin);
+                if let Some(c) = law.resolve(c, &kin, &roots, hist, dt, dt_history) {
+                    let force = c.normal * n + c.tangential;
+                    let torque = ci.cross(&c.tangential) + c.rolling_torque;
+                    *out = Some((
+                        force,
+                        torque,
+                        c.normal,
+                        c.energy,
+                        // power of the moving surface: force and rolling torque
+                        (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity()))
+                            * dt_history,
+                    ));
+                }
+            }
+        });
 }
 
 trait Pipe: Sized {
@@ -1009,41 +1081,23 @@ impl<X> Pipe for X {}
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engine
     for EngineImpl<N, T, C, R>
 {
-    fn step(&mut self) -> Result<(), DemError> {
-        let (v_max, displacement) = self.drift();
-        for m in &mut self.walls.meshes {
-            m.advance(self.dt);
-            self.wall_travel += m.max_surface_speed() * self.dt;
+    fn run(&mut self, n: u64) -> Result<(), DemError> {
+        if n == 0 {
+            return Ok(());
         }
-        self.reach = (v_max + self.wall_speed) * self.dt;
-        if 2.0 * self.reach >= self.list.skin {
-            let i = self
-                .particles
-                .velocity
-                .iter()
-                .enumerate()
-                .max_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()))
-                .map_or(0, |(i, _)| i);
-            return Err(self.unstable(
-                i,
-                None,
-                0.0,
-                &format!(
-                    "it moves {:e} m per step, more than half the skin {:e} m",
-                    v_max * self.dt,
-                    self.list.skin
-                ),
-            ));
+        let (_, mut v_max, mut displacement) = self.integrate(false, true);
+        for k in 0..n {
+            self.prepare_step(v_max, displacement)?;
+            self.evaluate_forces(self.dt)?;
+            // the correction of this step and the drift of the next in one pass
+            let (bad, v, d) = self.integrate(true, k + 1 < n);
+            if let Some(i) = bad {
+                return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
+            }
+            self.time += self.dt;
+            self.step += 1;
+            (v_max, displacement) = (v, d);
         }
-        if 2.0 * (displacement + self.reach) + self.wall_travel >= self.list.skin {
-            self.rebuild();
-        }
-        self.evaluate_forces(self.dt)?;
-        if let Some(i) = self.correct() {
-            return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
-        }
-        self.time += self.dt;
-        self.step += 1;
         Ok(())
     }
 
