@@ -7,10 +7,48 @@
 //!
 //! `mesh` replaces the floor plane by a triangle-mesh floor of 2 × 71² = 10 082 triangles
 //! covering the same square, to measure the cost of a mesh wall against a plane wall.
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use tephra_dem::contact::ContactChoice;
 use tephra_dem::prelude::*;
 use tephra_dem::walls::{Wall, WallShape};
+
+/// The system allocator, counting live and peak heap bytes (to tell the steady state of the
+/// simulation's arrays from the transients of a neighbour rebuild).
+struct CountingAllocator;
+
+static HEAP_LIVE: AtomicUsize = AtomicUsize::new(0);
+static HEAP_PEAK: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to `System`; the counters do not affect the allocations.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let live = HEAP_LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+        HEAP_PEAK.fetch_max(live, Ordering::Relaxed);
+        // SAFETY: same layout contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if new_size >= layout.size() {
+            let grow = new_size - layout.size();
+            let live = HEAP_LIVE.fetch_add(grow, Ordering::Relaxed) + grow;
+            HEAP_PEAK.fetch_max(live, Ordering::Relaxed);
+        } else {
+            HEAP_LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+        }
+        // SAFETY: `ptr` was allocated by this allocator with `layout`.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        HEAP_LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        // SAFETY: `ptr` was allocated by `alloc` above with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn peak_rss_bytes() -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
@@ -110,16 +148,19 @@ fn main() {
     pool.install(|| {
         let mut sim = Simulation::build(cfg, ContactChoice::default(), mat, particles, walls).unwrap();
         sim.run_steps(200).unwrap();
+        HEAP_PEAK.store(HEAP_LIVE.load(Ordering::Relaxed), Ordering::Relaxed);
         let ke0 = sim.energy().kinetic_translational;
         let builds0 = sim.neighbor_builds();
         let start = Instant::now();
         sim.run_steps(steps).unwrap();
         let secs = start.elapsed().as_secs_f64();
         let peak = peak_rss_bytes();
+        let heap_live = HEAP_LIVE.load(Ordering::Relaxed) as f64 / n as f64;
+        let heap_peak = HEAP_PEAK.load(Ordering::Relaxed) as f64 / n as f64;
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
         println!(
             "bed {tag} floor {} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
-             pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_MiB {:.1} bytes/particle (peak - before load) {:.0} (peak/N) {:.0}",
+             pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_MiB {:.1} bytes/particle (peak - before load) {:.0} (peak/N) {:.0} heap bytes/particle: live {heap_live:.0}, peak over the timed steps {heap_peak:.0}",
             if mesh_floor { "mesh" } else { "plane" },
             n as f64 * steps as f64 / secs,
             sim.pair_count() as f64 / n as f64,

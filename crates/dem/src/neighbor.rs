@@ -127,8 +127,10 @@ impl<H: ContactHistory> NeighborList<H> {
     ) {
         let n = particles.len();
         self.builds += 1;
-        // histories to carry, keyed by stable particle ids
-        let mut carried: Vec<(u32, u32, H)> = Vec::new();
+        // histories to carry, keyed by stable particle ids (counted first: an exact
+        // allocation, not a doubling one, since this is the rebuild's largest transient)
+        let open = self.history.iter().filter(|h| !h.is_empty()).count();
+        let mut carried: Vec<(u32, u32, H)> = Vec::with_capacity(open);
         for i in 0..self.row_start.len().saturating_sub(1) {
             for k in self.row_start[i] as usize..self.row_start[i + 1] as usize {
                 if !self.history[k].is_empty() {
@@ -170,14 +172,14 @@ impl<H: ContactHistory> NeighborList<H> {
         keys.sort_unstable();
         let order: Vec<u32> = keys.iter().map(|k| *k as u32).collect();
         particles.permute(&order);
-        let cells: Vec<usize> = keys.iter().map(|k| (k >> 32) as usize).collect();
+        let cells: Vec<u32> = keys.iter().map(|k| (k >> 32) as u32).collect();
         drop(keys);
         drop(order);
 
         let n_cells = grid.dims[0] * grid.dims[1] * grid.dims[2];
         let mut cell_start = vec![0u32; n_cells + 1];
         for &c in &cells {
-            cell_start[c + 1] += 1;
+            cell_start[c as usize + 1] += 1;
         }
         for c in 0..n_cells {
             cell_start[c + 1] += cell_start[c];
@@ -186,13 +188,12 @@ impl<H: ContactHistory> NeighborList<H> {
             .map(|s| cell_start[(s * grid.dims[1] * grid.dims[2]).min(n_cells)])
             .collect();
 
-        self.row_start.clear();
-        self.partner.clear();
-        self.row_start.reserve(n + 1);
-        self.row_start.push(0);
+        // the pairs (i, j > i) within reach, in ascending j: counted first, then written, so
+        // that the list is allocated once at its final size
         let pos = &particles.position;
         let rad = &particles.radius;
-        for i in 0..n {
+        let skin = self.skin;
+        let for_each_partner = |i: usize, visit: &mut dyn FnMut(usize)| {
             let c = grid.coords(&pos[i]);
             for d0 in -1i64..=1 {
                 let c0 = c[0] as i64 + d0;
@@ -212,18 +213,36 @@ impl<H: ContactHistory> NeighborList<H> {
                         let cell = grid.linear([c0 as usize, c1 as usize, c2 as usize]);
                         let (a, b) = (cell_start[cell] as usize, cell_start[cell + 1] as usize);
                         for j in a.max(i + 1)..b {
-                            let reach = rad[i] + rad[j] + self.skin;
+                            let reach = rad[i] + rad[j] + skin;
                             if (pos[i] - pos[j]).norm_squared() < reach * reach {
-                                self.partner.push(j as u32);
+                                visit(j);
                             }
                         }
                     }
                 }
             }
-            self.row_start.push(self.partner.len() as u32);
+        };
+        self.row_start.clear();
+        self.row_start.reserve_exact(n + 1);
+        self.row_start.push(0);
+        let mut total = 0u32;
+        for i in 0..n {
+            for_each_partner(i, &mut |_| total += 1);
+            self.row_start.push(total);
         }
+        // the arrays keep their capacity from rebuild to rebuild and grow only to the exact
+        // size needed (a doubling growth, or a free and a new allocation each rebuild,
+        // would leave the process's resident memory well above its live memory)
+        let mut partner = std::mem::take(&mut self.partner);
+        partner.clear();
+        partner.reserve_exact(total as usize);
+        for i in 0..n {
+            for_each_partner(i, &mut |j| partner.push(j as u32));
+        }
+        self.partner = partner;
         self.history.clear();
-        self.history.resize(self.partner.len(), H::default());
+        self.history.reserve_exact(total as usize);
+        self.history.resize(total as usize, H::default());
         self.build_position.clear();
         self.build_position.extend(
             particles

@@ -77,18 +77,37 @@ impl Particles {
 
     /// Reorders every array so that new index k holds old index `order[k]`.
     pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            *v = order.iter().map(|&k| v[k as usize]).collect();
+        // in place, cycle by cycle, so that a rebuild allocates no copy of the particle data
+        let mut done = vec![false; order.len()];
+        for start in 0..order.len() {
+            if done[start] {
+                continue;
+            }
+            // new[k] = old[order[k]]: walk k → order[k] until the cycle closes
+            let mut k = start;
+            loop {
+                done[k] = true;
+                let next = order[k] as usize;
+                if next == start {
+                    break;
+                }
+                self.swap(k, next);
+                k = next;
+            }
         }
-        apply(&mut self.id, order);
-        apply(&mut self.position, order);
-        apply(&mut self.velocity, order);
-        apply(&mut self.angular_velocity, order);
-        apply(&mut self.force, order);
-        apply(&mut self.torque, order);
-        apply(&mut self.radius, order);
-        apply(&mut self.inverse_mass, order);
-        apply(&mut self.material, order);
+    }
+
+    /// Swaps particles `a` and `b` in every array.
+    fn swap(&mut self, a: usize, b: usize) {
+        self.id.swap(a, b);
+        self.position.swap(a, b);
+        self.velocity.swap(a, b);
+        self.angular_velocity.swap(a, b);
+        self.force.swap(a, b);
+        self.torque.swap(a, b);
+        self.radius.swap(a, b);
+        self.inverse_mass.swap(a, b);
+        self.material.swap(a, b);
     }
 
     /// Releases spare capacity of every array.
@@ -111,5 +130,31 @@ impl Particles {
             inv[id as usize] = k as u32;
         }
         inv
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::Material;
+
+    /// The in-place permutation gives new index k the particle at old index `order[k]`, for
+    /// a permutation with a fixed point, a 2-cycle and a 3-cycle.
+    #[test]
+    fn permute_moves_every_array() {
+        let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
+        let mut p = Particles::default();
+        for k in 0..6 {
+            let x = Vector3::new(k as f64, 0.0, 0.0);
+            p.push(x, -x, 1.0 + k as f64, MaterialId(0), &mat);
+        }
+        let order = [0u32, 2, 1, 4, 5, 3];
+        p.permute(&order);
+        for (k, &o) in order.iter().enumerate() {
+            assert_eq!(p.id[k], o);
+            assert_eq!(p.position[k].x, o as f64);
+            assert_eq!(p.velocity[k].x, -(o as f64));
+            assert_eq!(p.radius[k], 1.0 + o as f64);
+        }
     }
 }
