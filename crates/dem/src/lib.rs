@@ -24,6 +24,7 @@ pub mod contact;
 pub mod diagnostics;
 pub mod error;
 pub mod insertion;
+mod integrator;
 pub mod materials;
 pub mod mesh;
 pub mod mesh_wall;

@@ -12,7 +12,7 @@ use crate::contact::{
     CohesionModel, ContactEnergy, ContactHistory, ContactLaw, Kinematics, LawHistory, NormalModel,
     PairTable, RollingModel, TangentialModel,
 };
-use crate::particles::Particles;
+use crate::integrator::ParticleView;
 use crate::simulation::{Blowup, OVERLAP_LIMIT};
 use nalgebra::Vector3;
 
@@ -51,8 +51,6 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
     pub law: &'a ContactLaw<N, T, C, R>,
     /// Pair coefficients by material pair.
     pub pairs: &'a PairTable,
-    /// Particle state (positions and velocities predicted at the end of the step).
-    pub particles: &'a Particles,
     /// Row starts of the half list.
     pub row_start: &'a [u32],
     /// Partners of the half list.
@@ -68,18 +66,20 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
     PairContext<'_, N, T, C, R>
 {
-    /// Forces of the pairs whose first particle lies in `rows` into `force` and `torque`
-    /// (which start at particle `rows.start`); `history` starts at the first pair of the
-    /// slab. Returns the slab's contact energies and its first blow-up, if any.
+    /// Forces of the pairs whose first particle lies in `rows`, read from `p` (positions
+    /// and velocities predicted at the end of the step; it holds the slab and the next), into
+    /// `force` and `torque` (which start at particle `p.offset`); `history` starts at the
+    /// first pair of the slab. Returns the slab's contact energies and its first blow-up.
     pub(crate) fn slab(
         &self,
+        p: &ParticleView,
         rows: std::ops::Range<usize>,
         history: &mut [LawHistory<T, R>],
         force: &mut [V3],
         torque: &mut [V3],
     ) -> (ContactEnergy, Option<Blowup>) {
-        let p = self.particles;
         let hist_base = self.row_start[rows.start] as usize;
+        let off = p.offset;
         let reach = self.reach;
         let mut batch = Batch {
             len: 0,
@@ -100,16 +100,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         };
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
-        let base = rows.start;
-        for i in rows {
+        for gi in rows {
+            let i = gi - off;
             let (xi, ri, imi, mi) = (
                 p.position[i],
                 p.radius[i],
                 p.inverse_mass[i],
                 p.material[i].0,
             );
-            for kp in self.row_start[i] as usize..self.row_start[i + 1] as usize {
-                let j = self.partner[kp] as usize;
+            for kp in self.row_start[gi] as usize..self.row_start[gi + 1] as usize {
+                let j = self.partner[kp] as usize - off;
                 let slot = kp - hist_base;
                 let d = xi - p.position[j];
                 let dist2 = d.norm_squared();
@@ -131,7 +131,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 if batch.len == BATCH {
                     self.flush(
                         &mut batch,
-                        base,
+                        p,
                         history,
                         force,
                         torque,
@@ -143,7 +143,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         }
         self.flush(
             &mut batch,
-            base,
+            p,
             history,
             force,
             torque,
@@ -159,14 +159,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
     fn flush(
         &self,
         b: &mut Batch<N::Roots>,
-        base: usize,
+        p: &ParticleView,
         history: &mut [LawHistory<T, R>],
         force: &mut [V3],
         torque: &mut [V3],
         energy: &mut ContactEnergy,
         blowup: &mut Option<Blowup>,
     ) {
-        let p = self.particles;
         let n = b.len;
         // all lanes, so that the loop has a fixed length and vectorises (lanes past `n` hold
         // stale but finite data, or zeros)
@@ -218,22 +217,21 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 continue;
             };
             let f = out.normal * normal + out.tangential;
-            let (si, sj) = (i - base, j - base);
-            force[si] += f;
-            force[sj] -= f;
+            force[i] += f;
+            force[j] -= f;
             if T::ACTIVE {
-                torque[si] += ci.cross(&out.tangential);
-                torque[sj] -= cj.cross(&out.tangential);
+                torque[i] += ci.cross(&out.tangential);
+                torque[j] -= cj.cross(&out.tangential);
             }
             if R::ACTIVE {
-                torque[si] += out.rolling_torque;
-                torque[sj] -= out.rolling_torque;
+                torque[i] += out.rolling_torque;
+                torque[j] -= out.rolling_torque;
             }
             *energy += out.energy;
             if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && blowup.is_none() {
                 *blowup = Some(Blowup {
-                    i,
-                    j: Some(j),
+                    i: p.offset + i,
+                    j: Some(p.offset + j),
                     overlap,
                 });
             }

@@ -14,6 +14,7 @@ use crate::contact::{
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::insertion::Template;
+use crate::integrator::{split_mut, ParticleRange, ParticleView, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -277,23 +278,12 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     critical_dt: f64,
 }
 
-/// Splits `s`, which covers absolute indices `cuts[0]..cuts[last]`, at the interior cuts.
-fn split_mut<'a, X>(mut s: &'a mut [X], cuts: &[usize]) -> Vec<&'a mut [X]> {
-    let mut out = Vec::with_capacity(cuts.len().saturating_sub(1));
-    for w in cuts.windows(2) {
-        let (a, b) = s.split_at_mut(w[1] - w[0]);
-        out.push(a);
-        s = b;
-    }
-    out
-}
+/// The pair-history slice of every slab.
+type SlabHistories<'a, H> = Vec<&'a mut [H]>;
 
 /// One wall contact's result: force and torque on the particle [N, N m], normal force [N],
 /// energies, work done by the wall [J].
 type WallContactOut = (V3, V3, f64, ContactEnergy, f64);
-
-/// The pair-history slice of each slab of one colour.
-type SlabHistories<'a, H> = Vec<(usize, &'a mut [H])>;
 
 /// Most contacts one particle can have with one mesh in a step (a sphere in a corner of three
 /// faces has three).
@@ -516,7 +506,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         };
         engine.rebuild();
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
-        engine.evaluate_forces(0.0)?;
+        engine.contacts(0.0, None)?;
         for k in 0..n {
             let f = engine.acc_force[k] + engine.gravity * engine.particles.mass(k);
             engine.particles.force[k] = f;
@@ -590,64 +580,25 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         }
     }
 
-    /// The particle passes of the integrator, fused: first (if `correct`) the correction
-    /// v ← v + Δt/2 (a_new − a_old), ω likewise, F, τ ← new values, accumulators zeroed;
-    /// then (if `drift`) the drift and prediction of the next step, x ← x + Δt (v + Δt/2 a),
-    /// v ← v + Δt a. Returns the first particle whose corrected state is not finite, the
-    /// largest predicted speed [m/s] and the largest displacement since the last rebuild [m].
-    fn integrate(&mut self, correct: bool, drift: bool) -> (Option<usize>, f64, f64) {
-        let dt = self.dt;
-        let h = 0.5 * dt;
-        let g = self.gravity;
-        let p = &mut self.particles;
-        p.position
-            .par_iter_mut()
-            .zip(p.velocity.par_iter_mut())
-            .zip(p.angular_velocity.par_iter_mut())
-            .zip(p.force.par_iter_mut())
-            .zip(p.torque.par_iter_mut())
-            .zip(self.acc_force.par_iter_mut())
-            .zip(self.acc_torque.par_iter_mut())
-            .zip(p.inverse_mass.par_iter())
-            .zip(p.radius.par_iter())
-            .zip(self.list.build_position.par_iter())
-            .with_min_len(1024)
-            .enumerate()
-            .map(
-                |(k, (((((((((x, v), w), f), t), fa), ta), &im), &r), x0))| {
-                    let angular = 2.5 * im / (r * r);
-                    let mut bad = None;
-                    if correct {
-                        let f_new = *fa + g / im;
-                        *v += h * im * (f_new - *f);
-                        *w += h * angular * (*ta - *t);
-                        *f = f_new;
-                        *t = *ta;
-                        *fa = V3::zeros();
-                        *ta = V3::zeros();
-                        if !(v.iter().chain(w.iter()).all(|c| c.is_finite())) {
-                            bad = Some(k);
-                        }
-                    }
-                    if !drift {
-                        return (bad, 0.0, 0.0);
-                    }
-                    let a = *f * im;
-                    *x += dt * (*v + h * a);
-                    *v += dt * a;
-                    *w += dt * angular * *t;
-                    (
-                        bad,
-                        v.norm_squared(),
-                        NeighborList::<T::History>::displacement(x, x0),
-                    )
-                },
-            )
-            .reduce(
-                || (None, 0.0, 0.0),
-                |a, b| (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2)),
-            )
-            .pipe(|(bad, v2, d)| (bad, v2.sqrt(), d))
+    /// The particle update `u` on all particles, slab by slab in parallel (see
+    /// [`ParticleRange::integrate`]); returns the first non-finite particle, the largest
+    /// speed [m/s] and displacement since the last rebuild [m].
+    fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
+        let cuts: Vec<usize> = self.list.slab_start.iter().map(|&s| s as usize).collect();
+        ParticleRange::split(
+            &mut self.particles,
+            &self.list.build_position,
+            &mut self.acc_force,
+            &mut self.acc_torque,
+            &cuts,
+        )
+        .into_par_iter()
+        .map(|mut r| r.integrate(u))
+        .reduce(
+            || (None, 0.0, 0.0),
+            |a, b| (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2)),
+        )
+        .pipe(|(bad, v2, d)| (bad, v2.sqrt(), d))
     }
 
     /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin and
@@ -684,21 +635,41 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         Ok(())
     }
 
-    /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers.
-    fn evaluate_forces(&mut self, dt_history: f64) -> Result<(), DemError> {
-        let (energy, blowup) = self.pair_and_wall_contacts(dt_history);
+    /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers and, with
+    /// an `update`, integrates every particle as soon as its forces are complete (the second
+    /// pair colour). Returns the largest speed [m/s] and displacement since the last rebuild
+    /// [m] after the update.
+    fn contacts(
+        &mut self,
+        dt_history: f64,
+        update: Option<Update>,
+    ) -> Result<(f64, f64), DemError> {
+        let (energy, blowup) = self.first_colour_and_walls(dt_history);
         let (mut wall_energy, mut wall_blowup) = self.apply_wall_contacts(dt_history);
         let (mesh_energy, mesh_blowup) = self.mesh_forces(dt_history);
         wall_energy += mesh_energy;
         wall_blowup = wall_blowup.or(mesh_blowup);
-        self.elastic = energy.elastic + wall_energy.elastic;
-        self.dissipated_damping += energy.damping + wall_energy.damping;
-        self.dissipated_friction += energy.friction + wall_energy.friction;
-        self.cohesion_potential += energy.cohesion + wall_energy.cohesion;
         if let Some(b) = blowup.or(wall_blowup) {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
         }
-        Ok(())
+        let (second, second_blowup, bad, v2, d) = self.second_colour(dt_history, update);
+        let energy = {
+            let mut e = energy;
+            e += second;
+            e += wall_energy;
+            e
+        };
+        self.elastic = energy.elastic;
+        self.dissipated_damping += energy.damping;
+        self.dissipated_friction += energy.friction;
+        self.cohesion_potential += energy.cohesion;
+        if let Some(b) = second_blowup {
+            return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
+        }
+        if let Some(i) = bad {
+            return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
+        }
+        Ok((v2.sqrt(), d))
     }
 
     fn unstable(&self, i: usize, j: Option<usize>, overlap: f64, reason: &str) -> DemError {
@@ -743,10 +714,21 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .max_by(|x, y| x.1.total_cmp(&y.1))
     }
 
-    /// Pair contacts into the accumulators, and the plane and cylinder wall contacts into
-    /// their scratch (found alongside the first colour, applied later by
-    /// [`Self::apply_wall_contacts`]).
-    fn pair_and_wall_contacts(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+    /// Slab starts as `usize`, and the pair-history slice of every slab.
+    fn slab_histories<'a>(
+        slab_start: &[u32],
+        row_start: &[u32],
+        history: &'a mut [LawHistory<T, R>],
+    ) -> (Vec<usize>, SlabHistories<'a, LawHistory<T, R>>) {
+        let slab: Vec<usize> = slab_start.iter().map(|&s| s as usize).collect();
+        let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s] as usize).collect();
+        (slab, split_mut(history, &hist_cuts))
+    }
+
+    /// The pairs of the even slabs into the accumulators (slab k writes particles of slabs
+    /// k and k + 1), and alongside them the plane and cylinder wall contacts into their
+    /// scratch (applied by [`Self::apply_wall_contacts`]).
+    fn first_colour_and_walls(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
@@ -762,7 +744,41 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_scratch,
             ..
         } = self;
-        let mut walls_job = Some(|| {
+        let (slab, hist_slabs) =
+            Self::slab_histories(&list.slab_start, &list.row_start, &mut list.history);
+        let kernel = PairContext {
+            law,
+            pairs,
+            row_start: &list.row_start,
+            partner: &list.partner,
+            dt,
+            dt_history,
+            reach,
+        };
+        let ns = slab.len() - 1;
+        let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
+        cuts.push(slab[ns]);
+        let forces = split_mut(&mut acc_force[..], &cuts);
+        let torques = split_mut(&mut acc_torque[..], &cuts);
+        let p = &*p;
+        let slabs = || -> Vec<(ContactEnergy, Option<Blowup>)> {
+            hist_slabs
+                .into_iter()
+                .step_by(2)
+                .zip(forces)
+                .zip(torques)
+                .zip(cuts.windows(2))
+                .enumerate()
+                .collect::<Vec<_>>()
+                .into_par_iter()
+                .map(|(m, (((hist, f), t), w))| {
+                    let k = 2 * m;
+                    let view = ParticleView::of(p, w[0]..w[1]);
+                    kernel.slab(&view, slab[k]..slab[k + 1], hist, f, t)
+                })
+                .collect()
+        };
+        let walls_job = || {
             wall_contacts(
                 law,
                 &walls.walls,
@@ -774,65 +790,78 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 dt_history,
                 reach,
             )
-        });
-        let slab = &list.slab_start;
-        let ns = slab.len() - 1;
-        let row_start = &list.row_start;
-        let partner = &list.partner;
-        let hist_cuts: Vec<usize> = slab
-            .iter()
-            .map(|&s| row_start[s as usize] as usize)
-            .collect();
-        let hist_slabs = split_mut(&mut list.history[..], &hist_cuts);
-        let kernel = PairContext {
+        };
+        // the walls read only the particles: they run alongside the slabs
+        let (results, ()) = rayon::join(slabs, walls_job);
+        sum_results(&results)
+    }
+
+    /// The pairs of the odd slabs, each slab task then (with an `update`) integrating the
+    /// particles whose forces it completed: odd slab k finishes slabs k and k + 1 (slab 0 has
+    /// its own task). Returns energies, the first blow-up, the first non-finite particle, the
+    /// largest squared speed [m²/s²] and displacement [m].
+    fn second_colour(
+        &mut self,
+        dt_history: f64,
+        update: Option<Update>,
+    ) -> (ContactEnergy, Option<Blowup>, Option<usize>, f64, f64) {
+        let dt = self.dt;
+        let reach = self.reach;
+        let EngineImpl {
             law,
             pairs,
             particles: p,
-            row_start,
-            partner,
+            list,
+            acc_force,
+            acc_torque,
+            ..
+        } = self;
+        let (slab, hist_slabs) =
+            Self::slab_histories(&list.slab_start, &list.row_start, &mut list.history);
+        let kernel = PairContext {
+            law,
+            pairs,
+            row_start: &list.row_start,
+            partner: &list.partner,
             dt,
             dt_history,
             reach,
         };
-        let mut by_color: [SlabHistories<LawHistory<T, R>>; 2] = [Vec::new(), Vec::new()];
-        for (k, h) in hist_slabs.into_iter().enumerate() {
-            by_color[k % 2].push((k, h));
-        }
-        let mut energy = ContactEnergy::default();
-        let mut blowup: Option<Blowup> = None;
-        for (color, tasks) in by_color.into_iter().enumerate() {
-            if tasks.is_empty() {
-                continue;
-            }
-            let mut cuts: Vec<usize> = (color..ns).step_by(2).map(|k| slab[k] as usize).collect();
-            cuts.push(slab[ns] as usize);
-            let start = cuts[0];
-            let forces = split_mut(&mut acc_force[start..], &cuts);
-            let torques = split_mut(&mut acc_torque[start..], &cuts);
-            let slabs = || -> Vec<(ContactEnergy, Option<Blowup>)> {
-                tasks
-                    .into_par_iter()
-                    .zip(forces.into_par_iter())
-                    .zip(torques.into_par_iter())
-                    .map(|(((k, hist), f), t)| {
-                        kernel.slab(slab[k] as usize..slab[k + 1] as usize, hist, f, t)
-                    })
-                    .collect()
-            };
-            // the walls read only the particles: they run alongside the first colour
-            let results = match walls_job.take() {
-                Some(job) => rayon::join(slabs, job).0,
-                None => slabs(),
-            };
-            for (e, b) in results {
-                energy += e;
-                blowup = blowup.or(b);
-            }
-        }
-        if let Some(mut job) = walls_job {
-            job();
-        }
-        (energy, blowup)
+        let ns = slab.len() - 1;
+        // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
+        let mut cuts: Vec<usize> = vec![0];
+        cuts.extend((1..ns).step_by(2).map(|k| slab[k]));
+        cuts.push(slab[ns]);
+        let ranges = ParticleRange::split(p, &list.build_position, acc_force, acc_torque, &cuts);
+        let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
+        hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
+        let results: Vec<_> = ranges
+            .into_par_iter()
+            .zip(hists)
+            .enumerate()
+            .map(|(m, (mut range, hist))| {
+                let rows = if m == 0 {
+                    0..0
+                } else {
+                    slab[2 * m - 1]..slab[2 * m]
+                };
+                let (view, f, t) = range.view_and_accumulators();
+                let (energy, blowup) = kernel.slab(&view, rows, hist, f, t);
+                let (bad, v2, d) = match &update {
+                    Some(u) => range.integrate(u),
+                    None => (None, 0.0, 0.0),
+                };
+                ((energy, blowup), (bad, v2, d))
+            })
+            .collect();
+        let (energy, blowup) = sum_results(&results.iter().map(|r| r.0).collect::<Vec<_>>());
+        let (bad, v2, d) = results
+            .iter()
+            .map(|r| r.1)
+            .fold((None, 0.0f64, 0.0f64), |a, b| {
+                (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2))
+            });
+        (energy, blowup, bad, v2, d)
     }
 
     /// Applies the plane and cylinder wall contacts found by [`wall_contacts`] to the
@@ -1071,6 +1100,17 @@ fn wall_contacts<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rollin
         });
 }
 
+/// Sums the energies of slab results and keeps the first blow-up.
+fn sum_results(results: &[(ContactEnergy, Option<Blowup>)]) -> (ContactEnergy, Option<Blowup>) {
+    let mut energy = ContactEnergy::default();
+    let mut blowup = None;
+    for (e, b) in results {
+        energy += *e;
+        blowup = blowup.or(*b);
+    }
+    (energy, blowup)
+}
+
 trait Pipe: Sized {
     fn pipe<R>(self, f: impl FnOnce(Self) -> R) -> R {
         f(self)
@@ -1085,18 +1125,21 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         if n == 0 {
             return Ok(());
         }
-        let (_, mut v_max, mut displacement) = self.integrate(false, true);
+        let mut update = Update {
+            dt: self.dt,
+            gravity: self.gravity,
+            correct: false,
+            drift: true,
+        };
+        let (_, mut v_max, mut displacement) = self.integrate(&update);
         for k in 0..n {
             self.prepare_step(v_max, displacement)?;
-            self.evaluate_forces(self.dt)?;
             // the correction of this step and the drift of the next in one pass
-            let (bad, v, d) = self.integrate(true, k + 1 < n);
-            if let Some(i) = bad {
-                return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
-            }
+            update.correct = true;
+            update.drift = k + 1 < n;
+            (v_max, displacement) = self.contacts(self.dt, Some(update))?;
             self.time += self.dt;
             self.step += 1;
-            (v_max, displacement) = (v, d);
         }
         Ok(())
     }

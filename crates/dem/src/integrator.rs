@@ -1,0 +1,191 @@
+//! The particle update of the velocity-Verlet integrator (see [`crate::simulation`]), on one
+//! range of particles: the correction of a step fused with the drift of the next, so that the
+//! pipeline can update each slab of particles as soon as its forces are complete, while its
+//! data are still in cache.
+use crate::materials::MaterialId;
+use crate::neighbor::NeighborList;
+use crate::particles::Particles;
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// Read access to the particles `offset..offset + len` (indexed by `index − offset`).
+#[derive(Clone, Copy)]
+pub(crate) struct ParticleView<'a> {
+    /// Index of the first particle.
+    pub offset: usize,
+    /// Positions [m].
+    pub position: &'a [V3],
+    /// Velocities [m/s].
+    pub velocity: &'a [V3],
+    /// Angular velocities [rad/s].
+    pub angular_velocity: &'a [V3],
+    /// Radii [m].
+    pub radius: &'a [f64],
+    /// Inverse masses [1/kg].
+    pub inverse_mass: &'a [f64],
+    /// Materials.
+    pub material: &'a [MaterialId],
+}
+
+impl<'a> ParticleView<'a> {
+    /// The particles `range` of `p`.
+    pub fn of(p: &'a Particles, range: std::ops::Range<usize>) -> Self {
+        ParticleView {
+            offset: range.start,
+            position: &p.position[range.clone()],
+            velocity: &p.velocity[range.clone()],
+            angular_velocity: &p.angular_velocity[range.clone()],
+            radius: &p.radius[range.clone()],
+            inverse_mass: &p.inverse_mass[range.clone()],
+            material: &p.material[range],
+        }
+    }
+}
+
+/// Mutable access to the particles `offset..offset + len` with their force accumulators.
+pub(crate) struct ParticleRange<'a> {
+    offset: usize,
+    position: &'a mut [V3],
+    velocity: &'a mut [V3],
+    angular_velocity: &'a mut [V3],
+    force: &'a mut [V3],
+    torque: &'a mut [V3],
+    radius: &'a [f64],
+    inverse_mass: &'a [f64],
+    material: &'a [MaterialId],
+    build_position: &'a [[f32; 3]],
+    /// Contact force and torque accumulated this step [N, N m].
+    pub acc_force: &'a mut [V3],
+    /// See `acc_force`.
+    pub acc_torque: &'a mut [V3],
+}
+
+/// Splits `s` (covering `cuts[0]..cuts[last]`) at the interior cuts.
+pub(crate) fn split_mut<'a, X>(mut s: &'a mut [X], cuts: &[usize]) -> Vec<&'a mut [X]> {
+    let mut out = Vec::with_capacity(cuts.len().saturating_sub(1));
+    for w in cuts.windows(2) {
+        let (a, b) = s.split_at_mut(w[1] - w[0]);
+        out.push(a);
+        s = b;
+    }
+    out
+}
+
+/// Splits `s` (covering `cuts[0]..cuts[last]`) at the interior cuts.
+fn split<'a, X>(s: &'a [X], cuts: &[usize]) -> std::vec::IntoIter<&'a [X]> {
+    let base = cuts[0];
+    cuts.windows(2)
+        .map(|w| &s[w[0] - base..w[1] - base])
+        .collect::<Vec<_>>()
+        .into_iter()
+}
+
+impl<'a> ParticleRange<'a> {
+    /// The ranges `cuts[k]..cuts[k + 1]` of all particle arrays and accumulators
+    /// (`cuts[0] = 0`, last cut = particle count).
+    pub fn split(
+        p: &'a mut Particles,
+        build_position: &'a [[f32; 3]],
+        acc_force: &'a mut [V3],
+        acc_torque: &'a mut [V3],
+        cuts: &[usize],
+    ) -> Vec<ParticleRange<'a>> {
+        let mut position = split_mut(&mut p.position[..], cuts).into_iter();
+        let mut velocity = split_mut(&mut p.velocity[..], cuts).into_iter();
+        let mut angular_velocity = split_mut(&mut p.angular_velocity[..], cuts).into_iter();
+        let mut force = split_mut(&mut p.force[..], cuts).into_iter();
+        let mut torque = split_mut(&mut p.torque[..], cuts).into_iter();
+        let mut acc_f = split_mut(acc_force, cuts).into_iter();
+        let mut acc_t = split_mut(acc_torque, cuts).into_iter();
+        let mut radius = split(&p.radius, cuts);
+        let mut inverse_mass = split(&p.inverse_mass, cuts);
+        let mut material = split(&p.material, cuts);
+        let mut build = split(build_position, cuts);
+        cuts.windows(2)
+            .map(|w| ParticleRange {
+                offset: w[0],
+                position: position.next().unwrap_or_default(),
+                velocity: velocity.next().unwrap_or_default(),
+                angular_velocity: angular_velocity.next().unwrap_or_default(),
+                force: force.next().unwrap_or_default(),
+                torque: torque.next().unwrap_or_default(),
+                radius: radius.next().unwrap_or_default(),
+                inverse_mass: inverse_mass.next().unwrap_or_default(),
+                material: material.next().unwrap_or_default(),
+                build_position: build.next().unwrap_or_default(),
+                acc_force: acc_f.next().unwrap_or_default(),
+                acc_torque: acc_t.next().unwrap_or_default(),
+            })
+            .collect()
+    }
+
+    /// Read access to this range, and its accumulators.
+    pub fn view_and_accumulators(&mut self) -> (ParticleView<'_>, &mut [V3], &mut [V3]) {
+        (
+            ParticleView {
+                offset: self.offset,
+                position: self.position,
+                velocity: self.velocity,
+                angular_velocity: self.angular_velocity,
+                radius: self.radius,
+                inverse_mass: self.inverse_mass,
+                material: self.material,
+            },
+            self.acc_force,
+            self.acc_torque,
+        )
+    }
+
+    /// Applies `update` to every particle of the range. Returns the first particle (global
+    /// index) whose corrected state is not finite, the largest squared predicted speed
+    /// [m²/s²] and the largest displacement since the last rebuild [m].
+    pub fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
+        let (dt, h, g) = (u.dt, 0.5 * u.dt, u.gravity);
+        let mut bad = None;
+        let (mut v2_max, mut d_max) = (0.0f64, 0.0f64);
+        for k in 0..self.position.len() {
+            let im = self.inverse_mass[k];
+            let r = self.radius[k];
+            let angular = 2.5 * im / (r * r);
+            let (v, w) = (&mut self.velocity[k], &mut self.angular_velocity[k]);
+            let (f, t) = (&mut self.force[k], &mut self.torque[k]);
+            if u.correct {
+                let f_new = self.acc_force[k] + g / im;
+                *v += h * im * (f_new - *f);
+                *w += h * angular * (self.acc_torque[k] - *t);
+                *f = f_new;
+                *t = self.acc_torque[k];
+                self.acc_force[k] = V3::zeros();
+                self.acc_torque[k] = V3::zeros();
+                if bad.is_none() && !(v.iter().chain(w.iter()).all(|c| c.is_finite())) {
+                    bad = Some(self.offset + k);
+                }
+            }
+            if u.drift {
+                let x = &mut self.position[k];
+                let a = *f * im;
+                *x += dt * (*v + h * a);
+                *v += dt * a;
+                *w += dt * angular * *t;
+                v2_max = v2_max.max(v.norm_squared());
+                d_max = d_max.max(NeighborList::<()>::displacement(x, &self.build_position[k]));
+            }
+        }
+        (bad, v2_max, d_max)
+    }
+}
+
+/// What [`ParticleRange::integrate`] does.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Update {
+    /// Step Δt [s].
+    pub dt: f64,
+    /// Gravitational acceleration [m/s²].
+    pub gravity: V3,
+    /// Correct: v ← v + Δt/2 (a_new − a_old), ω likewise, F, τ ← accumulated + gravity,
+    /// accumulators zeroed.
+    pub correct: bool,
+    /// Then drift and predict the next step: x ← x + Δt (v + Δt/2 a), v ← v + Δt a.
+    pub drift: bool,
+}
