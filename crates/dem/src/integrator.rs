@@ -3,7 +3,6 @@
 //! pipeline can update each slab of particles as soon as its forces are complete, while its
 //! data are still in cache.
 use crate::materials::MaterialId;
-use crate::neighbor::NeighborList;
 use crate::particles::Particles;
 use nalgebra::Vector3;
 
@@ -143,35 +142,53 @@ impl<'a> ParticleRange<'a> {
     pub fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
         let (dt, h, g) = (u.dt, 0.5 * u.dt, u.gravity);
         let mut bad = None;
-        let (mut v2_max, mut d_max) = (0.0f64, 0.0f64);
+        let (mut v2_max, mut d2_max, mut rounding) = (0.0f64, 0.0f64, 0.0f64);
         for k in 0..self.position.len() {
             let im = self.inverse_mass[k];
             let r = self.radius[k];
-            let angular = 2.5 * im / (r * r);
-            let (v, w) = (&mut self.velocity[k], &mut self.angular_velocity[k]);
-            let (f, t) = (&mut self.force[k], &mut self.torque[k]);
+            // one division gives the mass m = 1/im and 1/r²: the angular factor
+            // 1/I = 2.5 im / r² for a solid sphere
+            let inv = 1.0 / (im * r * r);
+            let mass = inv * r * r;
+            let angular = 2.5 * im * (inv * im);
+            // work on copies and store once: updating through the references and reading back
+            // stalls on store forwarding
+            let (mut v, mut w) = (self.velocity[k], self.angular_velocity[k]);
+            let (mut f, mut t) = (self.force[k], self.torque[k]);
             if u.correct {
-                let f_new = self.acc_force[k] + g / im;
-                *v += h * im * (f_new - *f);
-                *w += h * angular * (self.acc_torque[k] - *t);
-                *f = f_new;
-                *t = self.acc_torque[k];
+                let (fa, ta) = (self.acc_force[k], self.acc_torque[k]);
+                let f_new = fa + g * mass;
+                v += h * im * (f_new - f);
+                w += h * angular * (ta - t);
+                f = f_new;
+                t = ta;
+                self.force[k] = f;
+                self.torque[k] = t;
                 self.acc_force[k] = V3::zeros();
                 self.acc_torque[k] = V3::zeros();
-                if bad.is_none() && !(v.iter().chain(w.iter()).all(|c| c.is_finite())) {
+                // a NaN or infinity in any component makes the sum non-finite
+                if bad.is_none() && !(v.sum() + w.sum()).is_finite() {
                     bad = Some(self.offset + k);
                 }
             }
             if u.drift {
-                let x = &mut self.position[k];
-                let a = *f * im;
-                *x += dt * (*v + h * a);
-                *v += dt * a;
-                *w += dt * angular * *t;
+                let a = f * im;
+                let x = self.position[k] + dt * (v + h * a);
+                v += dt * a;
+                w += dt * angular * t;
+                self.position[k] = x;
                 v2_max = v2_max.max(v.norm_squared());
-                d_max = d_max.max(NeighborList::<()>::displacement(x, &self.build_position[k]));
+                let x0 = &self.build_position[k];
+                let d = x - V3::new(x0[0] as f64, x0[1] as f64, x0[2] as f64);
+                d2_max = d2_max.max(d.norm_squared());
+                rounding = rounding.max(x.amax());
             }
+            self.velocity[k] = v;
+            self.angular_velocity[k] = w;
         }
+        // the largest distance plus the largest single-precision rounding of a build
+        // position bounds every particle's displacement
+        let d_max = d2_max.sqrt() + rounding * f32::EPSILON as f64;
         (bad, v2_max, d_max)
     }
 }

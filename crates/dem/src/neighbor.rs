@@ -27,8 +27,7 @@ pub struct NeighborList<H> {
     /// Slab k holds particles `slab_start[k] .. slab_start[k + 1]`.
     pub slab_start: Vec<u32>,
     /// Positions at the last rebuild [m], in single precision: the skin test needs them only
-    /// to a small fraction of the skin, and [`NeighborList::displacement`] adds the rounding
-    /// bound.
+    /// to a small fraction of the skin, and the integrator adds the rounding bound.
     pub build_position: Vec<[f32; 3]>,
     /// Number of rebuilds so far.
     pub builds: u64,
@@ -107,14 +106,6 @@ impl<H: ContactHistory> NeighborList<H> {
             skin,
             ..Default::default()
         }
-    }
-
-    /// Upper bound of the displacement [m] of a particle at `x` whose build position is `x0`:
-    /// the distance plus the single-precision rounding of `x0`.
-    #[inline]
-    pub fn displacement(x: &Vector3<f64>, x0: &[f32; 3]) -> f64 {
-        let d = x - Vector3::new(x0[0] as f64, x0[1] as f64, x0[2] as f64);
-        d.norm() + x.amax() * f32::EPSILON as f64
     }
 
     /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
