@@ -187,13 +187,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             let (ri, rj) = (p.radius[i], p.radius[j]);
             let overlap = b.overlap[l];
             let normal = b.separation[l] * b.inverse_distance[l];
-            let ci = -(ri - 0.5 * overlap) * normal;
-            let cj = (rj - 0.5 * overlap) * normal;
+            // lever arms to the contact point: c_i = −l_i n, c_j = l_j n, so that the relative
+            // velocity and both torques need one cross product each
+            let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
             let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
             let kin = Kinematics {
                 overlap,
                 normal,
-                relative_velocity: p.velocity[i] + wi.cross(&ci) - p.velocity[j] - wj.cross(&cj),
+                relative_velocity: p.velocity[i] - p.velocity[j] - (li * wi + lj * wj).cross(&normal),
                 relative_spin: wi - wj,
                 r_i: ri,
                 r_j: Some(rj),
@@ -220,8 +221,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             force[i] += f;
             force[j] -= f;
             if T::ACTIVE {
-                torque[i] += ci.cross(&out.tangential);
-                torque[j] -= cj.cross(&out.tangential);
+                let arm = normal.cross(&out.tangential);
+                torque[i] -= li * arm;
+                torque[j] -= lj * arm;
             }
             if R::ACTIVE {
                 torque[i] += out.rolling_torque;
