@@ -4,7 +4,8 @@
 //! (`crate::particles::Particles`). Placement is random sequential addition: a candidate centre
 //! is drawn uniformly where the whole sphere lies inside the region, and rejected if it overlaps
 //! an already placed or existing sphere (looked up in a hash grid) or penetrates a wall
-//! (`WallShape::distance(x).0 < r`). Attempts are bounded and every shortfall is reported.
+//! (`WallShape::distance(x).0 < r`) or a triangle mesh (a triangle closer than r; see
+//! [`Boundaries`]). Attempts are bounded and every shortfall is reported.
 //!
 //! Everything is seeded: sizes and positions come from two `Pcg64` generators derived from the
 //! seed, so the same seed and the same calls give bitwise identical templates.
@@ -12,6 +13,7 @@
 //! [`Particles`]: crate::particles::Particles
 use crate::error::DemError;
 use crate::materials::{MaterialId, MaterialTable};
+use crate::mesh::TriangleMesh;
 use crate::walls::WallShape;
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -710,12 +712,34 @@ impl SphereIndex {
     }
 }
 
+/// What a placed sphere must stay clear of.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Boundaries<'a> {
+    /// Plane and cylinder walls.
+    pub shapes: &'a [WallShape],
+    /// Triangle-mesh walls.
+    pub meshes: &'a [&'a TriangleMesh],
+}
+
+impl Boundaries<'_> {
+    /// Whether a sphere (`center` [m], `radius` [m]) penetrates a wall or a mesh.
+    fn penetrated(&self, center: &Vector3<f64>, radius: f64, scratch: &mut Vec<u32>) -> bool {
+        self.shapes.iter().any(|w| w.distance(center).0 < radius)
+            || self
+                .meshes
+                .iter()
+                .any(|m| m.overlaps_sphere(center, radius, scratch))
+    }
+}
+
 /// Random sequential addition into one region against walls and indexed spheres.
 struct Placer<'a> {
     region: &'a InsertionRegion,
-    walls: &'a [WallShape],
+    walls: Boundaries<'a>,
     index: SphereIndex,
     attempts: usize,
+    /// Candidate triangles of a mesh query.
+    scratch: Vec<u32>,
 }
 
 impl<'a> Placer<'a> {
@@ -723,7 +747,7 @@ impl<'a> Placer<'a> {
     /// `max_radius` [m].
     fn new(
         region: &'a InsertionRegion,
-        walls: &'a [WallShape],
+        walls: Boundaries<'a>,
         positions: &[Vector3<f64>],
         radii: &[f64],
         max_radius: f64,
@@ -746,6 +770,7 @@ impl<'a> Placer<'a> {
             walls,
             index,
             attempts: 0,
+            scratch: Vec::new(),
         }
     }
 
@@ -759,7 +784,7 @@ impl<'a> Placer<'a> {
         for _ in 0..max_attempts {
             self.attempts += 1;
             let x = self.region.sample_center(rng, radius);
-            if self.walls.iter().any(|w| w.distance(&x).0 < radius)
+            if self.walls.penetrated(&x, radius, &mut self.scratch)
                 || self.index.overlaps(&x, radius)
             {
                 continue;
@@ -858,7 +883,7 @@ impl Pack {
         &self,
         existing_positions: &[Vector3<f64>],
         existing_radii: &[f64],
-        walls: &[WallShape],
+        walls: Boundaries,
         materials: &MaterialTable,
     ) -> Result<InsertionReport, DemError> {
         self.distribution.validate(materials)?;
@@ -1077,7 +1102,7 @@ impl Stream {
         t: f64,
         existing_positions: &[Vector3<f64>],
         existing_radii: &[f64],
-        walls: &[WallShape],
+        walls: Boundaries,
     ) -> InsertionReport {
         self.due(t);
         let requested = self.backlog.len();
@@ -1199,7 +1224,15 @@ mod tests {
             max_attempts: 10_000,
         };
         let report = pack(7)
-            .generate(&[big_x], &[big_r], &[floor], &materials)
+            .generate(
+                &[big_x],
+                &[big_r],
+                Boundaries {
+                    shapes: &[floor],
+                    meshes: &[],
+                },
+                &materials,
+            )
             .unwrap();
         assert_eq!((report.inserted, report.requested), (500, 500));
         assert!(report.shortfall_reason.is_none());
@@ -1218,13 +1251,74 @@ mod tests {
         spheres.push((big_x, big_r));
         assert_no_overlaps(&spheres);
         let again = pack(7)
-            .generate(&[big_x], &[big_r], &[floor], &materials)
+            .generate(
+                &[big_x],
+                &[big_r],
+                Boundaries {
+                    shapes: &[floor],
+                    meshes: &[],
+                },
+                &materials,
+            )
             .unwrap();
         assert_eq!(again.particles, report.particles);
         let other = pack(8)
-            .generate(&[big_x], &[big_r], &[floor], &materials)
+            .generate(
+                &[big_x],
+                &[big_r],
+                Boundaries {
+                    shapes: &[floor],
+                    meshes: &[],
+                },
+                &materials,
+            )
             .unwrap();
         assert_ne!(other.particles, report.particles);
+    }
+
+    /// A triangle-mesh wall that cuts the region diagonally (a tilted square of two
+    /// triangles, fine index) is penetrated by no placed sphere, and the pack still reaches its
+    /// count: positions that touch the mesh are retried, not dropped.
+    #[test]
+    fn pack_stays_clear_of_a_mesh_wall() {
+        let (l, r) = (0.1, 0.003);
+        // the plane z = x / 2 + 0.02 over the region's footprint, extended past it
+        let z = |x: f64| 0.5 * x + 0.02;
+        let vertices = vec![
+            Vector3::new(-0.05, -0.05, z(-0.05)),
+            Vector3::new(0.15, -0.05, z(0.15)),
+            Vector3::new(0.15, 0.15, z(0.15)),
+            Vector3::new(-0.05, 0.15, z(-0.05)),
+        ];
+        let mut mesh = TriangleMesh::try_new(vertices, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+        mesh.build_index(r);
+        let pack = Pack {
+            region: cube(l),
+            target: PackTarget::Count(300),
+            distribution: one_size(r),
+            velocity: Vector3::zeros(),
+            seed: 3,
+            max_attempts: 10_000,
+        };
+        let boundaries = Boundaries {
+            shapes: &[],
+            meshes: &[&mesh],
+        };
+        let report = pack.generate(&[], &[], boundaries, &glass()).unwrap();
+        assert_eq!((report.inserted, report.requested), (300, 300));
+        // distance to the plane z − x/2 − 0.02 = 0 (unit normal (−1/2, 0, 1)/√1.25)
+        let mut above = 0;
+        for p in &report.particles {
+            let d = (p.position.z - z(p.position.x)) / 1.25f64.sqrt();
+            assert!(
+                d.abs() >= r - 1e-12,
+                "sphere at {:?} penetrates the mesh",
+                p.position
+            );
+            above += (d > 0.0) as usize;
+        }
+        // both sides of the cut are filled
+        assert!(above > 0 && above < 300, "{above} of 300 above the mesh");
     }
 
     #[test]
@@ -1238,7 +1332,9 @@ mod tests {
             seed: 1,
             max_attempts: 20_000,
         };
-        let report = pack.generate(&[], &[], &[], &glass()).unwrap();
+        let report = pack
+            .generate(&[], &[], Boundaries::default(), &glass())
+            .unwrap();
         let phi = report.solid_volume / region.volume();
         assert!(
             report.shortfall_reason.is_none(),
@@ -1259,7 +1355,9 @@ mod tests {
             seed: 2,
             max_attempts: 5000,
         };
-        let report = pack.generate(&[], &[], &[], &glass()).unwrap();
+        let report = pack
+            .generate(&[], &[], Boundaries::default(), &glass())
+            .unwrap();
         let reason = report
             .shortfall_reason
             .expect("a shortfall must be reported");
@@ -1399,7 +1497,8 @@ mod tests {
             }
             let positions: Vec<_> = all.iter().map(|p| p.position).collect();
             let radii: Vec<_> = all.iter().map(|p| p.radius).collect();
-            let report = stream.insert_step(k as f64 * dt, &positions, &radii, &[]);
+            let report =
+                stream.insert_step(k as f64 * dt, &positions, &radii, Boundaries::default());
             assert!(
                 report.shortfall_reason.is_none(),
                 "{:?}",
@@ -1462,7 +1561,7 @@ mod tests {
         );
         let face = InsertionFace::Triangle { a, b, c };
         let mut s = stream(face, StreamRate::ParticlesPerSecond(300.0), one_size(0.001));
-        let report = s.insert_step(1.0, &[], &[], &[]);
+        let report = s.insert_step(1.0, &[], &[], Boundaries::default());
         assert_eq!(report.inserted, 300);
         let n = face.unit_normal();
         for p in &report.particles {

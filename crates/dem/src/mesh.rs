@@ -716,6 +716,17 @@ impl TriangleMesh {
         }
     }
 
+    /// Whether a sphere (`center` [m], `radius` [m]) penetrates the surface: some triangle
+    /// lies closer than `radius` to the centre. `scratch` holds the candidate triangles.
+    pub fn overlaps_sphere(&self, center: &V3, radius: f64, scratch: &mut Vec<u32>) -> bool {
+        self.candidates(center, radius, scratch);
+        scratch.iter().any(|&k| {
+            let [a, b, c] = self.triangles[k as usize].map(|i| self.vertices[i as usize]);
+            let (q, _, _) = closest_point_on_triangle(center, &a, &b, &c);
+            (q - center).norm() < radius
+        })
+    }
+
     /// Writes into `out` the contacts of a sphere (`center` [m], `radius` [m]) with the surface
     /// whose overlap exceeds `−reach` [m], one per touched feature (module docs). `scratch`
     /// holds the candidate triangles (ascending; the index's candidates less those whose

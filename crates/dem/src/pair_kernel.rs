@@ -194,7 +194,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             let kin = Kinematics {
                 overlap,
                 normal,
-                relative_velocity: p.velocity[i] - p.velocity[j] - (li * wi + lj * wj).cross(&normal),
+                relative_velocity: p.velocity[i]
+                    - p.velocity[j]
+                    - (li * wi + lj * wj).cross(&normal),
                 relative_spin: wi - wj,
                 r_i: ri,
                 r_j: Some(rj),

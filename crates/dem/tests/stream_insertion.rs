@@ -5,7 +5,9 @@
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
-use tephra_dem::insertion::{InsertionFace, SizeDistribution, Stream, StreamRate, StreamSpec};
+use tephra_dem::insertion::{
+    Boundaries, InsertionFace, SizeDistribution, Stream, StreamRate, StreamSpec,
+};
 use tephra_dem::prelude::*;
 use tephra_dem::walls::WallShape;
 
@@ -54,7 +56,15 @@ fn run(seed: u64) -> (usize, Vec<[u64; 3]>, usize) {
         sim.step().unwrap();
         if stream.due(sim.time()) > 0 {
             let p = sim.particles();
-            let report = stream.insert_step(sim.time(), &p.position, &p.radius, &shapes);
+            let report = stream.insert_step(
+                sim.time(),
+                &p.position,
+                &p.radius,
+                Boundaries {
+                    shapes: &shapes,
+                    meshes: &[],
+                },
+            );
             for t in &report.particles {
                 for k in 0..p.len() {
                     let gap = (t.position - p.position[k]).norm() - t.radius - p.radius[k];

@@ -68,8 +68,8 @@
 //! output: {every: 0.01, vtk: true} # simulated seconds between frames and CSV rows; vtk default true
 //! ```
 //! Insertion (physics-free, seeded): a pack or stream places whole spheres in its region
-//! clear of other particles and plane and cylinder walls; a sphere that would touch a mesh
-//! wall is left out. Particles a stream could not place are retried on the next steps; what
+//! clear of other particles and of all walls, meshes included (a position that touches one is
+//! retried). Particles a stream could not place are retried on the next steps; what
 //! is missing at the end is the shortfall: a warning, and `inserted`/`shortfall` per source in
 //! `summary.json` (a pack's shortfall is a warning at load). The largest radius any source
 //! can give sets the DEM's `max_radius`. Each mesh wall writes its windowed, impulse-based

@@ -1,10 +1,10 @@
 //! The run loop: advance a scene to its duration, writing the particle series, the energy and
 //! wall CSVs on the output schedule, and `summary.json` at the end (also on failure).
-use crate::scene::{clear_of_meshes, Scene};
+use crate::scene::Scene;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
-use tephra_dem::insertion::Stream;
+use tephra_dem::insertion::{Boundaries, Stream};
 use tephra_dem::prelude::*;
 use tephra_dem::walls::WallShape;
 use tephra_io::prelude::*;
@@ -405,9 +405,7 @@ fn run_in_pool<F: FnMut(Progress)>(
         .iter()
         .map(|s| Stream::new(s.spec.clone(), &scene.materials))
         .collect::<Result<Vec<_>, _>>()?;
-    // Per stream: particles placed but left out for touching a mesh wall, and the last
-    // shortfall reason.
-    let mut rejected = vec![0usize; streams.len()];
+    // Per stream: the last shortfall reason.
     let mut reasons: Vec<Option<String>> = vec![None; streams.len()];
     let shapes: Vec<WallShape> = sim.walls().walls.iter().map(|w| w.shape).collect();
     let mut inserted_energy = 0.0;
@@ -422,12 +420,17 @@ fn run_in_pool<F: FnMut(Progress)>(
                 continue;
             }
             let p = sim.particles();
-            let report = stream.insert_step(t, &p.position, &p.radius, &shapes);
+            let meshes: Vec<&tephra_dem::mesh::TriangleMesh> =
+                sim.walls().meshes.iter().map(|m| &m.mesh).collect();
+            let boundaries = Boundaries {
+                shapes: &shapes,
+                meshes: &meshes,
+            };
+            let report = stream.insert_step(t, &p.position, &p.radius, boundaries);
             if report.shortfall_reason.is_some() {
                 reasons[k] = report.shortfall_reason;
             }
-            let (kept, dropped) = clear_of_meshes(&sim.walls().meshes, report.particles);
-            rejected[k] += dropped;
+            let kept = report.particles;
             if !kept.is_empty() {
                 let g = scene.config.gravity;
                 inserted_energy += kept
@@ -476,17 +479,14 @@ fn run_in_pool<F: FnMut(Progress)>(
         })
         .collect();
     for (k, (stream, s)) in streams.iter().zip(&scene.streams).enumerate() {
-        let shortfall = stream.backlog() + rejected[k];
-        let inserted = stream.inserted_total() - rejected[k];
+        let shortfall = stream.backlog();
+        let inserted = stream.inserted_total();
         if shortfall > 0 {
             let mut w = format!(
                 "{}: {inserted} of {} due particles inserted, shortfall {shortfall}",
                 s.label,
                 inserted + shortfall
             );
-            if rejected[k] > 0 {
-                w += &format!(" ({} left out for touching a mesh wall)", rejected[k]);
-            }
             if let Some(r) = &reasons[k] {
                 w += &format!("; last: {r}");
             }

@@ -9,10 +9,9 @@ use crate::schema::{
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
 use tephra_dem::insertion::{
-    FractionBasis, InsertionFace, InsertionRegion, Pack, PackTarget, SizeClass, SizeDistribution,
-    StreamRate, StreamSpec,
+    Boundaries, FractionBasis, InsertionFace, InsertionRegion, Pack, PackTarget, SizeClass,
+    SizeDistribution, StreamRate, StreamSpec,
 };
-use tephra_dem::mesh::closest_point_on_triangle;
 use tephra_dem::prelude::*;
 use tephra_dem::walls::{Wall, WallShape};
 
@@ -572,8 +571,13 @@ impl Builder<'_> {
                         seed: pk.seed,
                         max_attempts: pk.max_attempts.unwrap_or(DEFAULT_PACK_ATTEMPTS) as usize,
                     };
+                    let meshes: Vec<&TriangleMesh> = walls.meshes.iter().map(|m| &m.mesh).collect();
+                    let boundaries = Boundaries {
+                        shapes: &shapes,
+                        meshes: &meshes,
+                    };
                     let report = pack
-                        .generate(&particles.position, &particles.radius, &shapes, &table)
+                        .generate(&particles.position, &particles.radius, boundaries, &table)
                         .map_err(|e| {
                             self.error("particles", n, "pack", label.clone(), e.to_string())
                         })?;
@@ -583,19 +587,13 @@ impl Builder<'_> {
                             report.inserted, report.requested
                         ));
                     }
-                    let (kept, dropped) = clear_of_meshes(&walls.meshes, report.particles);
-                    if dropped > 0 {
-                        warnings.push(format!(
-                            "{label}: {dropped} particles would have touched a mesh wall and were left out"
-                        ));
-                    }
-                    for t in &kept {
+                    for t in &report.particles {
                         particles.push(t.position, t.velocity, t.radius, t.material, &table);
                     }
                     packs.push(PackResult {
                         label,
                         requested: report.requested,
-                        inserted: kept.len(),
+                        inserted: report.particles.len(),
                     });
                 }
                 (None, None, None, None, Some(st)) => {
@@ -1293,32 +1291,6 @@ fn bounds(scene: &Scene) -> TimeStep {
         hertz_time,
         max_speed,
     }
-}
-
-/// The templates that keep clear of every mesh wall (no triangle nearer than the radius),
-/// and how many were left out: the insertion generators see plane and cylinder walls only.
-pub(crate) fn clear_of_meshes(
-    meshes: &[MeshWall],
-    templates: Vec<tephra_dem::insertion::Template>,
-) -> (Vec<tephra_dem::insertion::Template>, usize) {
-    let mut candidates = Vec::new();
-    let before = templates.len();
-    let kept: Vec<_> = templates
-        .into_iter()
-        .filter(|t| {
-            meshes.iter().all(|m| {
-                m.mesh.candidates(&t.position, t.radius, &mut candidates);
-                let v = m.mesh.vertices();
-                candidates.iter().all(|&k| {
-                    let [a, b, c] = m.mesh.triangles()[k as usize].map(|i| v[i as usize]);
-                    let (q, _, _) = closest_point_on_triangle(&t.position, &a, &b, &c);
-                    (q - t.position).norm() >= t.radius
-                })
-            })
-        })
-        .collect();
-    let dropped = before - kept.len();
-    (kept, dropped)
 }
 
 /// The smallest radius of each material a distribution can give \[m\].
