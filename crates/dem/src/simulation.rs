@@ -281,9 +281,32 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
 /// The pair-history slice of every slab.
 type SlabHistories<'a, H> = Vec<&'a mut [H]>;
 
-/// One wall contact's result: force and torque on the particle [N, N m], normal force [N],
-/// energies, work done by the wall [J].
-type WallContactOut = (V3, V3, f64, ContactEnergy, f64);
+/// One plane or cylinder wall contact's result.
+#[derive(Debug, Clone, Copy)]
+struct WallContactOut {
+    /// Force and torque on the particle [N, N m].
+    force: V3,
+    torque: V3,
+    /// Normal force [N].
+    normal_force: f64,
+    /// Energies of this evaluation.
+    energy: ContactEnergy,
+    /// Work done by the moving wall [J].
+    work: f64,
+    /// Overlap [m], and whether it exceeds the blow-up limit.
+    overlap: f64,
+    too_deep: bool,
+}
+
+/// What the wall contacts of one particle range gave: per wall the force on the wall and the
+/// normal force [N, N]; energies, wall work [J], the first blow-up.
+#[derive(Debug, Clone, Default)]
+struct WallPartial {
+    per_wall: Vec<(V3, f64)>,
+    energy: ContactEnergy,
+    work: f64,
+    blowup: Option<Blowup>,
+}
 
 /// Most contacts one particle can have with one mesh in a step (a sphere in a corner of three
 /// faces has three).
@@ -645,17 +668,17 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         update: Option<Update>,
     ) -> Result<(f64, f64), DemError> {
         let (energy, blowup) = self.first_colour_and_walls(dt_history);
-        let (mut wall_energy, mut wall_blowup) = self.apply_wall_contacts(dt_history);
         let (mesh_energy, mesh_blowup) = self.mesh_forces(dt_history);
-        wall_energy += mesh_energy;
-        wall_blowup = wall_blowup.or(mesh_blowup);
-        if let Some(b) = blowup.or(wall_blowup) {
+        if let Some(b) = blowup.or(mesh_blowup) {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
         }
-        let (second, second_blowup, bad, v2, d) = self.second_colour(dt_history, update);
+        let (second, second_blowup, walls, bad, v2, d) = self.second_colour(dt_history, update);
+        let (wall_energy, wall_blowup) = self.commit_walls(&walls, dt_history);
+        let second_blowup = second_blowup.or(wall_blowup);
         let energy = {
             let mut e = energy;
             e += second;
+            e += mesh_energy;
             e += wall_energy;
             e
         };
@@ -796,15 +819,24 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         sum_results(&results)
     }
 
-    /// The pairs of the odd slabs, each slab task then (with an `update`) integrating the
-    /// particles whose forces it completed: odd slab k finishes slabs k and k + 1 (slab 0 has
-    /// its own task). Returns energies, the first blow-up, the first non-finite particle, the
-    /// largest squared speed [m²/s²] and displacement [m].
+    /// The pairs of the odd slabs, each slab task then applying the wall contacts of the
+    /// particles whose forces it completed (odd slab k finishes slabs k and k + 1; slab 0 has
+    /// its own task) and, with an `update`, integrating them. Returns energies, the first
+    /// blow-up, the wall partials of every task, the first non-finite particle, the largest
+    /// squared speed [m²/s²] and displacement [m].
+    #[allow(clippy::type_complexity)]
     fn second_colour(
         &mut self,
         dt_history: f64,
         update: Option<Update>,
-    ) -> (ContactEnergy, Option<Blowup>, Option<usize>, f64, f64) {
+    ) -> (
+        ContactEnergy,
+        Option<Blowup>,
+        Vec<WallPartial>,
+        Option<usize>,
+        f64,
+        f64,
+    ) {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
@@ -814,6 +846,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             list,
             acc_force,
             acc_torque,
+            wall_candidates,
+            wall_scratch,
             ..
         } = self;
         let (slab, hist_slabs) =
@@ -827,6 +861,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             dt_history,
             reach,
         };
+        let (wall_candidates, wall_scratch) = (&*wall_candidates, &*wall_scratch);
         let ns = slab.len() - 1;
         // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
         let mut cuts: Vec<usize> = vec![0];
@@ -847,64 +882,46 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 };
                 let (view, f, t) = range.view_and_accumulators();
                 let (energy, blowup) = kernel.slab(&view, rows, hist, f, t);
+                let walls = apply_wall_range(
+                    cuts[m]..cuts[m + 1],
+                    wall_candidates,
+                    wall_scratch,
+                    range.acc_force,
+                    range.acc_torque,
+                );
                 let (bad, v2, d) = match &update {
                     Some(u) => range.integrate(u),
                     None => (None, 0.0, 0.0),
                 };
-                ((energy, blowup), (bad, v2, d))
+                ((energy, blowup), walls, (bad, v2, d))
             })
             .collect();
         let (energy, blowup) = sum_results(&results.iter().map(|r| r.0).collect::<Vec<_>>());
         let (bad, v2, d) = results
             .iter()
-            .map(|r| r.1)
+            .map(|r| r.2)
             .fold((None, 0.0f64, 0.0f64), |a, b| {
                 (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2))
             });
-        (energy, blowup, bad, v2, d)
+        let walls = results.into_iter().map(|r| r.1).collect();
+        (energy, blowup, walls, bad, v2, d)
     }
 
-    /// Applies the plane and cylinder wall contacts found by [`wall_contacts`] to the
-    /// particles and the wall ledgers, in wall order.
-    fn apply_wall_contacts(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+    /// Books the wall forces of this evaluation, summed over the ranges in order, into the
+    /// wall ledgers (impulses with the trapezoidal weights of the integrator).
+    fn commit_walls(
+        &mut self,
+        partials: &[WallPartial],
+        dt_history: f64,
+    ) -> (ContactEnergy, Option<Blowup>) {
         let h = 0.5 * self.dt;
-        let reach = self.reach;
-        let EngineImpl {
-            particles: p,
-            walls,
-            wall_candidates,
-            wall_scratch,
-            acc_force,
-            acc_torque,
-            wall_work,
-            ..
-        } = self;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
-        for (w, wall) in walls.walls.iter_mut().enumerate() {
-            let shape = wall.shape;
-            let cand = &wall_candidates[w];
-            let scratch = &wall_scratch[w];
-            let mut wall_force = V3::zeros();
-            let mut wall_normal = 0.0;
-            for (k, out) in scratch.iter().enumerate() {
-                if let Some((f, t, fn_, e, work)) = out {
-                    let i = cand.particle[k] as usize;
-                    acc_force[i] += f;
-                    acc_torque[i] += t;
-                    wall_force -= f;
-                    wall_normal += fn_;
-                    energy += *e;
-                    *wall_work += work;
-                    let overlap = p.radius[i] - shape.distance(&p.position[i]).0;
-                    if overlap + reach > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
-                        blowup = Some(Blowup {
-                            i,
-                            j: None,
-                            overlap,
-                        });
-                    }
-                }
+        for (w, wall) in self.walls.walls.iter_mut().enumerate() {
+            let (mut wall_force, mut wall_normal) = (V3::zeros(), 0.0);
+            for part in partials {
+                wall_force += part.per_wall[w].0;
+                wall_normal += part.per_wall[w].1;
             }
             if dt_history > 0.0 {
                 wall.impulse += h * (wall.force + wall_force);
@@ -912,6 +929,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             }
             wall.force = wall_force;
             wall.normal_force = wall_normal;
+        }
+        for part in partials {
+            energy += part.energy;
+            self.wall_work += part.work;
+            blowup = blowup.or(part.blowup);
         }
         (energy, blowup)
     }
@@ -1086,18 +1108,60 @@ fn wall_contacts<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rollin
                 if let Some(c) = law.resolve(c, &kin, &roots, hist, dt, dt_history) {
                     let force = c.normal * n + c.tangential;
                     let torque = ci.cross(&c.tangential) + c.rolling_torque;
-                    *out = Some((
+                    *out = Some(WallContactOut {
                         force,
                         torque,
-                        c.normal,
-                        c.energy,
+                        normal_force: c.normal,
+                        energy: c.energy,
                         // power of the moving surface: force and rolling torque
-                        (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity()))
+                        work: (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity()))
                             * dt_history,
-                    ));
+                        overlap,
+                        too_deep: overlap + reach > OVERLAP_LIMIT * r,
+                    });
                 }
             }
         });
+}
+
+/// Applies the wall contacts (found by [`wall_contacts`]) of the particles `range` to their
+/// accumulators `acc_force`, `acc_torque` (which start at `range.start`).
+fn apply_wall_range<H>(
+    range: std::ops::Range<usize>,
+    wall_candidates: &[WallCandidates<H>],
+    wall_scratch: &[Vec<Option<WallContactOut>>],
+    acc_force: &mut [V3],
+    acc_torque: &mut [V3],
+) -> WallPartial {
+    let mut part = WallPartial::default();
+    for (cand, scratch) in wall_candidates.iter().zip(wall_scratch) {
+        // candidates are ascending: those of the range are contiguous
+        let lo = cand
+            .particle
+            .partition_point(|&i| (i as usize) < range.start);
+        let hi = cand.particle.partition_point(|&i| (i as usize) < range.end);
+        let (mut wall_force, mut wall_normal) = (V3::zeros(), 0.0);
+        for (&i, out) in cand.particle[lo..hi].iter().zip(&scratch[lo..hi]) {
+            if let Some(c) = out {
+                let k = i as usize - range.start;
+                acc_force[k] += c.force;
+                acc_torque[k] += c.torque;
+                wall_force -= c.force;
+                wall_normal += c.normal_force;
+                part.energy += c.energy;
+                part.work += c.work;
+                if c.too_deep && part.blowup.is_none() {
+                    part.blowup = Some(Blowup {
+                        i: i as usize,
+                        j: None,
+                        overlap: c.overlap,
+                    });
+                }
+            }
+        }
+        part.per_wall.push((wall_force, wall_normal));
+    }
+    part
 }
 
 /// Sums the energies of slab results and keeps the first blow-up.
