@@ -1205,11 +1205,15 @@ mod tests {
     #[test]
     fn pack_of_500_in_a_box_is_free_of_overlaps_inside_and_reproducible() {
         let materials = glass();
-        let floor = WallShape::Plane(PlaneWall {
+        let floor = [WallShape::Plane(PlaneWall {
             point: Vector3::new(0.0, 0.0, 0.02),
             normal: Vector3::z(),
             velocity: Vector3::zeros(),
-        });
+        })];
+        let walls = Boundaries {
+            shapes: &floor,
+            meshes: &[],
+        };
         let (big_x, big_r) = (Vector3::new(0.05, 0.05, 0.06), 0.02);
         let pack = |seed| Pack {
             region: cube(0.1),
@@ -1224,15 +1228,7 @@ mod tests {
             max_attempts: 10_000,
         };
         let report = pack(7)
-            .generate(
-                &[big_x],
-                &[big_r],
-                Boundaries {
-                    shapes: &[floor],
-                    meshes: &[],
-                },
-                &materials,
-            )
+            .generate(&[big_x], &[big_r], walls, &materials)
             .unwrap();
         assert_eq!((report.inserted, report.requested), (500, 500));
         assert!(report.shortfall_reason.is_none());
@@ -1251,27 +1247,11 @@ mod tests {
         spheres.push((big_x, big_r));
         assert_no_overlaps(&spheres);
         let again = pack(7)
-            .generate(
-                &[big_x],
-                &[big_r],
-                Boundaries {
-                    shapes: &[floor],
-                    meshes: &[],
-                },
-                &materials,
-            )
+            .generate(&[big_x], &[big_r], walls, &materials)
             .unwrap();
         assert_eq!(again.particles, report.particles);
         let other = pack(8)
-            .generate(
-                &[big_x],
-                &[big_r],
-                Boundaries {
-                    shapes: &[floor],
-                    meshes: &[],
-                },
-                &materials,
-            )
+            .generate(&[big_x], &[big_r], walls, &materials)
             .unwrap();
         assert_ne!(other.particles, report.particles);
     }

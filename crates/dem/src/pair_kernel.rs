@@ -45,6 +45,16 @@ struct Batch<Roots> {
     roots: [Roots; BATCH],
 }
 
+/// What one slab writes: its pair histories, the forces and torques of its particles and the
+/// next slab's, its energies [J] and its first blow-up.
+struct SlabOutput<'a, H> {
+    history: &'a mut [H],
+    force: &'a mut [V3],
+    torque: &'a mut [V3],
+    energy: ContactEnergy,
+    blowup: Option<Blowup>,
+}
+
 /// Everything a slab needs that is shared by all slabs of a step.
 pub(crate) struct PairContext<'a, N, T, C, R> {
     /// The contact law.
@@ -98,8 +108,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             m_eff: [0.0; BATCH],
             roots: [N::Roots::default(); BATCH],
         };
-        let mut energy = ContactEnergy::default();
-        let mut blowup = None;
+        let mut out = SlabOutput {
+            history,
+            force,
+            torque,
+            energy: ContactEnergy::default(),
+            blowup: None,
+        };
         for gi in rows {
             let i = gi - off;
             let (xi, ri, imi, mi) = (
@@ -116,7 +131,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 let rj = p.radius[j];
                 let cut = ri + rj + reach;
                 // within reach, or a history to forget; `|` keeps it free of branches
-                let keep = (dist2 < cut * cut) | !history[slot].is_empty();
+                let keep = (dist2 < cut * cut) | !out.history[slot].is_empty();
                 let l = batch.len;
                 batch.i[l] = i as u32;
                 batch.j[l] = j as u32;
@@ -129,42 +144,21 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 batch.youngs_eff[l] = self.pairs.get(mi, p.material[j].0).youngs_eff;
                 batch.len += keep as usize;
                 if batch.len == BATCH {
-                    self.flush(
-                        &mut batch,
-                        p,
-                        history,
-                        force,
-                        torque,
-                        &mut energy,
-                        &mut blowup,
-                    );
+                    self.flush(&mut batch, p, &mut out);
                 }
             }
         }
-        self.flush(
-            &mut batch,
-            p,
-            history,
-            force,
-            torque,
-            &mut energy,
-            &mut blowup,
-        );
-        (energy, blowup)
+        self.flush(&mut batch, p, &mut out);
+        (out.energy, out.blowup)
     }
 
     /// Stages 2 and 3 on the gathered pairs; empties the batch.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn flush(
         &self,
         b: &mut Batch<N::Roots>,
         p: &ParticleView,
-        history: &mut [LawHistory<T, R>],
-        force: &mut [V3],
-        torque: &mut [V3],
-        energy: &mut ContactEnergy,
-        blowup: &mut Option<Blowup>,
+        sink: &mut SlabOutput<'_, LawHistory<T, R>>,
     ) {
         let n = b.len;
         // all lanes, so that the loop has a fixed length and vectorises (lanes past `n` hold
@@ -212,7 +206,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 },
             };
             let c = self.pairs.get(p.material[i].0, p.material[j].0);
-            let h = &mut history[b.slot[l] as usize];
+            let h = &mut sink.history[b.slot[l] as usize];
             let Some(out) = self
                 .law
                 .resolve(c, &kin, &b.roots[l], h, self.dt, self.dt_history)
@@ -220,20 +214,20 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 continue;
             };
             let f = out.normal * normal + out.tangential;
-            force[i] += f;
-            force[j] -= f;
+            sink.force[i] += f;
+            sink.force[j] -= f;
             if T::ACTIVE {
                 let arm = normal.cross(&out.tangential);
-                torque[i] -= li * arm;
-                torque[j] -= lj * arm;
+                sink.torque[i] -= li * arm;
+                sink.torque[j] -= lj * arm;
             }
             if R::ACTIVE {
-                torque[i] += out.rolling_torque;
-                torque[j] -= out.rolling_torque;
+                sink.torque[i] += out.rolling_torque;
+                sink.torque[j] -= out.rolling_torque;
             }
-            *energy += out.energy;
-            if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && blowup.is_none() {
-                *blowup = Some(Blowup {
+            sink.energy += out.energy;
+            if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && sink.blowup.is_none() {
+                sink.blowup = Some(Blowup {
                     i: p.offset + i,
                     j: Some(p.offset + j),
                     overlap,

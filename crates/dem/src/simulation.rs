@@ -737,15 +737,40 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .max_by(|x, y| x.1.total_cmp(&y.1))
     }
 
-    /// Slab starts as `usize`, and the pair-history slice of every slab.
-    fn slab_histories<'a>(
-        slab_start: &[u32],
-        row_start: &[u32],
-        history: &'a mut [LawHistory<T, R>],
-    ) -> (Vec<usize>, SlabHistories<'a, LawHistory<T, R>>) {
+    /// The pair kernel of this evaluation, the slab starts, the pair-history slice of every
+    /// slab and the build positions.
+    #[allow(clippy::type_complexity)]
+    fn pair_context<'a>(
+        law: &'a ContactLaw<N, T, C, R>,
+        pairs: &'a PairTable,
+        list: &'a mut NeighborList<LawHistory<T, R>>,
+        (dt, dt_history, reach): (f64, f64, f64),
+    ) -> (
+        PairContext<'a, N, T, C, R>,
+        Vec<usize>,
+        SlabHistories<'a, LawHistory<T, R>>,
+        &'a [[f32; 3]],
+    ) {
+        let NeighborList {
+            slab_start,
+            row_start,
+            partner,
+            history,
+            build_position,
+            ..
+        } = list;
         let slab: Vec<usize> = slab_start.iter().map(|&s| s as usize).collect();
         let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s] as usize).collect();
-        (slab, split_mut(history, &hist_cuts))
+        let kernel = PairContext {
+            law,
+            pairs,
+            row_start,
+            partner,
+            dt,
+            dt_history,
+            reach,
+        };
+        (kernel, slab, split_mut(history, &hist_cuts), build_position)
     }
 
     /// The pairs of the even slabs into the accumulators (slab k writes particles of slabs
@@ -767,17 +792,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_scratch,
             ..
         } = self;
-        let (slab, hist_slabs) =
-            Self::slab_histories(&list.slab_start, &list.row_start, &mut list.history);
-        let kernel = PairContext {
-            law,
-            pairs,
-            row_start: &list.row_start,
-            partner: &list.partner,
-            dt,
-            dt_history,
-            reach,
-        };
+        let (kernel, slab, hist_slabs, _) =
+            Self::pair_context(law, pairs, list, (dt, dt_history, reach));
         let ns = slab.len() - 1;
         let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
         cuts.push(slab[ns]);
@@ -850,24 +866,15 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_scratch,
             ..
         } = self;
-        let (slab, hist_slabs) =
-            Self::slab_histories(&list.slab_start, &list.row_start, &mut list.history);
-        let kernel = PairContext {
-            law,
-            pairs,
-            row_start: &list.row_start,
-            partner: &list.partner,
-            dt,
-            dt_history,
-            reach,
-        };
+        let (kernel, slab, hist_slabs, build_position) =
+            Self::pair_context(law, pairs, list, (dt, dt_history, reach));
         let (wall_candidates, wall_scratch) = (&*wall_candidates, &*wall_scratch);
         let ns = slab.len() - 1;
         // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
         let mut cuts: Vec<usize> = vec![0];
         cuts.extend((1..ns).step_by(2).map(|k| slab[k]));
         cuts.push(slab[ns]);
-        let ranges = ParticleRange::split(p, &list.build_position, acc_force, acc_torque, &cuts);
+        let ranges = ParticleRange::split(p, build_position, acc_force, acc_torque, &cuts);
         let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
         hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
         let results: Vec<_> = ranges
