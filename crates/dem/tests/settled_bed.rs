@@ -70,7 +70,9 @@ fn floor_carries_the_weight_and_impulses_balance_momentum() {
     sim.run_steps(30_000).unwrap(); // 0.51 s: falls 2 mm and settles
     let floor0 = sim.walls().walls[0].normal_impulse;
     let t0 = sim.time();
-    sim.run_steps(6_000).unwrap();
+    // a long window: undamped rolling modes of surface spheres (no rolling resistance)
+    // keep some kinetic energy, whose momentum the window averages out
+    sim.run_steps(12_000).unwrap();
     let window = sim.time() - t0;
     let floor_force = (sim.walls().walls[0].normal_impulse - floor0) / window;
     let ke = sim.energy().kinetic_translational;

@@ -14,7 +14,8 @@
 //! contact: {normal: hertz, tangential: history, no_attraction: false, cohesion: none,
 //!           rolling: none}
 //!                                  # normal: hertz | hooke (needs characteristic_velocity: <m/s>)
-//!                                  # tangential: history | none; cohesion: none | sjkr (§4);
+//!                                  # tangential: history | none; tangential_damping:
+//!                                  # true | false (LIGGGHTS' option); cohesion: none | sjkr (§4);
 //!                                  # rolling: none | cdt | epsd (§5; epsd takes
 //!                                  # rolling_damping: η_r, default 0.3); all keys optional
 //! neighbor: {skin: 0.0008}         # [m], optional; default 0.4 r_max

@@ -781,6 +781,7 @@ impl Builder<'_> {
                 TangentialDto::None => TangentialChoice::None,
             },
             no_attraction: dto.contact.no_attraction,
+            no_tangential_damping: !dto.contact.tangential_damping.unwrap_or(true),
             cohesion: match dto.contact.cohesion {
                 CohesionDto::None => CohesionChoice::None,
                 CohesionDto::Sjkr => CohesionChoice::Sjkr,

@@ -160,6 +160,9 @@ pub struct ContactDto {
     /// Clamp F_n ≥ 0, default false.
     #[serde(default)]
     pub no_attraction: bool,
+    /// Viscous damping of the tangential spring, default true (LIGGGHTS
+    /// `tangential_damping`).
+    pub tangential_damping: Option<bool>,
     /// Hooke's characteristic impact speed \[m/s\].
     pub characteristic_velocity: Option<Positive>,
     /// Cohesion model, default `none`.

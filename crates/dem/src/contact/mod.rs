@@ -89,6 +89,10 @@ pub struct ContactChoice {
     /// Clamp the normal force to F_n ≥ 0 (no attraction, LIGGGHTS `limitForce on`); the
     /// damping is then recalibrated so that the input restitution is still returned.
     pub no_attraction: bool,
+    /// No viscous damping of the tangential spring (LIGGGHTS `tangential_damping off`):
+    /// friction then dissipates by Coulomb slip only. The explicit tangential damping limits
+    /// the step in dense beds, where it acts on the collective rotation of the spheres.
+    pub no_tangential_damping: bool,
 }
 
 /// Per material-pair coefficients, precomputed once.
@@ -134,7 +138,11 @@ impl PairCoefficients {
             shear_eff: 1.0 / shear_compliance,
             shear_ratio_root: (4.0 * normal_compliance / shear_compliance).sqrt(),
             damping_ratio_normal: zeta_n,
-            damping_ratio_tangential: zeta,
+            damping_ratio_tangential: if choice.no_tangential_damping {
+                0.0
+            } else {
+                zeta
+            },
             friction: p.friction,
             rolling_friction: p.rolling_friction,
             rolling_damping: match choice.rolling {

@@ -22,12 +22,16 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
     const ACTIVE: bool;
 
     /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
-    /// at the contact, unit normal `n`, stiffness k_t [N/m], damping γ_t [kg/s], Coulomb limit
-    /// `limit` = μ |F_n| [N] and step `dt` [s] (zero: evaluate without advancing the spring).
+    /// at the contact (end of step, for the damper), mid-step tangential velocity `v_spring`
+    /// [m/s] (the displacement rate the spring integrates), unit normal `n`, stiffness k_t
+    /// [N/m], damping γ_t [kg/s], Coulomb limit `limit` = μ |F_n| [N] and step `dt` [s] (zero:
+    /// evaluate without advancing the spring).
+    #[allow(clippy::too_many_arguments)]
     fn response(
         &self,
         history: &mut Self::History,
         v_t: Vector3<f64>,
+        v_spring: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
         gamma_t: f64,
@@ -56,6 +60,7 @@ impl TangentialModel for Frictionless {
     fn response(
         &self,
         _: &mut (),
+        _: Vector3<f64>,
         _: Vector3<f64>,
         _: Vector3<f64>,
         _: f64,
@@ -89,6 +94,7 @@ impl TangentialModel for MindlinHistory {
         &self,
         history: &mut [f64; 4],
         v_t: Vector3<f64>,
+        v_spring: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
         gamma_t: f64,
@@ -101,7 +107,9 @@ impl TangentialModel for MindlinHistory {
         // work, which the ledger books with the friction
         let stored_before = self.stored_energy(history);
         xi -= n * xi.dot(&n);
-        xi += v_t * dt;
+        let spring_before = history[3] * xi;
+        let step = v_spring * dt;
+        xi += step;
         let mut force = -k_t * xi - gamma_t * v_t;
         let magnitude2 = force.norm_squared();
         if magnitude2 > limit * limit {
@@ -113,9 +121,15 @@ impl TangentialModel for MindlinHistory {
             };
         }
         let elastic_energy = 0.5 * k_t * xi.norm_squared();
-        // work taken from the relative motion minus what the spring stored: damping, slip and
-        // Mindlin's stiffness change
-        let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
+        // work the relative motion does on the contact over the step: on the spring, the
+        // trapezoid of its (Coulomb-limited) force over the displacement, exact for a linear
+        // spring, so that an elastic stick dissipates nothing; on the damper, its power at the
+        // end of the step, where its force acts, over the step (the integrator pairs each
+        // force with the motion around its own time)
+        let work_in = 0.5 * (spring_before + k_t * xi).dot(&step) + gamma_t * v_t.dot(&v_t) * dt;
+        // work taken from the relative motion minus what the spring stored: damping, slip,
+        // the projection onto the new tangent plane and Mindlin's stiffness change
+        let dissipated = work_in - (elastic_energy - stored_before);
         *history = [xi.x, xi.y, xi.z, k_t];
         TangentialResponse {
             force,
