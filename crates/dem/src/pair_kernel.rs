@@ -43,6 +43,8 @@ struct Batch<Roots> {
     r_eff: [f64; BATCH],
     m_eff: [f64; BATCH],
     roots: [Roots; BATCH],
+    /// Stage 3a: the kinematics.
+    kinematics: [Kinematics; BATCH],
 }
 
 /// What one slab writes: its pair histories, the forces and torques of its particles and the
@@ -107,6 +109,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             r_eff: [0.0; BATCH],
             m_eff: [0.0; BATCH],
             roots: [N::Roots::default(); BATCH],
+            kinematics: [Kinematics::default(); BATCH],
         };
         let mut out = SlabOutput {
             history,
@@ -176,6 +179,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                     .normal
                     .roots(b.youngs_eff[l], b.overlap[l], b.r_eff[l], b.m_eff[l]);
         }
+        // stage 3a: the kinematics of every pair (a loop of its own keeps the registers of
+        // the law free)
         for l in 0..n {
             let (i, j) = (b.i[l] as usize, b.j[l] as usize);
             let (ri, rj) = (p.radius[i], p.radius[j]);
@@ -185,7 +190,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             // velocity and both torques need one cross product each
             let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
             let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
-            let kin = Kinematics {
+            b.kinematics[l] = Kinematics {
                 overlap,
                 normal,
                 relative_velocity: p.velocity[i]
@@ -214,11 +219,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                     0.0
                 },
             };
+        }
+        // stage 3b: the law and the scatter, in list order
+        for l in 0..n {
+            let (i, j) = (b.i[l] as usize, b.j[l] as usize);
+            let kin = &b.kinematics[l];
+            let (ri, rj, overlap, normal) = (kin.r_i, p.radius[j], kin.overlap, kin.normal);
+            let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
             let c = self.pairs.get(p.material[i].0, p.material[j].0);
             let h = &mut sink.history[b.slot[l] as usize];
             let Some(out) = self
                 .law
-                .resolve(c, &kin, &b.roots[l], h, self.dt, self.dt_history)
+                .resolve(c, kin, &b.roots[l], h, self.dt, self.dt_history)
             else {
                 continue;
             };

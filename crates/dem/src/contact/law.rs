@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 type V3 = Vector3<f64>;
 
 /// The contact kinematics handed to the sub-models.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Kinematics {
     /// Overlap δ [m] (negative: gap).
     pub overlap: f64,
