@@ -8,16 +8,6 @@ use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
 
-/// The mid-step velocity and spin [m/s, rad/s] of a particle whose end-of-step predictions
-/// are `v`, `w`, under force `f` [N] and torque `t` [N m] of the step's start (inverse mass
-/// `im` [1/kg], radius `r` [m], step `dt` [s]): v − Δt/2 a, the rate at which the drift
-/// moved it.
-#[inline(always)]
-pub(crate) fn mid_step(v: V3, w: V3, f: V3, t: V3, im: f64, r: f64, dt: f64) -> (V3, V3) {
-    let h = 0.5 * dt;
-    (v - (h * im) * f, w - (h * 2.5 * im / (r * r)) * t)
-}
-
 /// Read access to the particles `offset..offset + len` (indexed by `index − offset`).
 #[derive(Clone, Copy)]
 pub(crate) struct ParticleView<'a> {
@@ -29,9 +19,6 @@ pub(crate) struct ParticleView<'a> {
     pub velocity: &'a [V3],
     /// Angular velocities [rad/s].
     pub angular_velocity: &'a [V3],
-    /// Forces and torques of the step's start [N, N m].
-    pub force: &'a [V3],
-    pub torque: &'a [V3],
     /// Radii [m].
     pub radius: &'a [f64],
     /// Inverse masses [1/kg].
@@ -48,8 +35,6 @@ impl<'a> ParticleView<'a> {
             position: &p.position[range.clone()],
             velocity: &p.velocity[range.clone()],
             angular_velocity: &p.angular_velocity[range.clone()],
-            force: &p.force[range.clone()],
-            torque: &p.torque[range.clone()],
             radius: &p.radius[range.clone()],
             inverse_mass: &p.inverse_mass[range.clone()],
             material: &p.material[range],
@@ -142,8 +127,6 @@ impl<'a> ParticleRange<'a> {
                 position: self.position,
                 velocity: self.velocity,
                 angular_velocity: self.angular_velocity,
-                force: self.force,
-                torque: self.torque,
                 radius: self.radius,
                 inverse_mass: self.inverse_mass,
                 material: self.material,

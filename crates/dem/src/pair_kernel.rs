@@ -12,7 +12,7 @@ use crate::contact::{
     CohesionModel, ContactEnergy, ContactHistory, ContactLaw, Kinematics, LawHistory, NormalModel,
     PairTable, RollingModel, TangentialModel,
 };
-use crate::integrator::{mid_step, ParticleView};
+use crate::integrator::ParticleView;
 use crate::simulation::{Blowup, OVERLAP_LIMIT};
 use nalgebra::Vector3;
 
@@ -196,15 +196,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 relative_velocity: p.velocity[i]
                     - p.velocity[j]
                     - (li * wi + lj * wj).cross(&normal),
-                spring_velocity: if T::ACTIVE {
-                    let (imi, imj) = (p.inverse_mass[i], p.inverse_mass[j]);
-                    let (f, t, dt) = (p.force, p.torque, self.dt);
-                    let (vi, wi) = mid_step(p.velocity[i], wi, f[i], t[i], imi, ri, dt);
-                    let (vj, wj) = mid_step(p.velocity[j], wj, f[j], t[j], imj, rj, dt);
-                    vi - vj - (li * wi + lj * wj).cross(&normal)
-                } else {
-                    V3::zeros()
-                },
                 relative_spin: wi - wj,
                 r_i: ri,
                 r_j: Some(rj),

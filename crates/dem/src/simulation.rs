@@ -14,7 +14,7 @@ use crate::contact::{
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::insertion::Template;
-use crate::integrator::{mid_step, split_mut, ParticleRange, ParticleView, Update};
+use crate::integrator::{split_mut, ParticleRange, ParticleView, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -1005,7 +1005,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 normal: n,
                                 relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci)
                                     - vw,
-                                spring_velocity: wall_spring_velocity(p, i, &ci, &vw, dt),
                                 relative_spin: p.angular_velocity[i] - wall_spin,
                                 r_i: r,
                                 r_j: None,
@@ -1104,7 +1103,6 @@ fn wall_contacts<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rollin
                     overlap,
                     normal: n,
                     relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
-                    spring_velocity: wall_spring_velocity(p, i, &ci, &vw, dt),
                     relative_spin: p.angular_velocity[i] - shape.angular_velocity(),
                     r_i: r,
                     r_j: None,
@@ -1171,22 +1169,6 @@ fn apply_wall_range<H>(
         part.per_wall.push((wall_force, wall_normal));
     }
     part
-}
-
-/// Mid-step velocity [m/s] of particle `i`'s contact point `ci` (from its centre [m])
-/// relative to a wall point moving at `vw` [m/s], over a step `dt` [s].
-#[inline(always)]
-fn wall_spring_velocity(p: &Particles, i: usize, ci: &V3, vw: &V3, dt: f64) -> V3 {
-    let (v, w) = mid_step(
-        p.velocity[i],
-        p.angular_velocity[i],
-        p.force[i],
-        p.torque[i],
-        p.inverse_mass[i],
-        p.radius[i],
-        dt,
-    );
-    v + w.cross(ci) - vw
 }
 
 /// Sums the energies of slab results and keeps the first blow-up.

@@ -18,10 +18,6 @@ pub struct Kinematics {
     pub normal: V3,
     /// Relative velocity of i with respect to j (or the wall) at the contact point [m/s].
     pub relative_velocity: V3,
-    /// Relative velocity at the contact at mid-step, the relative displacement of the
-    /// contact points over the step divided by Δt, which the tangential spring integrates
-    /// (`relative_velocity` is the end-of-step prediction, which the dampers use) [m/s].
-    pub spring_velocity: V3,
     /// Relative spin ω_i − ω_j [rad/s].
     pub relative_spin: V3,
     /// Radius of i [m].
@@ -122,11 +118,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         }
         if T::ACTIVE {
             let v_t = k.relative_velocity - k.normal * vn;
-            let s = k.spring_velocity;
             let t = self.tangential.response(
                 &mut history.0,
                 v_t,
-                s - k.normal * s.dot(&k.normal),
                 k.normal,
                 r.tangential_stiffness,
                 r.tangential_damping,

@@ -22,16 +22,13 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
     const ACTIVE: bool;
 
     /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
-    /// at the contact (end of step, for the damper), mid-step tangential velocity `v_spring`
-    /// [m/s] (the displacement rate the spring integrates), unit normal `n`, stiffness k_t
+    /// at the contact (predicted for the end of the step), unit normal `n`, stiffness k_t
     /// [N/m], damping γ_t [kg/s], Coulomb limit `limit` = μ |F_n| [N] and step `dt` [s] (zero:
     /// evaluate without advancing the spring).
-    #[allow(clippy::too_many_arguments)]
     fn response(
         &self,
         history: &mut Self::History,
         v_t: Vector3<f64>,
-        v_spring: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
         gamma_t: f64,
@@ -62,7 +59,6 @@ impl TangentialModel for Frictionless {
         _: &mut (),
         _: Vector3<f64>,
         _: Vector3<f64>,
-        _: Vector3<f64>,
         _: f64,
         _: f64,
         _: f64,
@@ -75,18 +71,24 @@ impl TangentialModel for Frictionless {
 /// Mindlin spring ξ, the integral of the tangential relative velocity over the contact's
 /// lifetime, kept in the current tangent plane: F_t = −k_t ξ − γ_t v_t, limited to μ|F_n| by
 /// rescaling ξ.
+///
+/// The spring integrates the end-of-step velocities v_t (those the damper uses) with the
+/// trapezoidal rule, ξ_{n+1} = ξ_n + Δt/2 (v_n + v_{n+1}), which is second order; a
+/// rectangle rule, ξ += v_{n+1} Δt, damps the spring numerically by ζ = ωΔt/4
+/// (`tests/tangential_oscillation.rs`). The history stores ξ_n + Δt/2 v_n, so that v_n need
+/// not be kept.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MindlinHistory;
 
 impl TangentialModel for MindlinHistory {
-    /// ξ [m] and the stiffness k_t [N/m] it was stored with (so that the ledger knows the
-    /// energy it holds exactly, however the overlap changed since).
+    /// ξ + Δt/2 v_t [m] after the last step, and the elastic energy ½ k_t |ξ|² [J] it held
+    /// (so that the ledger knows it exactly, however the overlap changed since).
     type History = [f64; 4];
     const ACTIVE: bool = true;
 
     #[inline(always)]
     fn stored_energy(&self, h: &[f64; 4]) -> f64 {
-        0.5 * h[3] * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+        h[3]
     }
 
     #[inline(always)]
@@ -94,22 +96,20 @@ impl TangentialModel for MindlinHistory {
         &self,
         history: &mut [f64; 4],
         v_t: Vector3<f64>,
-        v_spring: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
         gamma_t: f64,
         limit: f64,
         dt: f64,
     ) -> TangentialResponse {
-        let mut xi = Vector3::new(history[0], history[1], history[2]);
+        let half = 0.5 * dt;
         // energy stored at the end of the previous step; the projection onto the new tangent
         // plane and the change of k_t with the overlap release or add spring energy without
         // work, which the ledger books with the friction
-        let stored_before = self.stored_energy(history);
-        xi -= n * xi.dot(&n);
-        let spring_before = history[3] * xi;
-        let step = v_spring * dt;
-        xi += step;
+        let stored_before = history[3];
+        let mut ahead = Vector3::new(history[0], history[1], history[2]);
+        ahead -= n * ahead.dot(&n);
+        let mut xi = ahead + half * v_t;
         let mut force = -k_t * xi - gamma_t * v_t;
         let magnitude2 = force.norm_squared();
         if magnitude2 > limit * limit {
@@ -121,16 +121,12 @@ impl TangentialModel for MindlinHistory {
             };
         }
         let elastic_energy = 0.5 * k_t * xi.norm_squared();
-        // work the relative motion does on the contact over the step: on the spring, the
-        // trapezoid of its (Coulomb-limited) force over the displacement, exact for a linear
-        // spring, so that an elastic stick dissipates nothing; on the damper, its power at the
-        // end of the step, where its force acts, over the step (the integrator pairs each
-        // force with the motion around its own time)
-        let work_in = 0.5 * (spring_before + k_t * xi).dot(&step) + gamma_t * v_t.dot(&v_t) * dt;
-        // work taken from the relative motion minus what the spring stored: damping, slip,
-        // the projection onto the new tangent plane and Mindlin's stiffness change
-        let dissipated = work_in - (elastic_energy - stored_before);
-        *history = [xi.x, xi.y, xi.z, k_t];
+        // work taken from the relative motion (the force's power at the end of the step,
+        // where the integrator applies it, over the step) minus what the spring stored:
+        // damping, slip, the projection and Mindlin's stiffness change
+        let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
+        let ahead = xi + half * v_t;
+        *history = [ahead.x, ahead.y, ahead.z, elastic_energy];
         TangentialResponse {
             force,
             elastic_energy,
