@@ -7,9 +7,9 @@
 //! √(k_t m), ζ = −ln e / √(π² + ln² e), §2) each period shrinks it by exp(−2π ζ_t / √(1 − ζ_t²)),
 //! ζ_t = γ_t / (2 √(k_t · 2m/7)) the damping ratio of the rolling oscillator.
 //! Tolerances: period 1 %, amplitude kept within 1 % over ten periods (undamped), decay per
-//! period within 2 % (damped). The spring integrates the mid-step velocity (the drift's
-//! displacement rate); integrating the end-of-step prediction instead damps it numerically by
-//! ζ = ω Δt / 4, which lost 21 % of the amplitude in this test at Δt = T/400.
+//! period within 2 % (damped). The spring integrates the end-of-step velocities with the
+//! trapezoidal rule; the rectangle rule (ξ += v Δt) damps it numerically by ζ = ω Δt / 4,
+//! which lost 21 % of the amplitude in this test at Δt = T/400.
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
