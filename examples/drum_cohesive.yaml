@@ -8,8 +8,8 @@
 # is in pressure_drum.csv and wall_drum_NNNNNN.vtu.
 # Run: tephra run examples/drum_cohesive.yaml --out out/drum_cohesive
 # Step 0.075 T_R, half the non-cohesive drum's: cohesion holds contacts at larger, stiffer
-# overlaps, and at 0.15 T_R their tangential springs go unstable (energy balance error 114 after
-# 1 s of rotation; 0.03 at 0.075 T_R, measured). Release wall clock: a 1 s run takes 10.9 s on
+# overlaps, and at 0.15 T_R the energy balance after 1 s of rotation is off by 0.79 of the
+# energy dissipated (0.012 at 0.075 T_R; measured 2026-12-13). Release wall clock: a 1 s run takes 10.9 s on
 # 2 threads (38 208 steps), so the 3 revolutions take about 100 s (extrapolated). The mean wall
 # impulse rate equals the bed's weight; the summed normal force is smaller than without
 # cohesion because the cohesive pull on the wall counts negative.
