@@ -517,8 +517,8 @@ impl InsertionFace {
         }
     }
 
-    /// Points whose bounding box contains the face.
-    fn bounding_points(&self) -> Vec<Vector3<f64>> {
+    /// Points whose bounding box contains the face [m].
+    pub fn bounding_points(&self) -> Vec<Vector3<f64>> {
         match self {
             InsertionFace::Rectangle { center, u, v, .. } => {
                 vec![

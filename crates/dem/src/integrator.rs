@@ -193,6 +193,15 @@ impl<'a> ParticleRange<'a> {
     }
 }
 
+/// Combines the results of [`ParticleRange::integrate`] on two ranges, the earlier first:
+/// its non-finite particle, the larger squared speed and displacement.
+pub(crate) fn merge_ranges(
+    a: (Option<usize>, f64, f64),
+    b: (Option<usize>, f64, f64),
+) -> (Option<usize>, f64, f64) {
+    (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2))
+}
+
 /// What [`ParticleRange::integrate`] does.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Update {

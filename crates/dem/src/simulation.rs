@@ -14,7 +14,7 @@ use crate::contact::{
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::insertion::Template;
-use crate::integrator::{split_mut, ParticleRange, ParticleView, Update};
+use crate::integrator::{merge_ranges, split_mut, ParticleRange, ParticleView, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -608,7 +608,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// speed [m/s] and displacement since the last rebuild [m].
     fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
         let cuts: Vec<usize> = self.list.slab_start.iter().map(|&s| s as usize).collect();
-        ParticleRange::split(
+        let (bad, v2, d) = ParticleRange::split(
             &mut self.particles,
             &self.list.build_position,
             &mut self.acc_force,
@@ -617,11 +617,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         )
         .into_par_iter()
         .map(|mut r| r.integrate(u))
-        .reduce(
-            || (None, 0.0, 0.0),
-            |a, b| (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2)),
-        )
-        .pipe(|(bad, v2, d)| (bad, v2.sqrt(), d))
+        .reduce(|| (None, 0.0, 0.0), merge_ranges);
+        (bad, v2.sqrt(), d)
     }
 
     /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin and
@@ -907,9 +904,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let (bad, v2, d) = results
             .iter()
             .map(|r| r.2)
-            .fold((None, 0.0f64, 0.0f64), |a, b| {
-                (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2))
-            });
+            .fold((None, 0.0, 0.0), merge_ranges);
         let walls = results.into_iter().map(|r| r.1).collect();
         (energy, blowup, walls, bad, v2, d)
     }
@@ -1181,13 +1176,6 @@ fn sum_results(results: &[(ContactEnergy, Option<Blowup>)]) -> (ContactEnergy, O
     }
     (energy, blowup)
 }
-
-trait Pipe: Sized {
-    fn pipe<R>(self, f: impl FnOnce(Self) -> R) -> R {
-        f(self)
-    }
-}
-impl<X> Pipe for X {}
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engine
     for EngineImpl<N, T, C, R>

@@ -131,16 +131,7 @@ fn cohesive_pair_sticks_below_and_separates_above_a_critical_speed() {
 fn rolling_sphere(mu_r: f64, overlap: f64, v0: f64, rolling: RollingChoice) -> Simulation {
     let r = 0.005;
     let mat = drum_material(0.0, mu_r);
-    let mut p = Particles::default();
-    p.push(
-        Vector3::new(0.0, 0.0, r - overlap),
-        Vector3::new(v0, 0.0, 0.0),
-        r,
-        MaterialId(0),
-        &mat,
-    );
-    let mut walls = WallSet::default();
-    walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
+    let (p, walls) = sphere_on_floor(&mat, r, overlap, v0, false);
     let cfg = SimulationConfig {
         time_step: 4e-5,
         gravity: Vector3::new(0.0, 0.0, -9.81),

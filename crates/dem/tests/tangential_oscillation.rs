@@ -38,16 +38,7 @@ fn oscillate(no_tangential_damping: bool, half_periods: usize) -> (f64, f64, Vec
     };
     // a contact-point speed whose spring force stays far below μ m g
     let v0 = 0.05 * 0.5 * g * period / (2.0 * std::f64::consts::PI);
-    let mut p = Particles::default();
-    p.push(
-        Vector3::new(0.0, 0.0, r - overlap),
-        Vector3::new(v0, 0.0, 0.0),
-        r,
-        MaterialId(0),
-        &mat,
-    );
-    let mut walls = WallSet::default();
-    walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, true));
+    let (p, walls) = sphere_on_floor(&mat, r, overlap, v0, true);
     let cfg = SimulationConfig {
         time_step: period / 400.0,
         gravity: Vector3::new(0.0, 0.0, -g),

@@ -1310,21 +1310,7 @@ fn smallest_radii(d: &SizeDistribution) -> Vec<(MaterialId, f64)> {
 
 /// Points bounding the extruded insertion region of a stream \[m\].
 fn stream_points(spec: &StreamSpec) -> Vec<Vector3<f64>> {
-    let face: Vec<Vector3<f64>> = match spec.face {
-        InsertionFace::Rectangle { center, u, v, .. } => {
-            vec![
-                center + u + v,
-                center + u - v,
-                center - u + v,
-                center - u - v,
-            ]
-        }
-        InsertionFace::Disk { center, radius, .. } => [-1.0, 1.0]
-            .iter()
-            .flat_map(|s| (0..3).map(move |k| center + Vector3::ith(k, s * radius)))
-            .collect(),
-        InsertionFace::Triangle { a, b, c } => vec![a, b, c],
-    };
+    let face = spec.face.bounding_points();
     let depth = spec.face.unit_normal() * spec.extrusion;
     face.iter().flat_map(|x| [*x, x + depth]).collect()
 }

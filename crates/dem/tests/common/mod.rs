@@ -21,6 +21,28 @@ pub fn single_material(
     t
 }
 
+/// One sphere of material 0 (radius `r` [m]) resting `overlap` [m] deep on the floor z = 0
+/// (material 0, `rigid` or not), moving along x at `v0` [m/s].
+pub fn sphere_on_floor(
+    mat: &MaterialTable,
+    r: f64,
+    overlap: f64,
+    v0: f64,
+    rigid: bool,
+) -> (Particles, WallSet) {
+    let mut p = Particles::default();
+    p.push(
+        Vector3::new(0.0, 0.0, r - overlap),
+        Vector3::new(v0, 0.0, 0.0),
+        r,
+        MaterialId(0),
+        mat,
+    );
+    let mut walls = WallSet::default();
+    walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, rigid));
+    (p, walls)
+}
+
 /// A plane wall through `point` with inward `normal`.
 pub fn plane(name: &str, point: [f64; 3], normal: [f64; 3], material: u16, rigid: bool) -> Wall {
     Wall::new(
