@@ -5,6 +5,11 @@
 //! contacts at the new positions with the predicted velocities, then correct the velocities
 //! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
 //! velocity Verlet; the prediction makes the damping force centred in time.
+//!
+//! Scheduling: the even slabs' pairs run in parallel alongside the plane and cylinder wall
+//! contacts; mesh contacts follow; then each odd slab's task computes its pairs, applies the
+//! wall forces of the particles it completed and integrates them ([`crate::integrator`]),
+//! the correction of this step fused with the drift of the next.
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw,
     Frictionless, Hertz, Hooke, Kinematics, LawHistory, MindlinHistory, NoCohesion, NoRolling,
@@ -772,7 +777,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     /// The pairs of the even slabs into the accumulators (slab k writes particles of slabs
     /// k and k + 1), and alongside them the plane and cylinder wall contacts into their
-    /// scratch (applied by [`Self::apply_wall_contacts`]).
+    /// scratch (applied per particle range by [`apply_wall_range`] in the second colour).
     fn first_colour_and_walls(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
         let dt = self.dt;
         let reach = self.reach;
