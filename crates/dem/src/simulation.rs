@@ -8,7 +8,7 @@
 //!
 //! Scheduling: the even slabs' pairs run in parallel alongside the plane and cylinder wall
 //! contacts; mesh contacts follow; then each odd slab's task computes its pairs, applies the
-//! wall forces of the particles it completed and integrates them ([`crate::integrator`]),
+//! wall forces of the particles it completed and integrates them (`integrator.rs`),
 //! the correction of this step fused with the drift of the next.
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw,
