@@ -78,6 +78,11 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
     PairContext<'_, N, T, C, R>
 {
+    /// Number of listed pairs whose first particle lies in `rows`.
+    pub(crate) fn pairs_of(&self, rows: std::ops::Range<usize>) -> usize {
+        (self.row_start[rows.end] - self.row_start[rows.start]) as usize
+    }
+
     /// Forces of the pairs whose first particle lies in `rows`, read from `p` (positions
     /// and velocities predicted at the end of the step; it holds the slab and the next), into
     /// `force` and `torque` (which start at particle `p.offset`); `history` starts at the

@@ -6,10 +6,11 @@
 //! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
 //! velocity Verlet; the prediction makes the damping force centred in time.
 //!
-//! Scheduling: the even slabs' pairs run in parallel alongside the plane and cylinder wall
-//! contacts; mesh contacts follow; then each odd slab's task computes its pairs, applies the
-//! wall forces of the particles it completed and integrates them (`integrator.rs`),
-//! the correction of this step fused with the drift of the next.
+//! Scheduling: the even slabs' pairs run in parallel; mesh contacts follow; then each odd
+//! slab's task computes its pairs, the plane and cylinder wall contacts of the particles it
+//! completed, and integrates them (`integrator.rs`), the correction of this step fused with
+//! the drift of the next. Each colour runs as one contiguous run of slabs per thread, the
+//! runs of about equal work, so that a step has two fork–joins and little idle time.
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw,
     Frictionless, Hertz, Hooke, Kinematics, LawHistory, MindlinHistory, NoCohesion, NoRolling,
@@ -28,6 +29,7 @@ use crate::particles::Particles;
 use crate::walls::{Wall, WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 type V3 = Vector3<f64>;
 
@@ -256,7 +258,8 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     shapes: Vec<WallShape>,
     list: NeighborList<LawHistory<T, R>>,
     wall_candidates: Vec<WallCandidates<LawHistory<T, R>>>,
-    wall_scratch: Vec<Vec<Option<WallContactOut>>>,
+    /// Smoothed time of each task of the two pair colours [s] (see [`map_balanced`]).
+    colour_cost: [Vec<f64>; 2],
     /// `mesh_coeffs[m][material]`.
     mesh_coeffs: Vec<Vec<PairCoefficients>>,
     mesh_candidates: Vec<MeshCandidates<LawHistory<T, R>>>,
@@ -285,23 +288,6 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
 
 /// The pair-history slice of every slab.
 type SlabHistories<'a, H> = Vec<&'a mut [H]>;
-
-/// One plane or cylinder wall contact's result.
-#[derive(Debug, Clone, Copy)]
-struct WallContactOut {
-    /// Force and torque on the particle [N, N m].
-    force: V3,
-    torque: V3,
-    /// Normal force [N].
-    normal_force: f64,
-    /// Energies of this evaluation.
-    energy: ContactEnergy,
-    /// Work done by the moving wall [J].
-    work: f64,
-    /// Overlap [m], and whether it exceeds the blow-up limit.
-    overlap: f64,
-    too_deep: bool,
-}
 
 /// What the wall contacts of one particle range gave: per wall the force on the wall and the
 /// normal force [N, N]; energies, wall work [J], the first blow-up.
@@ -511,7 +497,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             shapes,
             list: NeighborList::new(skin),
             wall_candidates: vec![WallCandidates::default(); nw],
-            wall_scratch: vec![Vec::new(); nw],
+            colour_cost: Default::default(),
             mesh_coeffs,
             mesh_candidates: vec![MeshCandidates::default(); nm],
             mesh_scratch: vec![Vec::new(); nm],
@@ -602,10 +588,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             s.clear();
             s.resize(c.particle.len(), [None; MAX_MESH_CONTACTS]);
         }
-        for (s, c) in self.wall_scratch.iter_mut().zip(&self.wall_candidates) {
-            s.clear();
-            s.resize(c.particle.len(), None);
-        }
     }
 
     /// The particle update `u` on all particles, slab by slab in parallel (see
@@ -669,7 +651,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         dt_history: f64,
         update: Option<Update>,
     ) -> Result<(f64, f64), DemError> {
-        let (energy, blowup) = self.first_colour_and_walls(dt_history);
+        let (energy, blowup) = self.first_colour(dt_history);
         let (mesh_energy, mesh_blowup) = self.mesh_forces(dt_history);
         if let Some(b) = blowup.or(mesh_blowup) {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
@@ -776,9 +758,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     /// The pairs of the even slabs into the accumulators (slab k writes particles of slabs
-    /// k and k + 1), and alongside them the plane and cylinder wall contacts into their
-    /// scratch (applied per particle range by [`apply_wall_range`] in the second colour).
-    fn first_colour_and_walls(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+    /// k and k + 1).
+    fn first_colour(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
@@ -788,10 +769,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             list,
             acc_force,
             acc_torque,
-            walls,
-            wall_coeffs,
-            wall_candidates,
-            wall_scratch,
+            colour_cost,
             ..
         } = self;
         let (kernel, slab, hist_slabs, _) =
@@ -802,44 +780,32 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let forces = split_mut(&mut acc_force[..], &cuts);
         let torques = split_mut(&mut acc_torque[..], &cuts);
         let p = &*p;
-        let slabs = || -> Vec<(ContactEnergy, Option<Blowup>)> {
-            hist_slabs
-                .into_iter()
-                .step_by(2)
-                .zip(forces)
-                .zip(torques)
-                .zip(cuts.windows(2))
-                .enumerate()
-                .collect::<Vec<_>>()
-                .into_par_iter()
-                .map(|(m, (((hist, f), t), w))| {
-                    let k = 2 * m;
-                    let view = ParticleView::of(p, w[0]..w[1]);
-                    kernel.slab(&view, slab[k]..slab[k + 1], hist, f, t)
-                })
-                .collect()
-        };
-        let walls_job = || {
-            wall_contacts(
-                law,
-                &walls.walls,
-                wall_coeffs,
-                wall_candidates,
-                wall_scratch,
-                p,
-                dt,
-                dt_history,
-                reach,
-            )
-        };
-        // the walls read only the particles: they run alongside the slabs
-        let (results, ()) = rayon::join(slabs, walls_job);
+        let tasks: Vec<_> = hist_slabs
+            .into_iter()
+            .step_by(2)
+            .zip(forces)
+            .zip(torques)
+            .zip(cuts.windows(2))
+            .enumerate()
+            .collect();
+        // first estimate of the work: the slab's listed pairs
+        let estimate = |m: usize| kernel.pairs_of(slab[2 * m]..slab[2 * m + 1]) as f64;
+        let results = map_balanced(
+            tasks,
+            &mut colour_cost[0],
+            estimate,
+            |(m, (((hist, f), t), w))| {
+                let k = 2 * m;
+                let view = ParticleView::of(p, w[0]..w[1]);
+                kernel.slab(&view, slab[k]..slab[k + 1], hist, f, t)
+            },
+        );
         sum_results(&results)
     }
 
-    /// The pairs of the odd slabs, each slab task then applying the wall contacts of the
-    /// particles whose forces it completed (odd slab k finishes slabs k and k + 1; slab 0 has
-    /// its own task) and, with an `update`, integrating them. Returns energies, the first
+    /// The pairs of the odd slabs, each slab task then evaluating the plane and cylinder
+    /// wall contacts of the particles whose pair forces it completed (odd slab k finishes
+    /// slabs k and k + 1; slab 0 has its own task) and, with an `update`, integrating them. Returns energies, the first
     /// blow-up, the wall partials of every task, the first non-finite particle, the largest
     /// squared speed [m²/s²] and displacement [m].
     #[allow(clippy::type_complexity)]
@@ -864,47 +830,63 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             list,
             acc_force,
             acc_torque,
+            walls,
+            wall_coeffs,
             wall_candidates,
-            wall_scratch,
+            colour_cost,
             ..
         } = self;
         let (kernel, slab, hist_slabs, build_position) =
             Self::pair_context(law, pairs, list, (dt, dt_history, reach));
-        let (wall_candidates, wall_scratch) = (&*wall_candidates, &*wall_scratch);
         let ns = slab.len() - 1;
         // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
         let mut cuts: Vec<usize> = vec![0];
         cuts.extend((1..ns).step_by(2).map(|k| slab[k]));
         cuts.push(slab[ns]);
+        let rows_of = |m: usize| {
+            if m == 0 {
+                0..0
+            } else {
+                slab[2 * m - 1]..slab[2 * m]
+            }
+        };
+        let wall_ranges = split_candidates(wall_candidates, &cuts);
+        // first estimate of the work: listed pairs, particles and wall candidates (each about
+        // one pair's cost)
+        let candidates: Vec<usize> = wall_ranges
+            .iter()
+            .map(|w| w.iter().map(|c| c.0.len()).sum())
+            .collect();
+        let estimate = |m: usize| {
+            (kernel.pairs_of(rows_of(m)) + (cuts[m + 1] - cuts[m]) + candidates[m]) as f64
+        };
         let ranges = ParticleRange::split(p, build_position, acc_force, acc_torque, &cuts);
         let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
         hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
-        let results: Vec<_> = ranges
-            .into_par_iter()
+        let tasks: Vec<_> = ranges
+            .into_iter()
             .zip(hists)
+            .zip(wall_ranges)
             .enumerate()
-            .map(|(m, (mut range, hist))| {
-                let rows = if m == 0 {
-                    0..0
-                } else {
-                    slab[2 * m - 1]..slab[2 * m]
-                };
+            .collect();
+        let walls = &walls.walls;
+        let wall_coeffs = &wall_coeffs[..];
+        let params = (dt, dt_history, reach);
+        let results = map_balanced(
+            tasks,
+            &mut colour_cost[1],
+            estimate,
+            |(m, ((mut range, hist), candidates))| {
                 let (view, f, t) = range.view_and_accumulators();
-                let (energy, blowup) = kernel.slab(&view, rows, hist, f, t);
-                let walls = apply_wall_range(
-                    cuts[m]..cuts[m + 1],
-                    wall_candidates,
-                    wall_scratch,
-                    range.acc_force,
-                    range.acc_torque,
-                );
+                let (energy, blowup) = kernel.slab(&view, rows_of(m), hist, f, t);
+                let walls = wall_range(law, walls, wall_coeffs, candidates, &mut range, params);
                 let (bad, v2, d) = match &update {
                     Some(u) => range.integrate(u),
                     None => (None, 0.0, 0.0),
                 };
                 ((energy, blowup), walls, (bad, v2, d))
-            })
-            .collect();
+            },
+        );
         let (energy, blowup) = sum_results(&results.iter().map(|r| r.0).collect::<Vec<_>>());
         let (bad, v2, d) = results
             .iter()
@@ -1061,114 +1043,182 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 }
 
-/// The contacts of every plane and cylinder wall with its candidates, into `scratch` (one
-/// parallel region for all walls, each wall's candidates in order).
-#[allow(clippy::too_many_arguments)]
-fn wall_contacts<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>(
+/// The candidates of one wall within one particle range, with their histories.
+type RangeCandidates<'a, H> = (&'a [u32], &'a mut [H]);
+
+/// Splits every wall's candidates (ascending) at the particle `cuts`: per range, per wall.
+fn split_candidates<'a, H>(
+    candidates: &'a mut [WallCandidates<H>],
+    cuts: &[usize],
+) -> Vec<Vec<RangeCandidates<'a, H>>> {
+    let mut per_range: Vec<Vec<RangeCandidates<'a, H>>> = (1..cuts.len())
+        .map(|_| Vec::with_capacity(candidates.len()))
+        .collect();
+    for cand in candidates {
+        let at: Vec<usize> = cuts
+            .iter()
+            .map(|&c| cand.particle.partition_point(|&i| (i as usize) < c))
+            .collect();
+        let mut particle = &cand.particle[..];
+        let mut history = &mut cand.history[..];
+        for (m, w) in at.windows(2).enumerate() {
+            let (p, p_rest) = particle.split_at(w[1] - w[0]);
+            let (h, h_rest) = history.split_at_mut(w[1] - w[0]);
+            per_range[m].push((p, h));
+            (particle, history) = (p_rest, h_rest);
+        }
+    }
+    per_range
+}
+
+/// The contacts of the plane and cylinder walls with their `candidates` in one particle
+/// `range`, added to its accumulators; `(dt, dt_history, reach)` as for the pair kernel.
+fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>(
     law: &ContactLaw<N, T, C, R>,
     walls: &[Wall],
     wall_coeffs: &[Vec<PairCoefficients>],
-    wall_candidates: &mut [WallCandidates<LawHistory<T, R>>],
-    wall_scratch: &mut [Vec<Option<WallContactOut>>],
-    p: &Particles,
-    dt: f64,
-    dt_history: f64,
-    reach: f64,
-) {
-    walls
-        .par_iter()
-        .zip(wall_coeffs.par_iter())
-        .zip(wall_candidates.par_iter_mut())
-        .zip(wall_scratch.par_iter_mut())
-        .for_each(|(((wall, coeffs), cand), scratch)| {
-            let shape = wall.shape;
-            for ((&i, hist), out) in cand
-                .particle
-                .iter()
-                .zip(cand.history.iter_mut())
-                .zip(scratch.iter_mut())
-            {
-                let i = i as usize;
-                let (x, r) = (p.position[i], p.radius[i]);
-                let (dist, n) = shape.distance(&x);
-                let overlap = r - dist;
-                *out = None;
-                if overlap + reach <= 0.0 && hist.is_empty() {
-                    continue;
-                }
-                let ci = -(r - 0.5 * overlap) * n;
-                let vw = shape.velocity_at(&(x + ci));
-                let m = 1.0 / p.inverse_mass[i];
-                let kin = Kinematics {
-                    overlap,
-                    normal: n,
-                    relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
-                    relative_spin: p.angular_velocity[i] - shape.angular_velocity(),
-                    r_i: r,
-                    r_j: None,
-                    r_eff: r,
-                    m_eff: m,
-                    rolling_inertia: 1.4 * m * r * r,
-                };
-                let c = &coeffs[p.material[i].0 as usize];
-                let roots = law.roots(c, &kin);
-                if let Some(c) = law.resolve(c, &kin, &roots, hist, dt, dt_history) {
-                    let force = c.normal * n + c.tangential;
-                    let torque = ci.cross(&c.tangential) + c.rolling_torque;
-                    *out = Some(WallContactOut {
-                        force,
-                        torque,
-                        normal_force: c.normal,
-                        energy: c.energy,
-                        // power of the moving surface: force and rolling torque
-                        work: (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity()))
-                            * dt_history,
-                        overlap,
-                        too_deep: overlap + reach > OVERLAP_LIMIT * r,
-                    });
-                }
-            }
-        });
-}
-
-/// Applies the wall contacts (found by [`wall_contacts`]) of the particles `range` to their
-/// accumulators `acc_force`, `acc_torque` (which start at `range.start`).
-fn apply_wall_range<H>(
-    range: std::ops::Range<usize>,
-    wall_candidates: &[WallCandidates<H>],
-    wall_scratch: &[Vec<Option<WallContactOut>>],
-    acc_force: &mut [V3],
-    acc_torque: &mut [V3],
+    candidates: Vec<RangeCandidates<'_, LawHistory<T, R>>>,
+    range: &mut ParticleRange<'_>,
+    (dt, dt_history, reach): (f64, f64, f64),
 ) -> WallPartial {
     let mut part = WallPartial::default();
-    for (cand, scratch) in wall_candidates.iter().zip(wall_scratch) {
-        // candidates are ascending: those of the range are contiguous
-        let lo = cand
-            .particle
-            .partition_point(|&i| (i as usize) < range.start);
-        let hi = cand.particle.partition_point(|&i| (i as usize) < range.end);
+    let (p, acc_force, acc_torque) = range.view_and_accumulators();
+    for ((wall, coeffs), (particle, history)) in walls.iter().zip(wall_coeffs).zip(candidates) {
+        let shape = wall.shape;
         let (mut wall_force, mut wall_normal) = (V3::zeros(), 0.0);
-        for (&i, out) in cand.particle[lo..hi].iter().zip(&scratch[lo..hi]) {
-            if let Some(c) = out {
-                let k = i as usize - range.start;
-                acc_force[k] += c.force;
-                acc_torque[k] += c.torque;
-                wall_force -= c.force;
-                wall_normal += c.normal_force;
-                part.energy += c.energy;
-                part.work += c.work;
-                if c.too_deep && part.blowup.is_none() {
-                    part.blowup = Some(Blowup {
-                        i: i as usize,
-                        j: None,
-                        overlap: c.overlap,
-                    });
-                }
+        for (&gi, hist) in particle.iter().zip(history.iter_mut()) {
+            let i = gi as usize - p.offset;
+            let (x, r) = (p.position[i], p.radius[i]);
+            let (dist, n) = shape.distance(&x);
+            let overlap = r - dist;
+            if overlap + reach <= 0.0 && hist.is_empty() {
+                continue;
+            }
+            let ci = -(r - 0.5 * overlap) * n;
+            let vw = shape.velocity_at(&(x + ci));
+            let m = 1.0 / p.inverse_mass[i];
+            let kin = Kinematics {
+                overlap,
+                normal: n,
+                relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci) - vw,
+                relative_spin: p.angular_velocity[i] - shape.angular_velocity(),
+                r_i: r,
+                r_j: None,
+                r_eff: r,
+                m_eff: m,
+                rolling_inertia: 1.4 * m * r * r,
+            };
+            let c = &coeffs[p.material[i].0 as usize];
+            let roots = law.roots(c, &kin);
+            let Some(c) = law.resolve(c, &kin, &roots, hist, dt, dt_history) else {
+                continue;
+            };
+            let force = c.normal * n + c.tangential;
+            acc_force[i] += force;
+            acc_torque[i] += ci.cross(&c.tangential) + c.rolling_torque;
+            wall_force -= force;
+            wall_normal += c.normal;
+            part.energy += c.energy;
+            // power of the moving surface: force and rolling torque
+            part.work +=
+                (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity())) * dt_history;
+            if overlap + reach > OVERLAP_LIMIT * r && part.blowup.is_none() {
+                part.blowup = Some(Blowup {
+                    i: gi as usize,
+                    j: None,
+                    overlap,
+                });
             }
         }
         part.per_wall.push((wall_force, wall_normal));
     }
     part
+}
+
+/// Maps `f` over `items` on the thread pool in one contiguous run per thread, each run in
+/// item order, and returns the results in item order. The runs are cut at equal shares of
+/// `cost`, the smoothed measured time of each item in earlier calls [s] (reset to `estimate`
+/// when the item count changes), and the times measured now update it. Runs of equal
+/// measured work, rather than one stolen task per item, keep the threads from idling at the
+/// join and from falling asleep before the next region: slabs are few and their costs
+/// differ. The cuts change only which thread runs an item, never a result.
+/// Spin iterations (about 10 ns each) a thread waits for the others of a region before it
+/// yields its core.
+const SPIN_LIMIT: u32 = 100_000;
+
+fn map_balanced<I: Send, O: Send>(
+    items: Vec<I>,
+    cost: &mut Vec<f64>,
+    estimate: impl Fn(usize) -> f64,
+    f: impl Fn(I) -> O + Sync,
+) -> Vec<O> {
+    let threads = rayon::current_num_threads();
+    if threads == 1 {
+        return items.into_iter().map(f).collect();
+    }
+    let fresh = cost.len() != items.len();
+    if fresh {
+        *cost = (0..items.len()).map(estimate).collect();
+    }
+    let total: f64 = cost.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    let mut runs: Vec<Vec<I>> = (0..threads).map(|_| Vec::new()).collect();
+    let mut before = 0.0;
+    for (item, &c) in items.into_iter().zip(cost.iter()) {
+        // the run holding the item's midpoint in the cumulative cost
+        let run = ((before + 0.5 * c) / total * threads as f64) as usize;
+        runs[run.min(threads - 1)].push(item);
+        before += c;
+    }
+    let (started, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let timed: Vec<(O, f64)> = runs
+        .into_par_iter()
+        .map(|run| {
+            started.fetch_add(1, Ordering::AcqRel);
+            let out = run
+                .into_iter()
+                .map(|item| {
+                    let start = std::time::Instant::now();
+                    let out = f(item);
+                    (out, start.elapsed().as_secs_f64())
+                })
+                .collect::<Vec<_>>();
+            finished.fetch_add(1, Ordering::AcqRel);
+            // once every run is under way, a thread that is done waits for the others here,
+            // spinning: parked in the pool it would sleep and cost a wake-up at the join and
+            // at the next region (tens of µs on a virtual machine). A run not yet started is
+            // left to the pool, which may have to run it on this thread. Past the spin limit
+            // (more threads than cores) the wait yields its core.
+            if started.load(Ordering::Acquire) == threads {
+                let mut spins = 0u32;
+                while finished.load(Ordering::Acquire) < threads {
+                    if spins < SPIN_LIMIT {
+                        spins += 1;
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::yield_now();
+                    }
+                }
+            }
+            out
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
+        .collect();
+    // smoothing over a few steps rides out a preempted item
+    const KEEP: f64 = 0.75;
+    timed
+        .into_iter()
+        .zip(cost.iter_mut())
+        .map(|((out, seconds), c)| {
+            *c = if fresh {
+                seconds
+            } else {
+                KEEP * *c + (1.0 - KEEP) * seconds
+            };
+            out
+        })
+        .collect()
 }
 
 /// Sums the energies of slab results and keeps the first blow-up.
