@@ -139,10 +139,13 @@ fn run_scene(
         summary.threads
     );
     println!(
-        "{:.3e} particle-steps/s, {} neighbour builds, energy balance error {:.3e}",
+        "{:.3e} particle-steps/s, {} neighbour builds, {}",
         summary.particle_steps_per_second,
         summary.neighbor_builds,
-        summary.energy_balance_relative_error
+        match summary.energy_balance_relative_error {
+            Some(e) => format!("energy balance error {e:.3e}"),
+            None => "no energy ledger".to_string(),
+        }
     );
     for s in &summary.sources {
         println!(

@@ -3,7 +3,7 @@
 //! history, five plane walls, Δt = 3.5e-5 s, skin 0.8 mm, 200 warm-up and 5000 timed steps, no
 //! output. Prints particle-steps per second and bytes per particle from peak RSS.
 //!
-//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps] [plane|mesh]`
+//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps] [plane|mesh] [ledger]`
 //!
 //! `mesh` replaces the floor plane by a triangle-mesh floor of 2 × 71² = 10 082 triangles
 //! covering the same square, to measure the cost of a mesh wall against a plane wall.
@@ -69,6 +69,7 @@ fn main() {
     let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let steps: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5000);
     let mesh_floor = args.get(3).is_some_and(|s| s == "mesh");
+    let ledger = args.get(4).is_some_and(|s| s == "ledger");
     let l = match tag.as_str() {
         "N10k" => 0.1,
         "N50k" => 0.225,
@@ -146,7 +147,12 @@ fn main() {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut sim = Simulation::build(cfg, ContactChoice::default(), mat, particles, walls).unwrap();
+        // no output: no energy ledger (`ledger` as fifth argument books it, for comparison)
+        let choice = ContactChoice {
+            no_energy_ledger: !ledger,
+            ..Default::default()
+        };
+        let mut sim = Simulation::build(cfg, choice, mat, particles, walls).unwrap();
         sim.run_steps(200).unwrap();
         HEAP_PEAK.store(HEAP_LIVE.load(Ordering::Relaxed), Ordering::Relaxed);
         let ke0 = sim.energy().kinetic_translational;
@@ -159,7 +165,7 @@ fn main() {
         let heap_peak = HEAP_PEAK.load(Ordering::Relaxed) as f64 / n as f64;
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
         println!(
-            "bed {tag} floor {} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
+            "bed {tag} floor {} ledger {ledger} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
              pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_MiB {:.1} bytes/particle (peak - before load) {:.0} (peak/N) {:.0} heap bytes/particle: live {heap_live:.0}, peak over the timed steps {heap_peak:.0}",
             if mesh_floor { "mesh" } else { "plane" },
             n as f64 * steps as f64 / secs,

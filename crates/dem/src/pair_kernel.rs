@@ -242,7 +242,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 sink.torque[i] += out.rolling_torque;
                 sink.torque[j] -= out.rolling_torque;
             }
-            sink.energy += out.energy;
+            if T::LEDGER {
+                sink.energy += out.energy;
+            }
             if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && sink.blowup.is_none() {
                 sink.blowup = Some(Blowup {
                     i: p.offset + i,

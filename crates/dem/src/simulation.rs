@@ -13,9 +13,9 @@
 //! runs of about equal work, so that a step has two fork–joins and little idle time.
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw,
-    Frictionless, Hertz, Hooke, Kinematics, LawHistory, MindlinHistory, NoCohesion, NoRolling,
-    NormalChoice, NormalModel, PairCoefficients, PairTable, Rolling, RollingChoice, RollingModel,
-    Sjkr, TangentialChoice, TangentialModel,
+    Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger, MindlinHistory, NoCohesion,
+    NoLedger, NoRolling, NormalChoice, NormalModel, PairCoefficients, PairTable, Rolling,
+    RollingChoice, RollingModel, Sjkr, TangentialChoice, TangentialModel,
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
@@ -147,7 +147,9 @@ impl Simulation {
         self.engine.walls()
     }
 
-    /// The energy ledger at the current time.
+    /// The energy ledger at the current time (without the ledger,
+    /// [`ContactChoice::no_energy_ledger`], only its kinetic and potential terms; the contact
+    /// terms are zero).
     pub fn energy(&self) -> EnergyLedger {
         self.engine.energy()
     }
@@ -191,9 +193,20 @@ struct Parts {
 // The one place where the scene's sub-model choice becomes types: each function matches one
 // family and hands a concrete type to the next, so the inner loop is monomorphised.
 fn with_tangential<N: NormalModel>(n: N, parts: Parts) -> Result<Box<dyn Engine>, DemError> {
-    match parts.choice.tangential {
-        TangentialChoice::None => with_cohesion(n, Frictionless, parts),
-        TangentialChoice::History => with_cohesion(n, MindlinHistory, parts),
+    let ledger = !parts.choice.no_energy_ledger;
+    match (parts.choice.tangential, ledger) {
+        (TangentialChoice::None, true) => {
+            with_cohesion(n, Frictionless::<Ledger>::default(), parts)
+        }
+        (TangentialChoice::None, false) => {
+            with_cohesion(n, Frictionless::<NoLedger>::default(), parts)
+        }
+        (TangentialChoice::History, true) => {
+            with_cohesion(n, MindlinHistory::<Ledger>::default(), parts)
+        }
+        (TangentialChoice::History, false) => {
+            with_cohesion(n, MindlinHistory::<NoLedger>::default(), parts)
+        }
     }
 }
 
@@ -1019,8 +1032,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 for o in outs.iter().flatten() {
                     acc_force[i] += o.force;
                     acc_torque[i] += o.torque;
-                    energy += o.energy;
-                    *wall_work += o.work;
+                    if T::LEDGER {
+                        energy += o.energy;
+                        *wall_work += o.work;
+                    }
                     let owners = wall.mesh.owners(&o.contact);
                     let share = 1.0 / owners.len() as f64;
                     for &t in owners {
@@ -1118,10 +1133,12 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
             acc_torque[i] += ci.cross(&c.tangential) + c.rolling_torque;
             wall_force -= force;
             wall_normal += c.normal;
-            part.energy += c.energy;
-            // power of the moving surface: force and rolling torque
-            part.work +=
-                (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity())) * dt_history;
+            if T::LEDGER {
+                part.energy += c.energy;
+                // power of the moving surface: force and rolling torque
+                part.work +=
+                    (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity())) * dt_history;
+            }
             if overlap + reach > OVERLAP_LIMIT * r && part.blowup.is_none() {
                 part.blowup = Some(Blowup {
                     i: gi as usize,

@@ -3,7 +3,8 @@
 //!   weight within 0.1 % (static balance, physics.md §9 with zero wall friction);
 //! - over the whole run, the impulses of all walls equal the particles' momentum change minus
 //!   the gravity impulse (relative 1e-9; the ledger uses the integrator's own weights);
-//! - the same scene gives bitwise-identical particle states with 1 and 2 threads.
+//! - the same scene gives bitwise-identical particle states with 1 and 2 threads, and with
+//!   and without the energy ledger (which only books).
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
@@ -12,6 +13,10 @@ use tephra_dem::prelude::*;
 const L: f64 = 0.02;
 
 fn bed() -> Simulation {
+    bed_with(ContactChoice::default())
+}
+
+fn bed_with(choice: ContactChoice) -> Simulation {
     // material 0: particles; 1: side walls (no friction with particles)
     let mut mat = MaterialTable::new(vec![
         Material::new(1e7, 0.3, 2500.0).unwrap(),
@@ -52,7 +57,25 @@ fn bed() -> Simulation {
         skin: Some(4e-4),
         max_radius: None,
     };
-    Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap()
+    Simulation::build(cfg, choice, mat, p, walls).unwrap()
+}
+
+/// Every particle's position, velocity and spin as bits, by id.
+fn state_bits(sim: &Simulation) -> Vec<(u32, [u64; 9])> {
+    let p = sim.particles();
+    let mut state: Vec<(u32, [u64; 9])> = (0..p.len())
+        .map(|k| {
+            let x = p.position[k];
+            let v = p.velocity[k];
+            let w = p.angular_velocity[k];
+            (
+                p.id[k],
+                [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z].map(f64::to_bits),
+            )
+        })
+        .collect();
+    state.sort_by_key(|s| s.0);
+    state
 }
 
 fn momentum(sim: &Simulation) -> Vector3<f64> {
@@ -115,24 +138,40 @@ fn bitwise_identical_with_one_and_two_threads() {
         pool.install(|| {
             let mut sim = bed();
             sim.run_steps(3_000).unwrap();
-            let p = sim.particles();
-            let mut state: Vec<(u32, [u64; 9])> = (0..p.len())
-                .map(|k| {
-                    let x = p.position[k];
-                    let v = p.velocity[k];
-                    let w = p.angular_velocity[k];
-                    (
-                        p.id[k],
-                        [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z].map(f64::to_bits),
-                    )
-                })
-                .collect();
-            state.sort_by_key(|s| s.0);
-            (state, sim.energy().total().to_bits(), sim.neighbor_builds())
+            (
+                state_bits(&sim),
+                sim.energy().total().to_bits(),
+                sim.neighbor_builds(),
+            )
         })
     };
     let one = run(1);
     let two = run(2);
     assert!(one.2 > 1, "the run must cross neighbour rebuilds");
     assert_eq!(one, two);
+}
+
+#[test]
+fn the_energy_ledger_changes_no_state() {
+    let run = |no_energy_ledger| {
+        let mut sim = bed_with(ContactChoice {
+            no_energy_ledger,
+            ..Default::default()
+        });
+        sim.run_steps(3_000).unwrap();
+        (state_bits(&sim), sim.energy(), sim.neighbor_builds())
+    };
+    let (booked, lean) = (run(false), run(true));
+    assert!(booked.2 > 1, "the run must cross neighbour rebuilds");
+    assert_eq!(booked.0, lean.0);
+    assert_eq!(booked.2, lean.2);
+    // the settled bed holds elastic energy and has dissipated some; without the ledger the
+    // contact terms stay zero while kinetic and potential energy are the same
+    assert!(booked.1.elastic > 0.0 && booked.1.dissipated_friction > 0.0);
+    assert_eq!((lean.1.elastic, lean.1.dissipated_friction), (0.0, 0.0));
+    assert_eq!(
+        booked.1.kinetic_translational.to_bits(),
+        lean.1.kinetic_translational.to_bits()
+    );
+    assert_eq!(booked.1.potential.to_bits(), lean.1.potential.to_bits());
 }

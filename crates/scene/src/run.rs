@@ -48,15 +48,33 @@ pub struct Progress<'a> {
 }
 
 /// The energy ledger in `summary.json`: every [`EnergyLedger::COLUMNS`] entry (all fields
-/// and the total) as a JSON object, in ledger order \[J\].
+/// and the total) as a JSON object, in ledger order \[J\]; without the ledger
+/// (`contact: {energy_ledger: false}`) only the kinetic and potential energies.
 #[derive(Debug, Clone, Copy)]
-pub struct EnergySummary(pub EnergyLedger);
+pub struct EnergySummary {
+    /// The energies.
+    pub ledger: EnergyLedger,
+    /// Whether the contacts booked theirs.
+    pub booked: bool,
+}
+
+/// The columns of [`EnergyLedger::COLUMNS`] known without the contacts' booking.
+const UNBOOKED_COLUMNS: usize = 3;
 
 impl Serialize for EnergySummary {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let mut map = s.serialize_map(Some(EnergyLedger::COLUMNS.len()))?;
-        for (name, value) in EnergyLedger::COLUMNS.iter().zip(self.0.values()) {
+        let columns = if self.booked {
+            EnergyLedger::COLUMNS.len()
+        } else {
+            UNBOOKED_COLUMNS
+        };
+        let mut map = s.serialize_map(Some(columns))?;
+        for (name, value) in EnergyLedger::COLUMNS
+            .iter()
+            .zip(self.ledger.values())
+            .take(columns)
+        {
             map.serialize_entry(name, &value)?;
         }
         map.end()
@@ -145,8 +163,8 @@ pub struct Summary {
     /// Kinetic plus potential energy the streams brought in \[J\].
     pub inserted_energy: f64,
     /// |total_end − total_start − inserted| / max(|total_start|, kinetic + |potential| at the
-    /// start, |inserted|).
-    pub energy_balance_relative_error: f64,
+    /// start, |inserted|); null without the energy ledger.
+    pub energy_balance_relative_error: Option<f64>,
     /// The plane and cylinder walls' forces and impulses at the end.
     pub walls: Vec<WallSummary>,
     /// The mesh walls' impulses, mean force and mean pressure.
@@ -208,7 +226,8 @@ pub(crate) fn thread_pool(
 struct Writers {
     dir: std::path::PathBuf,
     pvd: Option<PvdSeries>,
-    energy: CsvSeries,
+    /// `energy.csv`, if the contacts book energies.
+    energy: Option<CsvSeries>,
     walls: CsvSeries,
     meshes: Vec<MeshWriter>,
     frames: usize,
@@ -273,7 +292,11 @@ impl Writers {
             } else {
                 None
             },
-            energy: CsvSeries::new(dir.join("energy.csv"), &energy_header)?,
+            energy: if scene.contact.no_energy_ledger {
+                None
+            } else {
+                Some(CsvSeries::new(dir.join("energy.csv"), &energy_header)?)
+            },
             walls: CsvSeries::new(dir.join("walls.csv"), &wall_header)?,
             meshes,
             frames: 0,
@@ -289,9 +312,12 @@ impl Writers {
             pvd.push(t, &name)?;
         }
         self.frames += 1;
-        let mut row = vec![t];
-        row.extend(sim.energy().values());
-        self.energy.push(&row)?;
+        if let Some(energy) = &mut self.energy {
+            let mut row = vec![t];
+            row.extend(sim.energy().values());
+            energy.push(&row)?;
+            energy.flush()?;
+        }
         let mut row = vec![t];
         for w in &sim.walls().walls {
             row.extend(w.force.iter());
@@ -309,7 +335,6 @@ impl Writers {
         for (m, out) in sim.walls().meshes.iter().zip(&mut self.meshes) {
             out.frame(&self.dir, self.frames - 1, t, m)?;
         }
-        self.energy.flush()?;
         self.walls.flush()
     }
 }
@@ -501,6 +526,7 @@ fn run_in_pool<F: FnMut(Progress)>(
     }
     let time = sim.time();
     let end = sim.energy();
+    let booked = !scene.contact.no_energy_ledger;
     let scale = initial
         .total()
         .abs()
@@ -520,13 +546,18 @@ fn run_in_pool<F: FnMut(Progress)>(
             / wall_clock_seconds.max(1e-12),
         neighbor_builds: sim.neighbor_builds(),
         threads,
-        final_energy: EnergySummary(end),
-        inserted_energy,
-        energy_balance_relative_error: if scale > 0.0 {
-            (end.total() - initial.total() - inserted_energy).abs() / scale
-        } else {
-            0.0
+        final_energy: EnergySummary {
+            ledger: end,
+            booked,
         },
+        inserted_energy,
+        energy_balance_relative_error: booked.then(|| {
+            if scale > 0.0 {
+                (end.total() - initial.total() - inserted_energy).abs() / scale
+            } else {
+                0.0
+            }
+        }),
         walls: sim
             .walls()
             .walls

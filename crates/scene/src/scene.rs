@@ -782,6 +782,7 @@ impl Builder<'_> {
             },
             no_attraction: dto.contact.no_attraction,
             no_tangential_damping: !dto.contact.tangential_damping.unwrap_or(true),
+            no_energy_ledger: !dto.contact.energy_ledger.unwrap_or(true),
             cohesion: match dto.contact.cohesion {
                 CohesionDto::None => CohesionChoice::None,
                 CohesionDto::Sjkr => CohesionChoice::Sjkr,

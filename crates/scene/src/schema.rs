@@ -163,6 +163,10 @@ pub struct ContactDto {
     /// Viscous damping of the tangential spring, default true (LIGGGHTS
     /// `tangential_damping`).
     pub tangential_damping: Option<bool>,
+    /// Book the contact energies and write `energy.csv`, default true; false skips that
+    /// arithmetic (a faster run, 8 bytes less per neighbour pair) and reports only the
+    /// kinetic and potential energy.
+    pub energy_ledger: Option<bool>,
     /// Hooke's characteristic impact speed \[m/s\].
     pub characteristic_velocity: Option<Positive>,
     /// Cohesion model, default `none`.

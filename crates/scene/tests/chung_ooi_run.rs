@@ -87,10 +87,59 @@ fn chung_ooi_test1_through_the_run_loop() {
     assert!(json["final_energy"]["total"].is_number());
     assert_eq!(summary.steps, 1000);
     // e = 1: energy conserved (physics.md §7) to well within 1e-4 at Δt = t_c/400.
+    let balance = summary
+        .energy_balance_relative_error
+        .expect("the ledger is on by default");
+    assert!(balance < 1e-4, "{balance}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// `contact: {energy_ledger: false}`: no `energy.csv`, the summary's energy balance is null
+/// and its final energies are the kinetic and potential ones; the rebound is unchanged (the
+/// ledger only books).
+#[test]
+fn without_the_energy_ledger_no_energy_series() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/chung_ooi_test1.yaml");
+    let source = std::fs::read_to_string(&file).unwrap().replace(
+        "contact: {normal: hertz, tangential: history}",
+        "contact: {normal: hertz, tangential: history, energy_ledger: false}",
+    );
+    let scene = Scene::parse(&source, &file).unwrap();
+    assert!(scene.contact.no_energy_ledger);
+    let out = std::env::temp_dir().join(format!("tephra-scene-no-ledger-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut rebound = Vec::new();
+    let summary = run(&scene, &out, &RunOptions { threads: Some(1) }, |p| {
+        rebound = p
+            .simulation
+            .particles()
+            .velocity
+            .iter()
+            .map(|v| v.x)
+            .collect();
+    })
+    .unwrap();
+    rebound.sort_by(f64::total_cmp);
     assert!(
-        summary.energy_balance_relative_error < 1e-4,
-        "{}",
-        summary.energy_balance_relative_error
+        (rebound[0] + 10.0).abs() < 0.1 && (rebound[1] - 10.0).abs() < 0.1,
+        "{rebound:?}"
+    );
+    assert!(!out.join("energy.csv").exists());
+    assert!(out.join("walls.csv").is_file());
+    assert_eq!(summary.energy_balance_relative_error, None);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(json["energy_balance_relative_error"].is_null());
+    let mut keys: Vec<&str> = json["final_energy"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    keys.sort_unstable();
+    assert_eq!(
+        keys,
+        ["kinetic_rotational", "kinetic_translational", "potential"]
     );
     std::fs::remove_dir_all(&out).unwrap();
 }

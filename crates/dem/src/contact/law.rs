@@ -166,6 +166,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         if !(T::ACTIVE || R::ACTIVE) || history.is_empty() {
             return 0.0;
         }
+        if !T::LEDGER {
+            *history = Default::default();
+            return 0.0;
+        }
         let before = k.overlap - u * dt_history;
         let rolling = if before > 0.0 {
             let k_n = self.normal.normal_stiffness(c, before, k.r_eff, k.m_eff);

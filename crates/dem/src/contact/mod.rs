@@ -23,6 +23,37 @@ pub use normal::{Hertz, Hooke, NormalModel, NormalResponse};
 pub use rolling::{NoRolling, Rolling, RollingInput, RollingModel, RollingResponse};
 pub use tangential::{Frictionless, MindlinHistory, TangentialModel, TangentialResponse};
 
+/// Whether the contacts book their energies for the ledger ([`Ledger`]) or not
+/// ([`NoLedger`]): a run that writes no energy series skips that arithmetic and the
+/// tangential spring's energy slot (8 bytes per listed pair).
+pub trait Bookkeeping:
+    Copy + Default + Send + Sync + std::fmt::Debug + PartialEq + 'static
+{
+    /// Whether energies are booked.
+    const ACTIVE: bool;
+    /// History of the Mindlin spring: ξ + Δt/2 v_t [m] and, when booked, the energy it
+    /// stores [J].
+    type Spring: ContactHistory + AsRef<[f64]> + AsMut<[f64]>;
+}
+
+/// Contacts book their energies (the default).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Ledger;
+
+impl Bookkeeping for Ledger {
+    const ACTIVE: bool = true;
+    type Spring = [f64; 4];
+}
+
+/// Contacts book no energies.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NoLedger;
+
+impl Bookkeeping for NoLedger {
+    const ACTIVE: bool = false;
+    type Spring = [f64; 3];
+}
+
 use crate::error::DemError;
 use crate::materials::{restitution_beta, MaterialTable, PairProperties};
 
@@ -93,6 +124,10 @@ pub struct ContactChoice {
     /// friction then dissipates by Coulomb slip only. The explicit tangential damping limits
     /// the step in dense beds, where it acts on the collective rotation of the spheres.
     pub no_tangential_damping: bool,
+    /// Book no contact energies (elastic, dissipated, cohesion, wall work): for runs that
+    /// write no energy series, which then run faster and hold 8 bytes less per listed pair.
+    /// Kinetic and potential energy are still reported.
+    pub no_energy_ledger: bool,
 }
 
 /// Per material-pair coefficients, precomputed once.

@@ -1,7 +1,8 @@
 //! Tangential sub-models: none, or the Mindlin spring with history and Coulomb limit of
 //! physics.md §2 (LIGGGHTS `tangential history`).
-use super::ContactHistory;
+use super::{Bookkeeping, ContactHistory, Ledger};
 use nalgebra::Vector3;
+use std::marker::PhantomData;
 
 /// The tangential response of one contact.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -20,6 +21,9 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
     type History: ContactHistory;
     /// Whether the model produces any force (lets the pipeline skip the kinematics).
     const ACTIVE: bool;
+    /// Whether the law books contact energies ([`Bookkeeping`]); the tangential model carries
+    /// the choice because its history holds the spring energy when it does.
+    const LEDGER: bool;
 
     /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
     /// at the contact (predicted for the end of the step), unit normal `n`, stiffness k_t
@@ -42,11 +46,12 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
 
 /// No tangential force.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Frictionless;
+pub struct Frictionless<B = Ledger>(PhantomData<B>);
 
-impl TangentialModel for Frictionless {
+impl<B: Bookkeeping> TangentialModel for Frictionless<B> {
     type History = ();
     const ACTIVE: bool = false;
+    const LEDGER: bool = B::ACTIVE;
 
     #[inline(always)]
     fn stored_energy(&self, _: &()) -> f64 {
@@ -78,23 +83,29 @@ impl TangentialModel for Frictionless {
 /// (`tests/tangential_oscillation.rs`). The history stores ξ_n + Δt/2 v_n, so that v_n need
 /// not be kept.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MindlinHistory;
+pub struct MindlinHistory<B = Ledger>(PhantomData<B>);
 
-impl TangentialModel for MindlinHistory {
-    /// ξ + Δt/2 v_t [m] after the last step, and the elastic energy ½ k_t |ξ|² [J] it held
-    /// (so that the ledger knows it exactly, however the overlap changed since).
-    type History = [f64; 4];
+impl<B: Bookkeeping> TangentialModel for MindlinHistory<B> {
+    /// ξ + Δt/2 v_t [m] after the last step and, with the ledger, the elastic energy
+    /// ½ k_t |ξ|² [J] it held (so that the ledger knows it exactly, however the overlap
+    /// changed since).
+    type History = B::Spring;
     const ACTIVE: bool = true;
+    const LEDGER: bool = B::ACTIVE;
 
     #[inline(always)]
-    fn stored_energy(&self, h: &[f64; 4]) -> f64 {
-        h[3]
+    fn stored_energy(&self, h: &B::Spring) -> f64 {
+        if B::ACTIVE {
+            h.as_ref()[3]
+        } else {
+            0.0
+        }
     }
 
     #[inline(always)]
     fn response(
         &self,
-        history: &mut [f64; 4],
+        history: &mut B::Spring,
         v_t: Vector3<f64>,
         n: Vector3<f64>,
         k_t: f64,
@@ -106,8 +117,9 @@ impl TangentialModel for MindlinHistory {
         // energy stored at the end of the previous step; the projection onto the new tangent
         // plane and the change of k_t with the overlap release or add spring energy without
         // work, which the ledger books with the friction
-        let stored_before = history[3];
-        let mut ahead = Vector3::new(history[0], history[1], history[2]);
+        let stored_before = self.stored_energy(history);
+        let h = history.as_mut();
+        let mut ahead = Vector3::new(h[0], h[1], h[2]);
         ahead -= n * ahead.dot(&n);
         let mut xi = ahead + half * v_t;
         let mut force = -k_t * xi - gamma_t * v_t;
@@ -126,7 +138,10 @@ impl TangentialModel for MindlinHistory {
         // damping, slip, the projection and Mindlin's stiffness change
         let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
         let ahead = xi + half * v_t;
-        *history = [ahead.x, ahead.y, ahead.z, elastic_energy];
+        h[..3].copy_from_slice(ahead.as_slice());
+        if B::ACTIVE {
+            h[3] = elastic_energy;
+        }
         TangentialResponse {
             force,
             elastic_energy,
