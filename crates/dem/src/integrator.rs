@@ -28,6 +28,22 @@ pub(crate) struct ParticleView<'a> {
 }
 
 impl<'a> ParticleView<'a> {
+    /// The same view with every array cut to the length of `position`, so that after one
+    /// bounds check on an index the compiler knows it valid for all of them.
+    #[inline(always)]
+    pub fn cut(&self) -> Self {
+        let n = self.position.len();
+        ParticleView {
+            offset: self.offset,
+            position: self.position,
+            velocity: &self.velocity[..n],
+            angular_velocity: &self.angular_velocity[..n],
+            radius: &self.radius[..n],
+            inverse_mass: &self.inverse_mass[..n],
+            material: &self.material[..n],
+        }
+    }
+
     /// The particles `range` of `p`.
     pub fn of(p: &'a Particles, range: std::ops::Range<usize>) -> Self {
         ParticleView {
@@ -138,11 +154,14 @@ impl<'a> ParticleRange<'a> {
 
     /// Applies `update` to every particle of the range. Returns the first particle (global
     /// index) whose corrected state is not finite, the largest squared predicted speed
-    /// [m²/s²] and the largest displacement since the last rebuild [m].
+    /// [m²/s²] and the largest displacement from the (single-precision) build positions [m].
     pub fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
         let (dt, h, g) = (u.dt, 0.5 * u.dt, u.gravity);
         let mut bad = None;
-        let (mut v2_max, mut d2_max, mut rounding) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut v2_max, mut d2_max) = (0.0f64, 0.0f64);
+        // plain comparisons: `f64::max` also orders NaN, which costs a blend per call in this
+        // loop (a NaN state is caught by `bad`)
+        let larger = |a: f64, b: f64| if b > a { b } else { a };
         for k in 0..self.position.len() {
             let im = self.inverse_mass[k];
             let r = self.radius[k];
@@ -177,19 +196,15 @@ impl<'a> ParticleRange<'a> {
                 v += dt * a;
                 w += dt * angular * t;
                 self.position[k] = x;
-                v2_max = v2_max.max(v.norm_squared());
+                v2_max = larger(v2_max, v.norm_squared());
                 let x0 = &self.build_position[k];
                 let d = x - V3::new(x0[0] as f64, x0[1] as f64, x0[2] as f64);
-                d2_max = d2_max.max(d.norm_squared());
-                rounding = rounding.max(x.amax());
+                d2_max = larger(d2_max, d.norm_squared());
             }
             self.velocity[k] = v;
             self.angular_velocity[k] = w;
         }
-        // the largest distance plus the largest single-precision rounding of a build
-        // position bounds every particle's displacement
-        let d_max = d2_max.sqrt() + rounding * f32::EPSILON as f64;
-        (bad, v2_max, d_max)
+        (bad, v2_max, d2_max.sqrt())
     }
 }
 

@@ -29,6 +29,9 @@ pub struct NeighborList<H> {
     /// Positions at the last rebuild [m], in single precision: the skin test needs them only
     /// to a small fraction of the skin, and the integrator adds the rounding bound.
     pub build_position: Vec<[f32; 3]>,
+    /// Bound on the single-precision rounding of every build position [m], added to the
+    /// displacements measured from them.
+    pub build_rounding: f64,
     /// Number of rebuilds so far.
     pub builds: u64,
 }
@@ -241,6 +244,12 @@ impl<H: ContactHistory> NeighborList<H> {
                 .iter()
                 .map(|x| [x.x as f32, x.y as f32, x.z as f32]),
         );
+        // |x − fl32(x)| ≤ |x| ε₃₂/2 per component, so ε₃₂ max|x| bounds the vector's
+        let largest = particles
+            .position
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.amax()));
+        self.build_rounding = 2.0 * largest * f32::EPSILON as f64;
 
         let index_of = particles.index_of_id();
         for (a, b, h) in carried {

@@ -95,6 +95,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         force: &mut [V3],
         torque: &mut [V3],
     ) -> (ContactEnergy, Option<Blowup>) {
+        let p = &p.cut();
+        let n = p.position.len();
         let hist_base = self.row_start[rows.start] as usize;
         let off = p.offset;
         let reach = self.reach;
@@ -118,8 +120,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         };
         let mut out = SlabOutput {
             history,
-            force,
-            torque,
+            force: &mut force[..n],
+            torque: &mut torque[..n],
             energy: ContactEnergy::default(),
             blowup: None,
         };
@@ -140,7 +142,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 let cut = ri + rj + reach;
                 // within reach, or a history to forget; `|` keeps it free of branches
                 let keep = (dist2 < cut * cut) | !out.history[slot].is_empty();
-                let l = batch.len;
+                // the batch is flushed when full: the mask only tells the compiler so
+                let l = batch.len & (BATCH - 1);
                 batch.i[l] = i as u32;
                 batch.j[l] = j as u32;
                 batch.slot[l] = slot as u32;

@@ -649,6 +649,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 ),
             ));
         }
+        // the build positions' rounding added, `displacement` bounds every particle's
+        let displacement = displacement + self.list.build_rounding;
         if 2.0 * (displacement + self.reach) + self.wall_travel >= self.list.skin {
             self.rebuild();
         }
