@@ -175,13 +175,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         // all lanes, so that the loop has a fixed length and vectorises (lanes past `n` hold
         // stale but finite data, or zeros)
         for l in 0..BATCH {
-            let (ri, rj) = (b.r_i[l], b.r_j[l]);
+            let (ri, rj, ims) = (b.r_i[l], b.r_j[l], b.inverse_mass_sum[l]);
             let sum_r = ri + rj;
             let dist = b.dist2[l].sqrt();
+            // one division for 1/|d|, R* = r_i r_j/(r_i + r_j) and m* = 1/(1/m_i + 1/m_j):
+            // the divider, not the adder, limits this loop
+            let inv = 1.0 / (dist * sum_r * ims);
             b.overlap[l] = sum_r - dist;
-            b.inverse_distance[l] = 1.0 / dist;
-            b.r_eff[l] = ri * rj / sum_r;
-            b.m_eff[l] = 1.0 / b.inverse_mass_sum[l];
+            b.inverse_distance[l] = inv * (sum_r * ims);
+            b.r_eff[l] = ri * rj * (inv * (dist * ims));
+            b.m_eff[l] = inv * (dist * sum_r);
             b.roots[l] =
                 self.law
                     .normal
