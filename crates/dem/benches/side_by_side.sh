@@ -7,8 +7,13 @@
 #   liggghts) and builds the bench binary first.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
-cargo bench --manifest-path "$root/Cargo.toml" -p tephra-dem --bench settled_bed --no-run
-bin=$(ls -t "$root"/target/release/deps/settled_bed-* | grep -v '\.d$' | head -1)
+# the bench executable as cargo reports it (an integration test of the same name also builds
+# a target/release/deps/settled_bed-* binary)
+bin=$(cargo bench --manifest-path "$root/Cargo.toml" -p tephra-dem --bench settled_bed --no-run \
+  --message-format=json 2>/dev/null | grep '"executable":"[^"]*settled_bed' |
+  sed 's/.*"executable":"\([^"]*\)".*/\1/' | tail -1)
+echo "bench binary: $bin"
+
 liggghts=$root/../shared/bench/liggghts/bed/run_liggghts.sh
 for bed in ${BEDS:-N10k N50k}; do
   for np in 1 2; do
