@@ -1,18 +1,17 @@
 //! The run loop on `examples/chung_ooi_test1.yaml` (physics.md §7, §7b test 1): it writes
 //! `.vtp` frames, a `.pvd` listing them, `energy.csv`, `walls.csv` and a `summary.json` with
 //! the required keys; with e = 1 each sphere rebounds at 10 m/s within 1 %.
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use tephra_scene::prelude::*;
 
-#[test]
-fn chung_ooi_test1_through_the_run_loop() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/chung_ooi_test1.yaml");
-    let scene = Scene::load(&file).unwrap();
-    let out = std::env::temp_dir().join(format!("tephra-scene-chung-ooi-{}", std::process::id()));
+/// Runs `scene` on one thread into a fresh temporary folder named after `tag`; returns the
+/// summary, the folder, the progress fractions and the final x velocities, sorted.
+fn run_scene(scene: &Scene, tag: &str) -> (Summary, PathBuf, Vec<f64>, Vec<f64>) {
+    let out = std::env::temp_dir().join(format!("tephra-scene-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let mut fractions = Vec::new();
     let mut rebound = Vec::new();
-    let summary = run(&scene, &out, &RunOptions { threads: Some(1) }, |p| {
+    let summary = run(scene, &out, &RunOptions { threads: Some(1) }, |p| {
         fractions.push(p.fraction);
         rebound = p
             .simulation
@@ -23,18 +22,27 @@ fn chung_ooi_test1_through_the_run_loop() {
             .collect();
     })
     .unwrap();
+    rebound.sort_by(f64::total_cmp);
+    (summary, out, fractions, rebound)
+}
+
+/// Rebound of Chung & Ooi test 1: the spheres swap velocities, ±10 m/s within 1 %.
+fn assert_rebound(sorted: &[f64]) {
+    assert!(
+        (sorted[0] + 10.0).abs() < 0.1 && (sorted[1] - 10.0).abs() < 0.1,
+        "{sorted:?}"
+    );
+}
+
+#[test]
+fn chung_ooi_test1_through_the_run_loop() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/chung_ooi_test1.yaml");
+    let scene = Scene::load(&file).unwrap();
+    let (summary, out, fractions, rebound) = run_scene(&scene, "chung-ooi");
     assert_eq!(fractions.first(), Some(&0.0));
     assert_eq!(fractions.last(), Some(&1.0));
-
-    // Rebound: the spheres swap velocities, ±10 m/s within 1 %.
-    let ids = &scene.particles.id;
-    assert_eq!(ids.len(), 2);
-    let mut speeds = rebound.clone();
-    speeds.sort_by(f64::total_cmp);
-    assert!(
-        (speeds[0] + 10.0).abs() < 0.1 && (speeds[1] - 10.0).abs() < 0.1,
-        "{rebound:?}"
-    );
+    assert_eq!(scene.particles.id.len(), 2);
+    assert_rebound(&rebound);
 
     // Frames: t = 0, every 1e-5 s, and the final time.
     let frames: Vec<_> = (0..=10).map(|k| format!("particles_{k:06}.vtp")).collect();
@@ -106,24 +114,8 @@ fn without_the_energy_ledger_no_energy_series() {
     );
     let scene = Scene::parse(&source, &file).unwrap();
     assert!(scene.contact.no_energy_ledger);
-    let out = std::env::temp_dir().join(format!("tephra-scene-no-ledger-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let mut rebound = Vec::new();
-    let summary = run(&scene, &out, &RunOptions { threads: Some(1) }, |p| {
-        rebound = p
-            .simulation
-            .particles()
-            .velocity
-            .iter()
-            .map(|v| v.x)
-            .collect();
-    })
-    .unwrap();
-    rebound.sort_by(f64::total_cmp);
-    assert!(
-        (rebound[0] + 10.0).abs() < 0.1 && (rebound[1] - 10.0).abs() < 0.1,
-        "{rebound:?}"
-    );
+    let (summary, out, _, rebound) = run_scene(&scene, "no-ledger");
+    assert_rebound(&rebound);
     assert!(!out.join("energy.csv").exists());
     assert!(out.join("walls.csv").is_file());
     assert_eq!(summary.energy_balance_relative_error, None);
