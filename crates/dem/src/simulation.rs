@@ -1154,6 +1154,10 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
     part
 }
 
+/// Spin iterations (about 10 ns each) a thread waits for the others of a region before it
+/// yields its core.
+const SPIN_LIMIT: u32 = 100_000;
+
 /// Maps `f` over `items` on the thread pool in one contiguous run per thread, each run in
 /// item order, and returns the results in item order. The runs are cut at equal shares of
 /// `cost`, the smoothed measured time of each item in earlier calls [s] (reset to `estimate`
@@ -1161,10 +1165,6 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
 /// measured work, rather than one stolen task per item, keep the threads from idling at the
 /// join and from falling asleep before the next region: slabs are few and their costs
 /// differ. The cuts change only which thread runs an item, never a result.
-/// Spin iterations (about 10 ns each) a thread waits for the others of a region before it
-/// yields its core.
-const SPIN_LIMIT: u32 = 100_000;
-
 fn map_balanced<I: Send, O: Send>(
     items: Vec<I>,
     cost: &mut Vec<f64>,
