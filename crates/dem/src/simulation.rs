@@ -1354,3 +1354,50 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::map_balanced;
+
+    /// Whatever the thread count and however uneven the items, the results come back in item
+    /// order, every item once, and the cost vector holds one measured time per item [s].
+    #[test]
+    fn balanced_map_keeps_item_order() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut cost = Vec::new();
+            for round in 0..3 {
+                let items: Vec<usize> = (0..17).collect();
+                let out = pool.install(|| {
+                    map_balanced(
+                        items,
+                        &mut cost,
+                        |k| (k * k) as f64,
+                        |k| {
+                            // uneven work: the last items cost the most
+                            let mut x = 0u64;
+                            for i in 0..(k as u64 * 2_000) {
+                                x = x.wrapping_mul(31).wrapping_add(i);
+                            }
+                            (k, std::hint::black_box(x) | 1)
+                        },
+                    )
+                });
+                let order: Vec<usize> = out.iter().map(|o| o.0).collect();
+                assert_eq!(
+                    order,
+                    (0..17).collect::<Vec<_>>(),
+                    "threads {threads} round {round}"
+                );
+                if threads > 1 {
+                    assert_eq!(cost.len(), 17);
+                    // measured seconds (far below 1) replace the estimates k² after one call
+                    assert!(cost.iter().all(|&c| (0.0..1.0).contains(&c)), "{cost:?}");
+                }
+            }
+        }
+    }
+}
