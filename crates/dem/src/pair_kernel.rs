@@ -10,7 +10,7 @@
 //! 3. resolve the contact law and scatter the forces and torques, in list order.
 use crate::contact::{
     CohesionModel, ContactEnergy, ContactHistory, ContactLaw, Kinematics, LawHistory, NormalModel,
-    PairTable, RollingModel, TangentialModel,
+    PairTable, RollingModel, TangentialModel, Trial,
 };
 use crate::integrator::ParticleView;
 use crate::simulation::{Blowup, OVERLAP_LIMIT};
@@ -43,8 +43,9 @@ struct Batch<Roots> {
     r_eff: [f64; BATCH],
     m_eff: [f64; BATCH],
     roots: [Roots; BATCH],
-    /// Stage 3a: the kinematics.
+    /// Stage 3a: the kinematics and the branch-free start of the law.
     kinematics: [Kinematics; BATCH],
+    trial: [Trial; BATCH],
 }
 
 /// What one slab writes: its pair histories, the forces and torques of its particles and the
@@ -117,6 +118,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             m_eff: [0.0; BATCH],
             roots: [N::Roots::default(); BATCH],
             kinematics: [Kinematics::default(); BATCH],
+            trial: [Trial::default(); BATCH],
         };
         let mut out = SlabOutput {
             history,
@@ -201,7 +203,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             // velocity and both torques need one cross product each
             let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
             let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
-            b.kinematics[l] = Kinematics {
+            let kin = Kinematics {
                 overlap,
                 normal,
                 relative_velocity: p.velocity[i]
@@ -221,6 +223,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                     0.0
                 },
             };
+            b.trial[l] = self
+                .law
+                .trial(&kin, &sink.history[b.slot[l] as usize], self.dt_history);
+            b.kinematics[l] = kin;
         }
         // stage 3b: the law and the scatter, in list order
         for l in 0..n {
@@ -230,10 +236,15 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
             let c = self.pairs.get(p.material[i].0, p.material[j].0);
             let h = &mut sink.history[b.slot[l] as usize];
-            let Some(out) = self
-                .law
-                .resolve(c, kin, &b.roots[l], h, self.dt, self.dt_history)
-            else {
+            let Some(out) = self.law.resolve_trial(
+                c,
+                kin,
+                &b.roots[l],
+                &b.trial[l],
+                h,
+                self.dt,
+                self.dt_history,
+            ) else {
                 continue;
             };
             let f = out.normal * normal + out.tangential;

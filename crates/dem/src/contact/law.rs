@@ -45,6 +45,17 @@ pub struct ContactForce {
     pub energy: ContactEnergy,
 }
 
+/// The branch-free start of a contact's evaluation (see [`ContactLaw::trial`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Trial {
+    /// Approach rate u = −v_rel · n [m/s].
+    pub approach_rate: f64,
+    /// Tangential relative velocity [m/s] (zero without a tangential model).
+    pub tangential_velocity: V3,
+    /// The trial tangential spring [m] (see [`TangentialModel::trial`]).
+    pub spring: V3,
+}
+
 /// The per-contact history of the composed law.
 pub type LawHistory<T, R> = (
     <T as TangentialModel>::History,
@@ -71,6 +82,25 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         self.normal.roots(c.youngs_eff, k.overlap, k.r_eff, k.m_eff)
     }
 
+    /// The part of the evaluation of contact `k` that needs no branch: its approach rate, its
+    /// tangential velocity and the trial spring of its `history` over `dt_history` [s].
+    #[inline(always)]
+    pub fn trial(&self, k: &Kinematics, history: &LawHistory<T, R>, dt_history: f64) -> Trial {
+        let vn = k.relative_velocity.dot(&k.normal);
+        if !T::ACTIVE {
+            return Trial {
+                approach_rate: -vn,
+                ..Default::default()
+            };
+        }
+        let v_t = k.relative_velocity - k.normal * vn;
+        Trial {
+            approach_rate: -vn,
+            tangential_velocity: v_t,
+            spring: self.tangential.trial(&history.0, v_t, k.normal, dt_history),
+        }
+    }
+
     /// Evaluates one contact with its `roots` over a step `dt` [s]; histories advance by
     /// `dt_history` (zero for an evaluation that must not advance them). `None`: open during
     /// the whole step.
@@ -85,8 +115,24 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         dt: f64,
         dt_history: f64,
     ) -> Option<ContactForce> {
-        let vn = k.relative_velocity.dot(&k.normal);
-        let u = -vn;
+        let trial = self.trial(k, history, dt_history);
+        self.resolve_trial(c, k, roots, &trial, history, dt, dt_history)
+    }
+
+    /// [`ContactLaw::resolve`] with the contact's [`Trial`] already evaluated.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn resolve_trial(
+        &self,
+        c: &PairCoefficients,
+        k: &Kinematics,
+        roots: &N::Roots,
+        trial: &Trial,
+        history: &mut LawHistory<T, R>,
+        dt: f64,
+        dt_history: f64,
+    ) -> Option<ContactForce> {
+        let u = trial.approach_rate;
         let Some(r) = self
             .normal
             .response(c, roots, k.overlap, u, k.r_eff, k.m_eff, dt)
@@ -117,11 +163,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
             out.energy.cohesion = -f_c * u * dt_history;
         }
         if T::ACTIVE {
-            let v_t = k.relative_velocity - k.normal * vn;
             let t = self.tangential.response(
                 &mut history.0,
-                v_t,
-                k.normal,
+                trial.spring,
+                trial.tangential_velocity,
                 r.tangential_stiffness,
                 r.tangential_damping,
                 c.friction * r.force.abs(),

@@ -18,7 +18,7 @@ pub mod rolling;
 pub mod tangential;
 
 pub use cohesion::{CohesionModel, NoCohesion, Sjkr};
-pub use law::{ContactForce, ContactLaw, Kinematics, LawHistory};
+pub use law::{ContactForce, ContactLaw, Kinematics, LawHistory, Trial};
 pub use normal::{Hertz, Hooke, NormalModel, NormalResponse};
 pub use rolling::{NoRolling, Rolling, RollingInput, RollingModel, RollingResponse};
 pub use tangential::{Frictionless, MindlinHistory, TangentialModel, TangentialResponse};

@@ -25,15 +25,28 @@ pub trait TangentialModel: Copy + Send + Sync + 'static {
     /// the choice because its history holds the spring energy when it does.
     const LEDGER: bool;
 
-    /// Updates `history` and returns the force for tangential relative velocity `v_t` [m/s]
-    /// at the contact (predicted for the end of the step), unit normal `n`, stiffness k_t
-    /// [N/m], damping γ_t [kg/s], Coulomb limit `limit` = μ |F_n| [N] and step `dt` [s] (zero:
-    /// evaluate without advancing the spring).
+    /// The trial spring [m]: `history` carried into the tangent plane of the unit normal `n`
+    /// and advanced by the tangential velocity `v_t` [m/s] over `dt` [s]. Free of branches,
+    /// so that the pair kernel evaluates it for a batch of contacts before their laws.
+    fn trial(
+        &self,
+        history: &Self::History,
+        v_t: Vector3<f64>,
+        n: Vector3<f64>,
+        dt: f64,
+    ) -> Vector3<f64>;
+
+    /// Updates `history` and returns the force for its `trial` spring [m] (see
+    /// [`TangentialModel::trial`]), tangential relative velocity `v_t` [m/s] at the contact
+    /// (predicted for the end of the step), stiffness k_t [N/m], damping γ_t [kg/s], Coulomb
+    /// limit `limit` = μ |F_n| [N] and step `dt` [s] (zero: evaluate without advancing the
+    /// spring).
+    #[allow(clippy::too_many_arguments)]
     fn response(
         &self,
         history: &mut Self::History,
+        trial: Vector3<f64>,
         v_t: Vector3<f64>,
-        n: Vector3<f64>,
         k_t: f64,
         gamma_t: f64,
         limit: f64,
@@ -56,6 +69,11 @@ impl<B: Bookkeeping> TangentialModel for Frictionless<B> {
     #[inline(always)]
     fn stored_energy(&self, _: &()) -> f64 {
         0.0
+    }
+
+    #[inline(always)]
+    fn trial(&self, _: &(), _: Vector3<f64>, _: Vector3<f64>, _: f64) -> Vector3<f64> {
+        Vector3::zeros()
     }
 
     #[inline(always)]
@@ -103,25 +121,38 @@ impl<B: Bookkeeping> TangentialModel for MindlinHistory<B> {
     }
 
     #[inline(always)]
+    fn trial(
+        &self,
+        history: &B::Spring,
+        v_t: Vector3<f64>,
+        n: Vector3<f64>,
+        dt: f64,
+    ) -> Vector3<f64> {
+        // the projection onto the new tangent plane (and, in `response`, the change of k_t
+        // with the overlap) release or add spring energy without work, which the ledger books
+        // with the friction
+        let h = history.as_ref();
+        let mut ahead = Vector3::new(h[0], h[1], h[2]);
+        ahead -= n * ahead.dot(&n);
+        ahead + 0.5 * dt * v_t
+    }
+
+    #[inline(always)]
     fn response(
         &self,
         history: &mut B::Spring,
+        trial: Vector3<f64>,
         v_t: Vector3<f64>,
-        n: Vector3<f64>,
         k_t: f64,
         gamma_t: f64,
         limit: f64,
         dt: f64,
     ) -> TangentialResponse {
         let half = 0.5 * dt;
-        // energy stored at the end of the previous step; the projection onto the new tangent
-        // plane and the change of k_t with the overlap release or add spring energy without
-        // work, which the ledger books with the friction
+        // energy stored at the end of the previous step
         let stored_before = self.stored_energy(history);
         let h = history.as_mut();
-        let mut ahead = Vector3::new(h[0], h[1], h[2]);
-        ahead -= n * ahead.dot(&n);
-        let mut xi = ahead + half * v_t;
+        let mut xi = trial;
         let mut force = -k_t * xi - gamma_t * v_t;
         let magnitude2 = force.norm_squared();
         if magnitude2 > limit * limit {
