@@ -27,7 +27,7 @@ pub struct NeighborList<H> {
     /// Slab k holds particles `slab_start[k] .. slab_start[k + 1]`.
     pub slab_start: Vec<u32>,
     /// Positions at the last rebuild [m], in single precision: the skin test needs them only
-    /// to a small fraction of the skin, and the integrator adds the rounding bound.
+    /// to a small fraction of the skin, and the skin test adds [`NeighborList::build_rounding`].
     pub build_position: Vec<[f32; 3]>,
     /// Bound on the single-precision rounding of every build position [m], added to the
     /// displacements measured from them.

@@ -820,9 +820,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     /// The pairs of the odd slabs, each slab task then evaluating the plane and cylinder
     /// wall contacts of the particles whose pair forces it completed (odd slab k finishes
-    /// slabs k and k + 1; slab 0 has its own task) and, with an `update`, integrating them. Returns energies, the first
-    /// blow-up, the wall partials of every task, the first non-finite particle, the largest
-    /// squared speed [m²/s²] and displacement [m].
+    /// slabs k and k + 1; slab 0 has its own task) and, with an `update`, integrating them.
+    /// Returns energies, the first blow-up, the wall partials of every task, the first
+    /// non-finite particle, the largest squared speed [m²/s²] and displacement [m].
     #[allow(clippy::type_complexity)]
     fn second_colour(
         &mut self,
@@ -1154,8 +1154,8 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
     part
 }
 
-/// Spin iterations (about 10 ns each) a thread waits for the others of a region before it
-/// yields its core.
+/// Spin iterations (one `PAUSE` each, some tens of ns on current x86) a thread waits for the
+/// others of a region before it yields its core.
 const SPIN_LIMIT: u32 = 100_000;
 
 /// Maps `f` over `items` on the thread pool in one contiguous run per thread, each run in

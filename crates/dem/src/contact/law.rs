@@ -41,7 +41,7 @@ pub struct ContactForce {
     pub tangential: V3,
     /// Rolling-resistance torque on i [N m].
     pub rolling_torque: V3,
-    /// Energies of this evaluation.
+    /// Energies of this evaluation (zero when the law books none, [`TangentialModel::LEDGER`]).
     pub energy: ContactEnergy,
 }
 
@@ -123,6 +123,28 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn resolve_trial(
+        &self,
+        c: &PairCoefficients,
+        k: &Kinematics,
+        roots: &N::Roots,
+        trial: &Trial,
+        history: &mut LawHistory<T, R>,
+        dt: f64,
+        dt_history: f64,
+    ) -> Option<ContactForce> {
+        let mut out = self.evaluate(c, k, roots, trial, history, dt, dt_history)?;
+        if !T::LEDGER {
+            // without the spring's stored energy the friction term would be meaningless;
+            // nothing is booked (and the arithmetic is dropped by the compiler)
+            out.energy = ContactEnergy::default();
+        }
+        Some(out)
+    }
+
+    /// The body of [`ContactLaw::resolve_trial`], energies computed whether booked or not.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate(
         &self,
         c: &PairCoefficients,
         k: &Kinematics,
