@@ -9,9 +9,22 @@
 //! Contact history (tangential springs) is carried across rebuilds: every pair whose history
 //! is not the default is looked up in the new list by its particle ids.
 use crate::contact::ContactHistory;
+use crate::integrator::split_mut;
 use crate::particles::Particles;
 use crate::walls::WallShape;
 use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// Rows per task of the rebuild's parallel passes.
+const ROWS_PER_TASK: usize = 1024;
+
+/// The rows `0..rows` in ranges of [`ROWS_PER_TASK`].
+fn row_tasks(rows: usize) -> Vec<std::ops::Range<usize>> {
+    (0..rows)
+        .step_by(ROWS_PER_TASK)
+        .map(|a| a..(a + ROWS_PER_TASK).min(rows))
+        .collect()
+}
 
 /// Half neighbour list in compressed rows, with one history slot per pair.
 #[derive(Debug, Clone, Default)]
@@ -121,18 +134,43 @@ impl<H: ContactHistory> NeighborList<H> {
     ) {
         let n = particles.len();
         self.builds += 1;
-        // histories to carry, keyed by stable particle ids (counted first: an exact
-        // allocation, not a doubling one, since this is the rebuild's largest transient)
-        let open = self.history.iter().filter(|h| !h.is_empty()).count();
-        let mut carried: Vec<(u32, u32, H)> = Vec::with_capacity(open);
-        for i in 0..self.row_start.len().saturating_sub(1) {
-            for k in self.row_start[i] as usize..self.row_start[i + 1] as usize {
-                if !self.history[k].is_empty() {
-                    let j = self.partner[k] as usize;
-                    carried.push((particles.id[i], particles.id[j], self.history[k]));
+        // histories to carry, keyed by stable particle ids: counted first, so that this, the
+        // rebuild's largest transient, is one exact allocation (not a doubling one), then
+        // filled in parallel, a range of rows per task
+        let old_rows = row_tasks(self.row_start.len().saturating_sub(1));
+        let (row_start, partner, history) = (&self.row_start, &self.partner, &self.history);
+        let pairs_of = |rows: std::ops::Range<usize>| {
+            row_start[rows.start] as usize..row_start[rows.end] as usize
+        };
+        let open: Vec<usize> = old_rows
+            .par_iter()
+            .map(|r| {
+                history[pairs_of(r.clone())]
+                    .iter()
+                    .filter(|h| !h.is_empty())
+                    .count()
+            })
+            .collect();
+        let mut offsets = vec![0];
+        offsets.extend(open.iter().scan(0, |sum, &k| {
+            *sum += k;
+            Some(*sum)
+        }));
+        let mut carried: Vec<(u32, u32, H)> = vec![(0, 0, H::default()); offsets[open.len()]];
+        split_mut(&mut carried, &offsets)
+            .into_par_iter()
+            .zip(&old_rows)
+            .for_each(|(out, rows)| {
+                let ids = &particles.id;
+                let open_pairs = rows.clone().flat_map(|i| {
+                    pairs_of(i..i + 1)
+                        .filter(|&k| !history[k].is_empty())
+                        .map(move |k| (ids[i], ids[partner[k] as usize], history[k]))
+                });
+                for (slot, pair) in out.iter_mut().zip(open_pairs) {
+                    *slot = pair;
                 }
-            }
-        }
+            });
         let mut carried_walls: Vec<Vec<(u32, H)>> = wall_candidates
             .iter()
             .map(|w| {
@@ -161,9 +199,11 @@ impl<H: ContactHistory> NeighborList<H> {
         let cutoff = 2.0 * r_max + self.skin;
         let grid = Grid::new(particles, cutoff);
         let mut keys: Vec<u64> = (0..n)
+            .into_par_iter()
             .map(|i| ((grid.linear(grid.coords(&particles.position[i])) as u64) << 32) | i as u64)
             .collect();
-        keys.sort_unstable();
+        // the keys are distinct, so that any sort gives the same order
+        keys.par_sort_unstable();
         let order: Vec<u32> = keys.iter().map(|k| *k as u32).collect();
         particles.permute(&order);
         let cells: Vec<u32> = keys.iter().map(|k| (k >> 32) as u32).collect();
@@ -182,8 +222,7 @@ impl<H: ContactHistory> NeighborList<H> {
             .map(|s| cell_start[(s * grid.dims[1] * grid.dims[2]).min(n_cells)])
             .collect();
 
-        // the pairs (i, j > i) within reach, in ascending j: counted first, then written, so
-        // that the list is allocated once at its final size
+        // the pairs (i, j > i) within reach, in ascending j
         let pos = &particles.position;
         let rad = &particles.radius;
         let skin = self.skin;
@@ -216,32 +255,52 @@ impl<H: ContactHistory> NeighborList<H> {
                 }
             }
         };
+        // counted, then written, in parallel, a range of rows per task: the list is
+        // allocated once at its final size and is the same for any thread count. Its arrays
+        // keep their capacity from rebuild to rebuild and grow only to the exact size needed (a
+        // doubling growth, or a free and a new allocation each rebuild, would leave the
+        // process's resident memory well above its live memory)
         self.row_start.clear();
-        self.row_start.reserve_exact(n + 1);
-        self.row_start.push(0);
-        let mut total = 0u32;
+        self.row_start.resize(n + 1, 0);
+        self.row_start[1..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, count)| {
+                for_each_partner(i, &mut |_| *count += 1);
+            });
         for i in 0..n {
-            for_each_partner(i, &mut |_| total += 1);
-            self.row_start.push(total);
+            self.row_start[i + 1] += self.row_start[i];
         }
-        // the arrays keep their capacity from rebuild to rebuild and grow only to the exact
-        // size needed (a doubling growth, or a free and a new allocation each rebuild,
-        // would leave the process's resident memory well above its live memory)
-        let mut partner = std::mem::take(&mut self.partner);
-        partner.clear();
-        partner.reserve_exact(total as usize);
-        for i in 0..n {
-            for_each_partner(i, &mut |j| partner.push(j as u32));
-        }
-        self.partner = partner;
+        let rows = row_tasks(n);
+        let cuts: Vec<usize> = rows
+            .iter()
+            .map(|r| self.row_start[r.start] as usize)
+            .chain([self.row_start[n] as usize])
+            .collect();
+        self.partner.clear();
+        self.partner.reserve_exact(cuts[rows.len()]);
+        self.partner.resize(cuts[rows.len()], 0);
+        split_mut(&mut self.partner, &cuts)
+            .into_par_iter()
+            .zip(rows)
+            .for_each(|(out, rows)| {
+                let mut out = out.iter_mut();
+                for i in rows {
+                    for_each_partner(i, &mut |j| {
+                        if let Some(slot) = out.next() {
+                            *slot = j as u32;
+                        }
+                    });
+                }
+            });
         self.history.clear();
-        self.history.reserve_exact(total as usize);
-        self.history.resize(total as usize, H::default());
+        self.history.reserve_exact(self.partner.len());
+        self.history.resize(self.partner.len(), H::default());
         self.build_position.clear();
-        self.build_position.extend(
+        self.build_position.par_extend(
             particles
                 .position
-                .iter()
+                .par_iter()
                 .map(|x| [x.x as f32, x.y as f32, x.z as f32]),
         );
         // |x − fl32(x)| ≤ |x| ε₃₂/2 per component, so ε₃₂ max|x| bounds the vector's
@@ -267,11 +326,12 @@ impl<H: ContactHistory> NeighborList<H> {
             .zip(carried_walls.iter_mut())
         {
             cand.particle.clear();
-            for i in 0..n {
-                if shape.distance(&pos[i]).0 < rad[i] + self.skin {
-                    cand.particle.push(i as u32);
-                }
-            }
+            cand.particle.par_extend(
+                (0..n)
+                    .into_par_iter()
+                    .filter(|&i| shape.distance(&pos[i]).0 < rad[i] + skin)
+                    .map(|i| i as u32),
+            );
             cand.history.clear();
             cand.history.resize(cand.particle.len(), H::default());
             for (id, h) in carried.drain(..) {

@@ -572,7 +572,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         self.wall_travel = 0.0;
         let index_of = self.particles.index_of_id();
         let skin = self.list.skin;
-        let mut scratch = Vec::new();
         for ((wall, cand), carried) in self
             .walls
             .meshes
@@ -582,13 +581,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         {
             let p = &self.particles;
             cand.particle.clear();
-            for i in 0..p.len() {
-                wall.mesh
-                    .candidates(&p.position[i], p.radius[i] + skin, &mut scratch);
-                if !scratch.is_empty() {
-                    cand.particle.push(i as u32);
-                }
-            }
+            cand.particle.par_extend(
+                (0..p.len())
+                    .into_par_iter()
+                    .map_init(Vec::new, |scratch, i| {
+                        wall.mesh
+                            .candidates(&p.position[i], p.radius[i] + skin, scratch);
+                        (!scratch.is_empty()).then_some(i as u32)
+                    })
+                    .flatten(),
+            );
             cand.slots.clear();
             cand.slots.resize(cand.particle.len(), Default::default());
             for (id, slots) in carried {
