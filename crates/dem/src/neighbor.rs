@@ -7,7 +7,7 @@
 //! next one, so that forces are summed in a fixed order whatever the thread count.
 //!
 //! Contact history (tangential springs) is carried across rebuilds: every pair whose history
-//! is not the default is looked up in the new list by its particle ids.
+//! is not the default moves, in place, to the slot of the same pair in the new list.
 use crate::contact::ContactHistory;
 use crate::integrator::split_mut;
 use crate::particles::Particles;
@@ -134,43 +134,6 @@ impl<H: ContactHistory> NeighborList<H> {
     ) {
         let n = particles.len();
         self.builds += 1;
-        // histories to carry, keyed by stable particle ids: counted first, so that this, the
-        // rebuild's largest transient, is one exact allocation (not a doubling one), then
-        // filled in parallel, a range of rows per task
-        let old_rows = row_tasks(self.row_start.len().saturating_sub(1));
-        let (row_start, partner, history) = (&self.row_start, &self.partner, &self.history);
-        let pairs_of = |rows: std::ops::Range<usize>| {
-            row_start[rows.start] as usize..row_start[rows.end] as usize
-        };
-        let open: Vec<usize> = old_rows
-            .par_iter()
-            .map(|r| {
-                history[pairs_of(r.clone())]
-                    .iter()
-                    .filter(|h| !h.is_empty())
-                    .count()
-            })
-            .collect();
-        let mut offsets = vec![0];
-        offsets.extend(open.iter().scan(0, |sum, &k| {
-            *sum += k;
-            Some(*sum)
-        }));
-        let mut carried: Vec<(u32, u32, H)> = vec![(0, 0, H::default()); offsets[open.len()]];
-        split_mut(&mut carried, &offsets)
-            .into_par_iter()
-            .zip(&old_rows)
-            .for_each(|(out, rows)| {
-                let ids = &particles.id;
-                let open_pairs = rows.clone().flat_map(|i| {
-                    pairs_of(i..i + 1)
-                        .filter(|&k| !history[k].is_empty())
-                        .map(move |k| (ids[i], ids[partner[k] as usize], history[k]))
-                });
-                for (slot, pair) in out.iter_mut().zip(open_pairs) {
-                    *slot = pair;
-                }
-            });
         let mut carried_walls: Vec<Vec<(u32, H)>> = wall_candidates
             .iter()
             .map(|w| {
@@ -196,6 +159,11 @@ impl<H: ContactHistory> NeighborList<H> {
             }
             return;
         }
+        // the old list stays until its histories have moved; its particle indices still name
+        // the same particles until the sort below (particles are only appended between
+        // rebuilds)
+        let old_row_start = std::mem::take(&mut self.row_start);
+        let mut old_partner = std::mem::take(&mut self.partner);
         let cutoff = 2.0 * r_max + self.skin;
         let grid = Grid::new(particles, cutoff);
         let mut keys: Vec<u64> = (0..n)
@@ -208,6 +176,11 @@ impl<H: ContactHistory> NeighborList<H> {
         particles.permute(&order);
         let cells: Vec<u32> = keys.iter().map(|k| (k >> 32) as u32).collect();
         drop(keys);
+        // the index after the sort of each index before it
+        let mut new_index = vec![0u32; n];
+        for (k, &old) in order.iter().enumerate() {
+            new_index[old as usize] = k as u32;
+        }
         drop(order);
 
         let n_cells = grid.dims[0] * grid.dims[1] * grid.dims[2];
@@ -215,6 +188,7 @@ impl<H: ContactHistory> NeighborList<H> {
         for &c in &cells {
             cell_start[c as usize + 1] += 1;
         }
+        drop(cells);
         for c in 0..n_cells {
             cell_start[c + 1] += cell_start[c];
         }
@@ -293,9 +267,6 @@ impl<H: ContactHistory> NeighborList<H> {
                     });
                 }
             });
-        self.history.clear();
-        self.history.reserve_exact(self.partner.len());
-        self.history.resize(self.partner.len(), H::default());
         self.build_position.clear();
         self.build_position.par_extend(
             particles
@@ -310,16 +281,10 @@ impl<H: ContactHistory> NeighborList<H> {
             .fold(0.0f64, |m, x| m.max(x.amax()));
         self.build_rounding = 2.0 * largest * f32::EPSILON as f64;
 
-        let index_of = particles.index_of_id();
-        for (a, b, h) in carried {
-            let (ia, ib) = (index_of[a as usize], index_of[b as usize]);
-            let (i, j) = (ia.min(ib) as usize, ia.max(ib));
-            let row = &self.partner[self.row_start[i] as usize..self.row_start[i + 1] as usize];
-            if let Ok(k) = row.binary_search(&j) {
-                self.history[self.row_start[i] as usize + k] = h;
-            }
-        }
+        self.move_histories(&old_row_start, &mut old_partner, &new_index);
+        drop((old_row_start, old_partner, new_index));
 
+        let index_of = particles.index_of_id();
         for ((shape, cand), carried) in walls
             .iter()
             .zip(wall_candidates.iter_mut())
@@ -339,6 +304,188 @@ impl<H: ContactHistory> NeighborList<H> {
                     cand.history[k] = h;
                 }
             }
+        }
+    }
+
+    /// Moves every history from its slot in the old list (`old_row_start`, `old_partner`,
+    /// in the particle indices before the rebuild's sort, which `new_index` maps to the current
+    /// ones) to the slot of the same pair in the new list, and resets the others. In place:
+    /// `old_partner` is overwritten by the destinations, and a history moves along a chain
+    /// (it displaces the history at its destination, which moves on to its own), so that the
+    /// rebuild holds no copy of the histories.
+    fn move_histories(
+        &mut self,
+        old_row_start: &[u32],
+        old_partner: &mut [u32],
+        new_index: &[u32],
+    ) {
+        const NONE: u32 = u32::MAX;
+        let old_rows = row_tasks(old_row_start.len().saturating_sub(1));
+        let cuts: Vec<usize> = old_rows
+            .iter()
+            .map(|r| old_row_start[r.start] as usize)
+            .chain([old_partner.len()])
+            .collect();
+        let (row_start, partner, history) = (&self.row_start, &self.partner, &self.history);
+        split_mut(old_partner, &cuts)
+            .into_par_iter()
+            .zip(old_rows)
+            .for_each(|(destination, rows)| {
+                let base = old_row_start[rows.start] as usize;
+                for old_i in rows {
+                    for k in old_row_start[old_i] as usize..old_row_start[old_i + 1] as usize {
+                        let slot = &mut destination[k - base];
+                        *slot = if history[k].is_empty() {
+                            NONE
+                        } else {
+                            let (a, b) = (new_index[old_i], new_index[*slot as usize]);
+                            let (i, j) = (a.min(b) as usize, a.max(b));
+                            let first = row_start[i];
+                            let row = &partner[first as usize..row_start[i + 1] as usize];
+                            row.binary_search(&j).map_or(NONE, |s| first + s as u32)
+                        };
+                    }
+                }
+            });
+        let destination = old_partner;
+        let history = &mut self.history;
+        let old_len = history.len();
+        // an exact growth: a doubling one would leave spare capacity for good
+        history.reserve_exact(partner.len().saturating_sub(old_len));
+        history.resize(old_len.max(partner.len()), H::default());
+        // histories of pairs that left the list end here (a slot receives at most one history,
+        // so that every slot ends with the one it receives or the default)
+        for (h, &d) in history.iter_mut().zip(destination.iter()) {
+            if d == NONE {
+                *h = H::default();
+            }
+        }
+        for start in 0..old_len {
+            if destination[start] == NONE {
+                continue;
+            }
+            let mut moving = std::mem::take(&mut history[start]);
+            let mut at = std::mem::replace(&mut destination[start], NONE) as usize;
+            loop {
+                let displaced = std::mem::replace(&mut history[at], moving);
+                // a slot past the old list, or one whose history has moved or ended, held the
+                // default
+                if at >= old_len || destination[at] == NONE {
+                    break;
+                }
+                moving = displaced;
+                at = std::mem::replace(&mut destination[at], NONE) as usize;
+            }
+        }
+        history.truncate(partner.len());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::{Material, MaterialId, MaterialTable};
+    use std::collections::HashMap;
+
+    /// A pair's ids, smaller first.
+    fn key(p: &Particles, i: usize, j: usize) -> (u32, u32) {
+        let (a, b) = (p.id[i], p.id[j]);
+        (a.min(b), a.max(b))
+    }
+
+    /// Every listed pair of `list` with its history, by ids.
+    fn pairs(list: &NeighborList<[f64; 2]>, p: &Particles) -> HashMap<(u32, u32), [f64; 2]> {
+        let mut out = HashMap::new();
+        for i in 0..p.len() {
+            for k in list.row_start[i] as usize..list.row_start[i + 1] as usize {
+                let j = list.partner[k] as usize;
+                assert!(j > i, "half list: partner {j} of row {i}");
+                assert!(out.insert(key(p, i, j), list.history[k]).is_none());
+            }
+        }
+        out
+    }
+
+    /// Across rebuilds that reorder the particles, drop pairs, add pairs and add particles,
+    /// every listed pair that was listed before keeps its history, every other slot holds
+    /// the default, and no listed pair within reach is missed.
+    #[test]
+    fn rebuild_moves_every_history_to_its_pair() {
+        let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
+        let mut seed = 12345u64;
+        let mut uniform = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut p = Particles::default();
+        let add = |p: &mut Particles, count: usize, uniform: &mut dyn FnMut() -> f64| {
+            for _ in 0..count {
+                let x = Vector3::new(12.0 * uniform(), 12.0 * uniform(), 12.0 * uniform());
+                p.push(
+                    x,
+                    Vector3::zeros(),
+                    0.5 + 0.5 * uniform(),
+                    MaterialId(0),
+                    &mat,
+                );
+            }
+        };
+        add(&mut p, 400, &mut uniform);
+        let mut list = NeighborList::<[f64; 2]>::new(0.3);
+        list.rebuild(&mut p, &[], &mut []);
+        for round in 0..4 {
+            // a history on two pairs of three, naming its pair; none on the others
+            let mut expected = HashMap::new();
+            for i in 0..p.len() {
+                for k in list.row_start[i] as usize..list.row_start[i + 1] as usize {
+                    let (a, b) = key(&p, i, list.partner[k] as usize);
+                    if (a + b + round) % 3 != 0 {
+                        list.history[k] = [a as f64 + 1.0, b as f64 + 1.0];
+                        expected.insert((a, b), list.history[k]);
+                    } else {
+                        list.history[k] = Default::default();
+                    }
+                }
+            }
+            // moves of up to 0.8 (beyond the skin), and new particles
+            for x in p.position.iter_mut() {
+                *x += Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5) * 1.6;
+            }
+            add(&mut p, 25, &mut uniform);
+            list.rebuild(&mut p, &[], &mut []);
+            let now = pairs(&list, &p);
+            assert_eq!(list.history.len(), list.partner.len());
+            let (mut kept, mut dropped) = (0, 0);
+            for (pair, h) in &now {
+                assert_eq!(
+                    *h,
+                    expected.get(pair).copied().unwrap_or_default(),
+                    "{pair:?}"
+                );
+            }
+            for pair in expected.keys() {
+                if now.contains_key(pair) {
+                    kept += 1;
+                } else {
+                    dropped += 1;
+                }
+            }
+            // the rounds test something: histories kept and histories dropped
+            assert!(kept > 100 && dropped > 20, "kept {kept}, dropped {dropped}");
+            // the list holds exactly the pairs within reach
+            let mut within = 0;
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    let reach = p.radius[i] + p.radius[j] + list.skin;
+                    if (p.position[i] - p.position[j]).norm_squared() < reach * reach {
+                        within += 1;
+                        assert!(now.contains_key(&key(&p, i, j)));
+                    }
+                }
+            }
+            assert_eq!(within, now.len());
         }
     }
 }
