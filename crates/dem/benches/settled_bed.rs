@@ -60,19 +60,6 @@ fn peak_rss_bytes() -> u64 {
         .map_or(0, |kb| kb * 1024)
 }
 
-fn rss_now() -> (u64, u64) {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    let f = |k: &str| {
-        status
-            .lines()
-            .find(|l| l.starts_with(k))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|kb| kb.parse::<u64>().ok())
-            .unwrap_or(0)
-    };
-    (f("VmRSS:"), f("VmHWM:"))
-}
-
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -92,7 +79,6 @@ fn main() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/liggghts/bed");
     let file = dir.join(format!("bed_{tag}.csv.gz"));
     let rss_before = peak_rss_bytes();
-    eprintln!("before load rss/hwm kB {:?}", rss_now());
     let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));
     let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
     mat.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(0.5, 0.5))
@@ -102,12 +88,6 @@ fn main() {
         particles.push(Vector3::from(*x), Vector3::zeros(), r, MaterialId(0), &mat);
     }
     drop(table);
-    eprintln!(
-        "after load rss/hwm kB {:?} heap live {} peak {}",
-        rss_now(),
-        HEAP_LIVE.load(Ordering::Relaxed),
-        HEAP_PEAK.load(Ordering::Relaxed)
-    );
     let mut walls = WallSet::default();
     let material = WallMaterial {
         material: MaterialId(0),
@@ -173,9 +153,7 @@ fn main() {
             ..Default::default()
         };
         let mut sim = Simulation::build(cfg, choice, mat, particles, walls).unwrap();
-        eprintln!("after build rss/hwm kB {:?} heap live {} peak {}", rss_now(), HEAP_LIVE.load(Ordering::Relaxed), HEAP_PEAK.load(Ordering::Relaxed));
         sim.run_steps(200).unwrap();
-        eprintln!("after warmup rss/hwm kB {:?} heap live {} peak {}", rss_now(), HEAP_LIVE.load(Ordering::Relaxed), HEAP_PEAK.load(Ordering::Relaxed));
         HEAP_PEAK.store(HEAP_LIVE.load(Ordering::Relaxed), Ordering::Relaxed);
         let ke0 = sim.energy().kinetic_translational;
         let builds0 = sim.neighbor_builds();
@@ -183,7 +161,6 @@ fn main() {
         sim.run_steps(steps).unwrap();
         let secs = start.elapsed().as_secs_f64();
         let peak = peak_rss_bytes();
-        eprintln!("after run rss/hwm kB {:?} heap live {} peak {}", rss_now(), HEAP_LIVE.load(Ordering::Relaxed), HEAP_PEAK.load(Ordering::Relaxed));
         let heap_live = HEAP_LIVE.load(Ordering::Relaxed) as f64 / n as f64;
         let heap_peak = HEAP_PEAK.load(Ordering::Relaxed) as f64 / n as f64;
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
