@@ -29,7 +29,8 @@ use crate::particles::Particles;
 use crate::walls::{Wall, WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 type V3 = Vector3<f64>;
 
@@ -1160,13 +1161,42 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
 /// others of a region before it yields its core.
 const SPIN_LIMIT: u32 = 100_000;
 
-/// Maps `f` over `items` on the thread pool in one contiguous run per thread, each run in
-/// item order, and returns the results in item order. The runs are cut at equal shares of
-/// `cost`, the smoothed measured time of each item in earlier calls [s] (reset to `estimate`
-/// when the item count changes), and the times measured now update it. Runs of equal
+/// Claims one unclaimed item of a run, whose range `[front, back)` is packed in `run` as
+/// `front << 32 | back`: from the front for the run's own thread, from the back for a thread
+/// that has finished its own run. `None`: nothing left.
+fn claim(run: &AtomicU64, from_front: bool) -> Option<usize> {
+    let mut packed = run.load(Ordering::Acquire);
+    loop {
+        let (front, back) = (packed >> 32, packed & 0xffff_ffff);
+        if front >= back {
+            return None;
+        }
+        let (next, item) = if from_front {
+            (((front + 1) << 32) | back, front)
+        } else {
+            ((front << 32) | (back - 1), back - 1)
+        };
+        match run.compare_exchange_weak(packed, next, Ordering::AcqRel, Ordering::Acquire) {
+            Ok(_) => return Some(item as usize),
+            Err(now) => packed = now,
+        }
+    }
+}
+
+/// Items of a run not yet claimed.
+fn unclaimed(run: &AtomicU64) -> u64 {
+    let packed = run.load(Ordering::Acquire);
+    (packed & 0xffff_ffff).saturating_sub(packed >> 32)
+}
+
+/// Maps `f` over `items` on the thread pool and returns the results in item order. Each
+/// thread starts on a contiguous run of the items, cut at equal shares of `cost`, the smoothed
+/// measured time of each item in earlier calls [s] (reset to `estimate` when the item count
+/// changes); a thread that has finished its run takes items from the back of the run with the
+/// most left, so that a mispredicted run costs at most about one item of idling. Runs of
 /// measured work, rather than one stolen task per item, keep the threads from idling at the
-/// join and from falling asleep before the next region: slabs are few and their costs
-/// differ. The cuts change only which thread runs an item, never a result.
+/// join and from falling asleep before the next region: slabs are few and their costs differ.
+/// Which thread runs an item never changes a result.
 fn map_balanced<I: Send, O: Send>(
     items: Vec<I>,
     cost: &mut Vec<f64>,
@@ -1182,27 +1212,49 @@ fn map_balanced<I: Send, O: Send>(
         *cost = (0..items.len()).map(estimate).collect();
     }
     let total: f64 = cost.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-    let mut runs: Vec<Vec<I>> = (0..threads).map(|_| Vec::new()).collect();
+    // the run holding each item's midpoint in the cumulative cost (non-decreasing in the item)
+    let mut ends = vec![0u64; threads];
     let mut before = 0.0;
-    for (item, &c) in items.into_iter().zip(cost.iter()) {
-        // the run holding the item's midpoint in the cumulative cost
+    for &c in cost.iter() {
         let run = ((before + 0.5 * c) / total * threads as f64) as usize;
-        runs[run.min(threads - 1)].push(item);
+        ends[run.min(threads - 1)] += 1;
         before += c;
     }
+    let mut start = 0u64;
+    let runs: Vec<AtomicU64> = ends
+        .iter()
+        .map(|&count| {
+            let run = AtomicU64::new((start << 32) | (start + count));
+            start += count;
+            run
+        })
+        .collect();
+    let slots: Vec<Mutex<Option<I>>> = items.into_iter().map(|i| Mutex::new(Some(i))).collect();
+    let run_item = |k: usize, out: &mut Vec<(usize, O, f64)>| {
+        let item = slots[k].lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(item) = item {
+            let start = std::time::Instant::now();
+            let result = f(item);
+            out.push((k, result, start.elapsed().as_secs_f64()));
+        }
+    };
     let (started, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let timed: Vec<(O, f64)> = runs
+    let mut timed: Vec<(usize, O, f64)> = (0..threads)
         .into_par_iter()
-        .map(|run| {
+        .map(|t| {
             started.fetch_add(1, Ordering::AcqRel);
-            let out = run
-                .into_iter()
-                .map(|item| {
-                    let start = std::time::Instant::now();
-                    let out = f(item);
-                    (out, start.elapsed().as_secs_f64())
-                })
-                .collect::<Vec<_>>();
+            let mut out = Vec::new();
+            while let Some(k) = claim(&runs[t], true) {
+                run_item(k, &mut out);
+            }
+            while let Some(r) = (0..threads)
+                .filter(|&r| unclaimed(&runs[r]) > 0)
+                .max_by_key(|&r| unclaimed(&runs[r]))
+            {
+                if let Some(k) = claim(&runs[r], false) {
+                    run_item(k, &mut out);
+                }
+            }
             finished.fetch_add(1, Ordering::AcqRel);
             // once every run is under way, a thread that is done waits for the others here,
             // spinning: parked in the pool it would sleep and cost a wake-up at the join and
@@ -1222,16 +1274,15 @@ fn map_balanced<I: Send, O: Send>(
             }
             out
         })
-        .collect::<Vec<_>>()
-        .into_iter()
         .flatten()
         .collect();
+    timed.sort_unstable_by_key(|r| r.0);
     // smoothing over a few steps rides out a preempted item
     const KEEP: f64 = 0.75;
     timed
         .into_iter()
         .zip(cost.iter_mut())
-        .map(|((out, seconds), c)| {
+        .map(|((_, out, seconds), c)| {
             *c = if fresh {
                 seconds
             } else {
