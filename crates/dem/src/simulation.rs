@@ -1412,11 +1412,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 mod tests {
     use super::map_balanced;
 
-    /// Whatever the thread count and however uneven the items, the results come back in item
-    /// order, every item once, and the cost vector holds one measured time per item [s].
+    /// Whatever the thread count, however uneven the items and however wrong the first
+    /// estimate (the second one puts almost all work on the first item, so that the first run
+    /// holds it alone and its thread then takes the others from the back of the next run), the
+    /// results come back in item order, every item once, and the cost vector holds one measured
+    /// time per item [s].
     #[test]
     fn balanced_map_keeps_item_order() {
-        for threads in [1, 2, 3] {
+        let estimates: [fn(usize) -> f64; 2] = [|k| (k * k) as f64, |k| ((17 - k) as f64).powi(8)];
+        for (threads, estimate) in [1, 2, 3]
+            .into_iter()
+            .flat_map(|t| estimates.map(|e| (t, e)))
+        {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -1425,19 +1432,14 @@ mod tests {
             for round in 0..3 {
                 let items: Vec<usize> = (0..17).collect();
                 let out = pool.install(|| {
-                    map_balanced(
-                        items,
-                        &mut cost,
-                        |k| (k * k) as f64,
-                        |k| {
-                            // uneven work: the last items cost the most
-                            let mut x = 0u64;
-                            for i in 0..(k as u64 * 2_000) {
-                                x = x.wrapping_mul(31).wrapping_add(i);
-                            }
-                            (k, std::hint::black_box(x) | 1)
-                        },
-                    )
+                    map_balanced(items, &mut cost, estimate, |k| {
+                        // uneven work: the last items cost the most
+                        let mut x = 0u64;
+                        for i in 0..(k as u64 * 2_000) {
+                            x = x.wrapping_mul(31).wrapping_add(i);
+                        }
+                        (k, std::hint::black_box(x) | 1)
+                    })
                 });
                 let order: Vec<usize> = out.iter().map(|o| o.0).collect();
                 assert_eq!(
