@@ -229,11 +229,10 @@ impl<H: ContactHistory> NeighborList<H> {
                 }
             }
         };
-        // counted, then written, in parallel, a range of rows per task: the list is
-        // allocated once at its final size and is the same for any thread count. Its arrays
-        // keep their capacity from rebuild to rebuild and grow only to the exact size needed (a
-        // doubling growth, or a free and a new allocation each rebuild, would leave the
-        // process's resident memory well above its live memory)
+        // counted, then written, in parallel, a range of rows per task: the list is the same
+        // for any thread count and is allocated once at its exact final size (a doubling growth
+        // would leave spare capacity resident); these are new arrays, since the old list is
+        // held until its springs have moved
         self.row_start.clear();
         self.row_start.resize(n + 1, 0);
         self.row_start[1..]
