@@ -134,6 +134,7 @@ impl<H: ContactHistory> NeighborList<H> {
     ) {
         let n = particles.len();
         self.builds += 1;
+        // wall histories to carry, by particle index before the sort
         let mut carried_walls: Vec<Vec<(u32, H)>> = wall_candidates
             .iter()
             .map(|w| {
@@ -141,7 +142,7 @@ impl<H: ContactHistory> NeighborList<H> {
                     .iter()
                     .zip(&w.history)
                     .filter(|(_, h)| !h.is_empty())
-                    .map(|(&p, &h)| (particles.id[p as usize], h))
+                    .map(|(&p, &h)| (p, h))
                     .collect()
             })
             .collect();
@@ -233,8 +234,7 @@ impl<H: ContactHistory> NeighborList<H> {
         // for any thread count and is allocated once at its exact final size (a doubling growth
         // would leave spare capacity resident); these are new arrays, since the old list is
         // held until its springs have moved
-        self.row_start.clear();
-        self.row_start.resize(n + 1, 0);
+        self.row_start = vec![0; n + 1];
         self.row_start[1..]
             .par_iter_mut()
             .enumerate()
@@ -250,9 +250,7 @@ impl<H: ContactHistory> NeighborList<H> {
             .map(|r| self.row_start[r.start] as usize)
             .chain([self.row_start[n] as usize])
             .collect();
-        self.partner.clear();
-        self.partner.reserve_exact(cuts[rows.len()]);
-        self.partner.resize(cuts[rows.len()], 0);
+        self.partner = vec![0; cuts[rows.len()]];
         split_mut(&mut self.partner, &cuts)
             .into_par_iter()
             .zip(rows)
@@ -281,9 +279,8 @@ impl<H: ContactHistory> NeighborList<H> {
         self.build_rounding = 2.0 * largest * f32::EPSILON as f64;
 
         self.move_histories(&old_row_start, &mut old_partner, &new_index);
-        drop((old_row_start, old_partner, new_index));
+        drop((old_row_start, old_partner));
 
-        let index_of = particles.index_of_id();
         for ((shape, cand), carried) in walls
             .iter()
             .zip(wall_candidates.iter_mut())
@@ -298,8 +295,8 @@ impl<H: ContactHistory> NeighborList<H> {
             );
             cand.history.clear();
             cand.history.resize(cand.particle.len(), H::default());
-            for (id, h) in carried.drain(..) {
-                if let Ok(k) = cand.particle.binary_search(&index_of[id as usize]) {
+            for (old, h) in carried.drain(..) {
+                if let Ok(k) = cand.particle.binary_search(&new_index[old as usize]) {
                     cand.history[k] = h;
                 }
             }

@@ -1213,15 +1213,15 @@ fn map_balanced<I: Send, O: Send>(
     }
     let total: f64 = cost.iter().sum::<f64>().max(f64::MIN_POSITIVE);
     // the run holding each item's midpoint in the cumulative cost (non-decreasing in the item)
-    let mut ends = vec![0u64; threads];
+    let mut counts = vec![0u64; threads];
     let mut before = 0.0;
     for &c in cost.iter() {
         let run = ((before + 0.5 * c) / total * threads as f64) as usize;
-        ends[run.min(threads - 1)] += 1;
+        counts[run.min(threads - 1)] += 1;
         before += c;
     }
     let mut start = 0u64;
-    let runs: Vec<AtomicU64> = ends
+    let runs: Vec<AtomicU64> = counts
         .iter()
         .map(|&count| {
             let run = AtomicU64::new((start << 32) | (start + count));
@@ -1247,9 +1247,10 @@ fn map_balanced<I: Send, O: Send>(
             while let Some(k) = claim(&runs[t], true) {
                 run_item(k, &mut out);
             }
-            while let Some(r) = (0..threads)
-                .filter(|&r| unclaimed(&runs[r]) > 0)
-                .max_by_key(|&r| unclaimed(&runs[r]))
+            while let Some((_, r)) = (0..threads)
+                .map(|r| (unclaimed(&runs[r]), r))
+                .filter(|&(left, _)| left > 0)
+                .max()
             {
                 if let Some(k) = claim(&runs[r], false) {
                     run_item(k, &mut out);

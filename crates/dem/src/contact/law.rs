@@ -132,28 +132,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         dt: f64,
         dt_history: f64,
     ) -> Option<ContactForce> {
-        let mut out = self.evaluate(c, k, roots, trial, history, dt, dt_history)?;
-        if !T::LEDGER {
-            // without the spring's stored energy the friction term would be meaningless;
-            // nothing is booked (and the arithmetic is dropped by the compiler)
-            out.energy = ContactEnergy::default();
-        }
-        Some(out)
-    }
-
-    /// The body of [`ContactLaw::resolve_trial`], energies computed whether booked or not.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn evaluate(
-        &self,
-        c: &PairCoefficients,
-        k: &Kinematics,
-        roots: &N::Roots,
-        trial: &Trial,
-        history: &mut LawHistory<T, R>,
-        dt: f64,
-        dt_history: f64,
-    ) -> Option<ContactForce> {
         let u = trial.approach_rate;
         let Some(r) = self
             .normal
@@ -176,44 +154,49 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
         if k.overlap <= 0.0 {
             out.energy.friction = self.forget(c, k, history, u, dt_history);
-            return Some(out);
+        } else {
+            if C::ACTIVE {
+                let f_c = self.cohesion.force(c, k.overlap, k.r_i, k.r_j);
+                out.normal -= f_c;
+                // the attraction's work on the approach leaves the cohesion potential
+                out.energy.cohesion = -f_c * u * dt_history;
+            }
+            if T::ACTIVE {
+                let t = self.tangential.response(
+                    &mut history.0,
+                    trial.spring,
+                    trial.tangential_velocity,
+                    r.tangential_stiffness,
+                    r.tangential_damping,
+                    c.friction * r.force.abs(),
+                    dt_history,
+                );
+                out.tangential = t.force;
+                out.energy.elastic += t.elastic_energy;
+                out.energy.friction = t.dissipated;
+            }
+            if R::ACTIVE {
+                let spin = k.relative_spin - k.normal * k.relative_spin.dot(&k.normal);
+                let input = RollingInput {
+                    spin,
+                    normal: k.normal,
+                    normal_force: r.force.abs(),
+                    normal_stiffness: r.normal_stiffness,
+                    r_eff: k.r_eff,
+                    inertia: k.rolling_inertia,
+                    mu: c.rolling_friction,
+                    damping_ratio: c.rolling_damping,
+                };
+                let roll = self.rolling.torque(&mut history.1, &input, dt_history);
+                out.rolling_torque = roll.torque;
+                out.energy.elastic += roll.elastic_energy;
+                out.energy.friction += roll.dissipated;
+            }
         }
-        if C::ACTIVE {
-            let f_c = self.cohesion.force(c, k.overlap, k.r_i, k.r_j);
-            out.normal -= f_c;
-            // the attraction's work on the approach leaves the cohesion potential
-            out.energy.cohesion = -f_c * u * dt_history;
-        }
-        if T::ACTIVE {
-            let t = self.tangential.response(
-                &mut history.0,
-                trial.spring,
-                trial.tangential_velocity,
-                r.tangential_stiffness,
-                r.tangential_damping,
-                c.friction * r.force.abs(),
-                dt_history,
-            );
-            out.tangential = t.force;
-            out.energy.elastic += t.elastic_energy;
-            out.energy.friction = t.dissipated;
-        }
-        if R::ACTIVE {
-            let spin = k.relative_spin - k.normal * k.relative_spin.dot(&k.normal);
-            let input = RollingInput {
-                spin,
-                normal: k.normal,
-                normal_force: r.force.abs(),
-                normal_stiffness: r.normal_stiffness,
-                r_eff: k.r_eff,
-                inertia: k.rolling_inertia,
-                mu: c.rolling_friction,
-                damping_ratio: c.rolling_damping,
-            };
-            let roll = self.rolling.torque(&mut history.1, &input, dt_history);
-            out.rolling_torque = roll.torque;
-            out.energy.elastic += roll.elastic_energy;
-            out.energy.friction += roll.dissipated;
+        if !T::LEDGER {
+            // without the spring's stored energy the friction term would be meaningless;
+            // nothing is booked (and the arithmetic is dropped by the compiler)
+            out.energy = ContactEnergy::default();
         }
         Some(out)
     }
