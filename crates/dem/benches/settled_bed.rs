@@ -83,7 +83,7 @@ fn main() {
     let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
     mat.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(0.5, 0.5))
         .unwrap();
-    let mut particles = Particles::default();
+    let mut particles = Particles::with_capacity(table.radius.len());
     for (x, &r) in table.position.iter().zip(&table.radius) {
         particles.push(Vector3::from(*x), Vector3::zeros(), r, MaterialId(0), &mat);
     }

@@ -44,21 +44,37 @@ impl<'a> ParticleView<'a> {
         }
     }
 
-    /// The particles `range` of `p`.
-    pub fn of(p: &'a Particles, range: std::ops::Range<usize>) -> Self {
+    /// All particles of `p` (read access), and their force and torque accumulators.
+    pub fn with_accumulators(p: &'a mut Particles) -> (Self, &'a mut [V3], &'a mut [V3]) {
+        let view = ParticleView {
+            offset: 0,
+            position: &p.position,
+            velocity: &p.velocity,
+            angular_velocity: &p.angular_velocity,
+            radius: &p.radius,
+            inverse_mass: &p.inverse_mass,
+            material: &p.material,
+        };
+        (view, &mut p.force, &mut p.torque)
+    }
+
+    /// The particles `range` of a view of all particles (offset 0).
+    pub fn range(&self, range: std::ops::Range<usize>) -> Self {
+        debug_assert_eq!(self.offset, 0);
         ParticleView {
             offset: range.start,
-            position: &p.position[range.clone()],
-            velocity: &p.velocity[range.clone()],
-            angular_velocity: &p.angular_velocity[range.clone()],
-            radius: &p.radius[range.clone()],
-            inverse_mass: &p.inverse_mass[range.clone()],
-            material: &p.material[range],
+            position: &self.position[range.clone()],
+            velocity: &self.velocity[range.clone()],
+            angular_velocity: &self.angular_velocity[range.clone()],
+            radius: &self.radius[range.clone()],
+            inverse_mass: &self.inverse_mass[range.clone()],
+            material: &self.material[range],
         }
     }
 }
 
-/// Mutable access to the particles `offset..offset + len` with their force accumulators.
+/// Mutable access to the particles `offset..offset + len`; their forces and torques are
+/// the accumulators of the evaluation.
 pub(crate) struct ParticleRange<'a> {
     offset: usize,
     position: &'a mut [V3],
@@ -66,14 +82,12 @@ pub(crate) struct ParticleRange<'a> {
     angular_velocity: &'a mut [V3],
     force: &'a mut [V3],
     torque: &'a mut [V3],
+    predictor_force: &'a mut [[f32; 3]],
+    predictor_torque: &'a mut [[f32; 3]],
     radius: &'a [f64],
     inverse_mass: &'a [f64],
     material: &'a [MaterialId],
     build_position: &'a [[f32; 3]],
-    /// Contact force and torque accumulated this step [N, N m].
-    pub acc_force: &'a mut [V3],
-    /// See `acc_force`.
-    pub acc_torque: &'a mut [V3],
 }
 
 /// Splits `s` (covering `cuts[0]..cuts[last]`) at the interior cuts.
@@ -97,13 +111,11 @@ fn split<'a, X>(s: &'a [X], cuts: &[usize]) -> std::vec::IntoIter<&'a [X]> {
 }
 
 impl<'a> ParticleRange<'a> {
-    /// The ranges `cuts[k]..cuts[k + 1]` of all particle arrays and accumulators
-    /// (`cuts[0] = 0`, last cut = particle count).
+    /// The ranges `cuts[k]..cuts[k + 1]` of all particle arrays (`cuts[0] = 0`, last cut =
+    /// particle count).
     pub fn split(
         p: &'a mut Particles,
         build_position: &'a [[f32; 3]],
-        acc_force: &'a mut [V3],
-        acc_torque: &'a mut [V3],
         cuts: &[usize],
     ) -> Vec<ParticleRange<'a>> {
         let mut position = split_mut(&mut p.position[..], cuts).into_iter();
@@ -111,8 +123,8 @@ impl<'a> ParticleRange<'a> {
         let mut angular_velocity = split_mut(&mut p.angular_velocity[..], cuts).into_iter();
         let mut force = split_mut(&mut p.force[..], cuts).into_iter();
         let mut torque = split_mut(&mut p.torque[..], cuts).into_iter();
-        let mut acc_f = split_mut(acc_force, cuts).into_iter();
-        let mut acc_t = split_mut(acc_torque, cuts).into_iter();
+        let mut predictor_force = split_mut(&mut p.predictor_force[..], cuts).into_iter();
+        let mut predictor_torque = split_mut(&mut p.predictor_torque[..], cuts).into_iter();
         let mut radius = split(&p.radius, cuts);
         let mut inverse_mass = split(&p.inverse_mass, cuts);
         let mut material = split(&p.material, cuts);
@@ -125,12 +137,12 @@ impl<'a> ParticleRange<'a> {
                 angular_velocity: angular_velocity.next().unwrap_or_default(),
                 force: force.next().unwrap_or_default(),
                 torque: torque.next().unwrap_or_default(),
+                predictor_force: predictor_force.next().unwrap_or_default(),
+                predictor_torque: predictor_torque.next().unwrap_or_default(),
                 radius: radius.next().unwrap_or_default(),
                 inverse_mass: inverse_mass.next().unwrap_or_default(),
                 material: material.next().unwrap_or_default(),
                 build_position: build.next().unwrap_or_default(),
-                acc_force: acc_f.next().unwrap_or_default(),
-                acc_torque: acc_t.next().unwrap_or_default(),
             })
             .collect()
     }
@@ -147,8 +159,8 @@ impl<'a> ParticleRange<'a> {
                 inverse_mass: self.inverse_mass,
                 material: self.material,
             },
-            self.acc_force,
-            self.acc_torque,
+            self.force,
+            self.torque,
         )
     }
 
@@ -175,37 +187,56 @@ impl<'a> ParticleRange<'a> {
             let (mut v, mut w) = (self.velocity[k], self.angular_velocity[k]);
             let (mut f, mut t) = (self.force[k], self.torque[k]);
             if u.correct {
-                let (fa, ta) = (self.acc_force[k], self.acc_torque[k]);
-                let f_new = fa + g * mass;
-                v += h * im * (f_new - f);
-                w += h * angular * (ta - t);
-                f = f_new;
-                t = ta;
-                self.force[k] = f;
-                self.torque[k] = t;
-                self.acc_force[k] = V3::zeros();
-                self.acc_torque[k] = V3::zeros();
+                // v holds v½ + Δt/2 a₃₂ (a₃₂ from the predictor force, the very value added):
+                // v ← v½ + Δt/2 a_new
+                f += g * mass;
+                let (pf, pt) = (
+                    widen(&self.predictor_force[k]),
+                    widen(&self.predictor_torque[k]),
+                );
+                v += h * im * (f - pf);
+                w += h * angular * (t - pt);
                 // a NaN or infinity in any component makes the sum non-finite
                 if bad.is_none() && !(v.sum() + w.sum()).is_finite() {
                     bad = Some(self.offset + k);
                 }
             }
             if u.drift {
-                let a = f * im;
-                let x = self.position[k] + dt * (v + h * a);
-                v += dt * a;
-                w += dt * angular * t;
+                // the half step in full precision (it alone moves the particle, so that
+                // momentum is exact), the prediction with the rounded force
+                let (pf, pt) = (narrow(&f), narrow(&t));
+                let v_half = v + h * im * f;
+                let x = self.position[k] + dt * v_half;
+                v = v_half + h * im * widen(&pf);
+                w += h * angular * (t + widen(&pt));
+                self.predictor_force[k] = pf;
+                self.predictor_torque[k] = pt;
+                (f, t) = (V3::zeros(), V3::zeros());
                 self.position[k] = x;
                 v2_max = larger(v2_max, v.norm_squared());
                 let x0 = &self.build_position[k];
-                let d = x - V3::new(x0[0] as f64, x0[1] as f64, x0[2] as f64);
+                let d = x - widen(x0);
                 d2_max = larger(d2_max, d.norm_squared());
             }
             self.velocity[k] = v;
             self.angular_velocity[k] = w;
+            self.force[k] = f;
+            self.torque[k] = t;
         }
         (bad, v2_max, d2_max.sqrt())
     }
+}
+
+/// A single-precision vector in double precision (exact).
+#[inline(always)]
+fn widen(x: &[f32; 3]) -> V3 {
+    V3::new(x[0] as f64, x[1] as f64, x[2] as f64)
+}
+
+/// A vector rounded to single precision.
+#[inline(always)]
+fn narrow(x: &V3) -> [f32; 3] {
+    [x.x as f32, x.y as f32, x.z as f32]
 }
 
 /// Combines the results of [`ParticleRange::integrate`] on two ranges, the earlier first:
@@ -224,9 +255,10 @@ pub(crate) struct Update {
     pub dt: f64,
     /// Gravitational acceleration [m/s²].
     pub gravity: V3,
-    /// Correct: v ← v + Δt/2 (a_new − a_old), ω likewise, F, τ ← accumulated + gravity,
-    /// accumulators zeroed.
+    /// Correct: v ← v + Δt/2 (a_new − a₃₂), with a₃₂ the acceleration the prediction added;
+    /// ω likewise; F ← accumulated + gravity.
     pub correct: bool,
-    /// Then drift and predict the next step: x ← x + Δt (v + Δt/2 a), v ← v + Δt a.
+    /// Then drift and predict the next step: v½ = v + Δt/2 a, x ← x + Δt v½, v ← v½ + Δt/2 a₃₂
+    /// (a rounded to single precision); F, τ ← 0 (the accumulators of the next evaluation).
     pub drift: bool,
 }

@@ -14,10 +14,17 @@ pub struct Particles {
     pub velocity: Vec<Vector3<f64>>,
     /// Angular velocity ω [rad/s].
     pub angular_velocity: Vec<Vector3<f64>>,
-    /// Total force of the last evaluation, gravity included [N].
+    /// Total force of the last evaluation, gravity included [N] (during an evaluation: the
+    /// contact force accumulated so far).
     pub force: Vec<Vector3<f64>>,
-    /// Total torque of the last evaluation [N m].
+    /// Total torque of the last evaluation [N m] (during an evaluation: accumulated so far).
     pub torque: Vec<Vector3<f64>>,
+    /// The force of the last evaluation in single precision [N]: during an evaluation
+    /// `velocity` is the half-step velocity plus Δt/2 × this / m, the velocity predicted at
+    /// the new time (rounding it costs that prediction, not the half step, any precision).
+    pub predictor_force: Vec<[f32; 3]>,
+    /// The torque of the last evaluation in single precision [N m] (see `predictor_force`).
+    pub predictor_torque: Vec<[f32; 3]>,
     /// Radius R [m].
     pub radius: Vec<f64>,
     /// Inverse mass 1/m [1/kg].
@@ -27,6 +34,24 @@ pub struct Particles {
 }
 
 impl Particles {
+    /// An empty store with room for `n` particles in every array (so that filling it leaves
+    /// no spare capacity to release).
+    pub fn with_capacity(n: usize) -> Self {
+        Particles {
+            id: Vec::with_capacity(n),
+            position: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            angular_velocity: Vec::with_capacity(n),
+            force: Vec::with_capacity(n),
+            torque: Vec::with_capacity(n),
+            predictor_force: Vec::with_capacity(n),
+            predictor_torque: Vec::with_capacity(n),
+            radius: Vec::with_capacity(n),
+            inverse_mass: Vec::with_capacity(n),
+            material: Vec::with_capacity(n),
+        }
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.position.len()
@@ -57,6 +82,8 @@ impl Particles {
         self.angular_velocity.push(Vector3::zeros());
         self.force.push(Vector3::zeros());
         self.torque.push(Vector3::zeros());
+        self.predictor_force.push([0.0; 3]);
+        self.predictor_torque.push([0.0; 3]);
         self.radius.push(radius);
         self.inverse_mass.push(1.0 / mass);
         self.material.push(material);
@@ -105,6 +132,8 @@ impl Particles {
         self.angular_velocity.swap(a, b);
         self.force.swap(a, b);
         self.torque.swap(a, b);
+        self.predictor_force.swap(a, b);
+        self.predictor_torque.swap(a, b);
         self.radius.swap(a, b);
         self.inverse_mass.swap(a, b);
         self.material.swap(a, b);
@@ -118,6 +147,8 @@ impl Particles {
         self.angular_velocity.shrink_to_fit();
         self.force.shrink_to_fit();
         self.torque.shrink_to_fit();
+        self.predictor_force.shrink_to_fit();
+        self.predictor_torque.shrink_to_fit();
         self.radius.shrink_to_fit();
         self.inverse_mass.shrink_to_fit();
         self.material.shrink_to_fit();

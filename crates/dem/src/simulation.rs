@@ -1,10 +1,14 @@
 //! The DEM pipeline: one velocity-Verlet step with forces resolved within the step.
 //!
-//! One step (design.md): drift and predict (x += Δt (v + Δt/2 a), v ← v + Δt a), rebuild the
-//! neighbour list if any particle moved more than the skin allows, evaluate pair then wall
-//! contacts at the new positions with the predicted velocities, then correct the velocities
-//! with the new forces (v ← v + Δt/2 (a_new − a_old)). The last line makes the scheme the usual
-//! velocity Verlet; the prediction makes the damping force centred in time.
+//! One step (design.md): drift and predict (v½ = v + Δt/2 a, x += Δt v½, v ← v½ + Δt/2 a₃₂,
+//! with a₃₂ the acceleration rounded to single precision), rebuild the neighbour list if any
+//! particle moved more than the skin allows, evaluate pair then wall contacts at the new
+//! positions with the predicted velocities, then correct the velocities with the new forces
+//! (v ← v + Δt/2 (a_new − a₃₂) = v½ + Δt/2 a_new). The half steps make the scheme the usual
+//! velocity Verlet, in full precision; the prediction makes the damping force centred in time.
+//! Keeping the last force only in single precision, for the prediction, lets the force and
+//! torque arrays be the accumulators of the evaluation: 24 bytes per particle less than a
+//! double-precision copy of both beside two accumulators.
 //!
 //! Scheduling: the even slabs' pairs run in parallel; mesh contacts follow; then each odd
 //! slab's task computes its pairs, the plane and cylinder wall contacts of the particles it
@@ -282,8 +286,6 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     mesh_triangle_forces: Vec<(Vec<V3>, Vec<f64>)>,
     /// Distance the wall surfaces may have travelled since the last rebuild [m].
     wall_travel: f64,
-    acc_force: Vec<V3>,
-    acc_torque: Vec<V3>,
     dt: f64,
     gravity: V3,
     time: f64,
@@ -517,8 +519,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             mesh_scratch: vec![Vec::new(); nm],
             mesh_triangle_forces,
             wall_travel: 0.0,
-            acc_force: vec![V3::zeros(); n],
-            acc_torque: vec![V3::zeros(); n],
             dt,
             gravity: config.gravity,
             time: 0.0,
@@ -536,11 +536,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
         engine.contacts(0.0, None)?;
         for k in 0..n {
-            let f = engine.acc_force[k] + engine.gravity * engine.particles.mass(k);
-            engine.particles.force[k] = f;
-            engine.particles.torque[k] = engine.acc_torque[k];
-            engine.acc_force[k] = V3::zeros();
-            engine.acc_torque[k] = V3::zeros();
+            let weight = engine.gravity * engine.particles.mass(k);
+            engine.particles.force[k] += weight;
         }
         Ok(engine)
     }
@@ -611,16 +608,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// speed [m/s] and displacement since the last rebuild [m].
     fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
         let cuts: Vec<usize> = self.list.slab_start.iter().map(|&s| s as usize).collect();
-        let (bad, v2, d) = ParticleRange::split(
-            &mut self.particles,
-            &self.list.build_position,
-            &mut self.acc_force,
-            &mut self.acc_torque,
-            &cuts,
-        )
-        .into_par_iter()
-        .map(|mut r| r.integrate(u))
-        .reduce(|| (None, 0.0, 0.0), merge_ranges);
+        let (bad, v2, d) =
+            ParticleRange::split(&mut self.particles, &self.list.build_position, &cuts)
+                .into_par_iter()
+                .map(|mut r| r.integrate(u))
+                .reduce(|| (None, 0.0, 0.0), merge_ranges);
         (bad, v2.sqrt(), d)
     }
 
@@ -660,7 +652,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         Ok(())
     }
 
-    /// Evaluates all contacts into `acc_force`/`acc_torque` and the wall ledgers and, with
+    /// Evaluates all contacts into the particles' force and torque accumulators (zero on
+    /// entry) and the wall ledgers and, with
     /// an `update`, integrates every particle as soon as its forces are complete (the second
     /// pair colour). Returns the largest speed [m/s] and displacement since the last rebuild
     /// [m] after the update.
@@ -785,8 +778,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             pairs,
             particles: p,
             list,
-            acc_force,
-            acc_torque,
             colour_cost,
             ..
         } = self;
@@ -795,9 +786,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let ns = slab.len() - 1;
         let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
         cuts.push(slab[ns]);
-        let forces = split_mut(&mut acc_force[..], &cuts);
-        let torques = split_mut(&mut acc_torque[..], &cuts);
-        let p = &*p;
+        let (all, force, torque) = ParticleView::with_accumulators(p);
+        let forces = split_mut(force, &cuts);
+        let torques = split_mut(torque, &cuts);
         let tasks: Vec<_> = hist_slabs
             .into_iter()
             .step_by(2)
@@ -814,7 +805,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             estimate,
             |(m, (((hist, f), t), w))| {
                 let k = 2 * m;
-                let view = ParticleView::of(p, w[0]..w[1]);
+                let view = all.range(w[0]..w[1]);
                 kernel.slab(&view, slab[k]..slab[k + 1], hist, f, t)
             },
         );
@@ -846,8 +837,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             pairs,
             particles: p,
             list,
-            acc_force,
-            acc_torque,
             walls,
             wall_coeffs,
             wall_candidates,
@@ -878,7 +867,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let estimate = |m: usize| {
             (kernel.pairs_of(rows_of(m)) + (cuts[m + 1] - cuts[m]) + candidates[m]) as f64
         };
-        let ranges = ParticleRange::split(p, build_position, acc_force, acc_torque, &cuts);
+        let ranges = ParticleRange::split(p, build_position, &cuts);
         let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
         hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
         let tasks: Vec<_> = ranges
@@ -956,11 +945,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             mesh_candidates,
             mesh_scratch,
             mesh_triangle_forces,
-            acc_force,
-            acc_torque,
             wall_work,
             ..
         } = self;
+        let (p, acc_force, acc_torque) = ParticleView::with_accumulators(p);
         let law = &*law;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
@@ -1393,8 +1381,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 .push(t.position, t.velocity, t.radius, m, &self.materials);
             let k = self.particles.len() - 1;
             self.particles.force[k] = self.gravity * self.particles.mass(k);
-            self.acc_force.push(V3::zeros());
-            self.acc_torque.push(V3::zeros());
         }
         if !templates.is_empty() {
             self.critical_dt = self.critical_dt.min(
