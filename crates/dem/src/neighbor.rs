@@ -125,13 +125,14 @@ impl<H: ContactHistory> NeighborList<H> {
     }
 
     /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
-    /// carries every non-default history over to the new lists.
+    /// carries every non-default history over to the new lists. Returns the index after the
+    /// sort of every index before it (for other per-particle state to follow the particles).
     pub fn rebuild(
         &mut self,
         particles: &mut Particles,
         walls: &[WallShape],
         wall_candidates: &mut [WallCandidates<H>],
-    ) {
+    ) -> Vec<u32> {
         let n = particles.len();
         self.builds += 1;
         // wall histories to carry, by particle index before the sort
@@ -158,7 +159,7 @@ impl<H: ContactHistory> NeighborList<H> {
                 cand.particle.clear();
                 cand.history.clear();
             }
-            return;
+            return Vec::new();
         }
         // the old list stays until its histories have moved; its particle indices still name
         // the same particles until the sort below (particles are only appended between
@@ -301,6 +302,7 @@ impl<H: ContactHistory> NeighborList<H> {
                 }
             }
         }
+        new_index
     }
 
     /// Moves every history from its slot in the old list (`old_row_start`, `old_partner`,
@@ -404,7 +406,8 @@ mod tests {
 
     /// Across rebuilds that reorder the particles, drop pairs, add pairs and add particles,
     /// every listed pair that was listed before keeps its history, every other slot holds
-    /// the default, and no listed pair within reach is missed.
+    /// the default, no listed pair within reach is missed, and the returned index map
+    /// follows every particle.
     #[test]
     fn rebuild_moves_every_history_to_its_pair() {
         let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
@@ -450,7 +453,12 @@ mod tests {
                 *x += Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5) * 1.6;
             }
             add(&mut p, 25, &mut uniform);
-            list.rebuild(&mut p, &[], &mut []);
+            let ids_before = p.id.clone();
+            let new_index = list.rebuild(&mut p, &[], &mut []);
+            // the returned map follows every particle, the appended ones included
+            for (old, &id) in ids_before.iter().enumerate() {
+                assert_eq!(p.id[new_index[old] as usize], id);
+            }
             let now = pairs(&list, &p);
             assert_eq!(list.history.len(), list.partner.len());
             let (mut kept, mut dropped) = (0, 0);

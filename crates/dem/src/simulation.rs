@@ -329,7 +329,7 @@ struct MeshSlot<H> {
 /// The contact slots of one particle against one mesh.
 type MeshSlots<H> = [MeshSlot<H>; MAX_MESH_CONTACTS];
 
-/// Slots carried across a rebuild, by particle id.
+/// Slots carried across a rebuild, by particle index before the rebuild's sort.
 type CarriedSlots<H> = Vec<(u32, MeshSlots<H>)>;
 
 /// Candidate particles of one mesh wall and their contact slots.
@@ -552,7 +552,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     fn rebuild(&mut self) {
-        // mesh contact slots to carry, by particle id
+        // mesh contact slots to carry, by particle index before the rebuild's sort
         let carried: Vec<CarriedSlots<LawHistory<T, R>>> = self
             .mesh_candidates
             .iter()
@@ -561,14 +561,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     .iter()
                     .zip(&c.slots)
                     .filter(|(_, s)| s.iter().any(|slot| !slot.history.is_empty()))
-                    .map(|(&i, s)| (self.particles.id[i as usize], *s))
+                    .map(|(&i, s)| (i, *s))
                     .collect()
             })
             .collect();
-        self.list
-            .rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
+        let new_index =
+            self.list
+                .rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
         self.wall_travel = 0.0;
-        let index_of = self.particles.index_of_id();
         let skin = self.list.skin;
         for ((wall, cand), carried) in self
             .walls
@@ -591,8 +591,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             );
             cand.slots.clear();
             cand.slots.resize(cand.particle.len(), Default::default());
-            for (id, slots) in carried {
-                if let Ok(k) = cand.particle.binary_search(&index_of[id as usize]) {
+            for (old, slots) in carried {
+                if let Ok(k) = cand.particle.binary_search(&new_index[old as usize]) {
                     cand.slots[k] = slots;
                 }
             }

@@ -4,7 +4,9 @@
 //!   corner shared by both triangles, carries its weight within 0.1 % (the floor's normal
 //!   impulse over a window / window);
 //! - a sphere rolling across a finely triangulated floor follows the plane-wall trajectory
-//!   (relative 1e-6);
+//!   (relative 1e-6), and six spheres rolling past each other on a slope, which the neighbour
+//!   rebuilds reorder while static friction loads their tangential springs, follow theirs
+//!   (1e-9 m, relative 1e-9);
 //! - mesh and plane walls give the same restitution (relative 1e-9);
 //! - a conveyor surface velocity (LIGGGHTS `surfacevel`) and a translating mesh both bring a
 //!   resting sphere to rolling at (2/7) of the belt speed (friction through the contact point
@@ -68,18 +70,40 @@ fn plane_floor() -> WallSet {
 }
 
 fn sim(position: [f64; 3], velocity: [f64; 3], walls: WallSet, gravity: f64) -> Simulation {
+    let start = Sphere {
+        position,
+        velocity,
+        spin: [0.0; 3],
+        radius: R,
+    };
+    spheres(&[start], walls, Vector3::new(0.0, 0.0, -gravity))
+}
+
+/// The initial state of one sphere [m, m/s, rad/s, m].
+#[derive(Clone, Copy)]
+struct Sphere {
+    position: [f64; 3],
+    velocity: [f64; 3],
+    spin: [f64; 3],
+    radius: f64,
+}
+
+fn spheres(start: &[Sphere], walls: WallSet, gravity: Vector3<f64>) -> Simulation {
     let mat = material();
     let mut p = Particles::default();
-    p.push(
-        Vector3::from(position),
-        Vector3::from(velocity),
-        R,
-        MaterialId(0),
-        &mat,
-    );
+    for s in start {
+        p.push(
+            Vector3::from(s.position),
+            Vector3::from(s.velocity),
+            s.radius,
+            MaterialId(0),
+            &mat,
+        );
+        *p.angular_velocity.last_mut().unwrap() = Vector3::from(s.spin);
+    }
     let cfg = SimulationConfig {
         time_step: 2e-5,
-        gravity: Vector3::new(0.0, 0.0, -gravity),
+        gravity,
         skin: Some(1e-3),
         max_radius: None,
     };
@@ -152,6 +176,88 @@ fn rolling_across_a_fine_mesh_follows_the_plane() {
         2 * 40 * 40
     );
     assert!(travelled > 0.04, "it must cross many triangles");
+}
+
+/// Spheres of six sizes rolling without slip, up and down a 10° slope (gravity tilted) in
+/// neighbouring lanes, pass each other, so that the neighbour rebuilds reorder them while
+/// static friction, a different force on each sphere, loads their tangential springs: on the
+/// mesh floor every sphere follows its plane-floor trajectory (positions within 1e-9 m,
+/// velocities and spins relative 1e-9), which holds only if each mesh contact keeps its own
+/// spring across the reordering.
+#[test]
+fn rolling_spheres_keep_their_mesh_springs_across_reordering_rebuilds() {
+    let start: Vec<Sphere> = (0..6)
+        .map(|k| {
+            // even lanes roll up the slope from x = −0.03 m, odd ones down from 0.03 m; every
+            // sphere has its own size, so that each spring holds a different friction force
+            let dir = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let radius = (1.0 - 0.07 * k as f64) * R;
+            let speed = 0.4 * dir;
+            Sphere {
+                position: [-0.03 * dir, -0.03 + 0.012 * k as f64, radius - 1e-6],
+                velocity: [speed, 0.0, 0.0],
+                // rolling: the contact point at rest, v − ω × R ẑ = 0
+                spin: [0.0, speed / radius, 0.0],
+                radius,
+            }
+        })
+        .collect();
+    let slope = 10f64.to_radians();
+    let gravity = 9.81 * Vector3::new(-slope.sin(), 0.0, -slope.cos());
+    let mut mesh_walls = WallSet::default();
+    let material = WallMaterial {
+        material: MaterialId(0),
+        rigid: false,
+    };
+    let mesh = floor_mesh(0.2, 40);
+    mesh_walls
+        .meshes
+        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    let mut on_mesh = spheres(&start, mesh_walls, gravity);
+    let mut on_plane = spheres(&start, plane_floor(), gravity);
+    let order_before = on_mesh.particles().id.clone();
+    // a sphere that loses its spring at a rebuild slips until static friction reloads it;
+    // one handed another sphere's spring creeps toward its own. Measured by breaking the
+    // carry on purpose: 2e-6 m and 6e-9 m at the first check; correct, mesh and plane agree
+    // to 1e-17 m
+    let mut worst = 0.0f64;
+    // the lanes pass each other at about 0.075 s
+    for _ in 0..5 {
+        on_mesh.run_steps(1_000).unwrap();
+        on_plane.run_steps(1_000).unwrap();
+        let (a, b) = (on_mesh.particles(), on_plane.particles());
+        let (ia, ib) = (a.index_of_id(), b.index_of_id());
+        for id in 0..start.len() {
+            let (i, j) = (ia[id] as usize, ib[id] as usize);
+            let dx = (a.position[i] - b.position[j]).norm();
+            let dv = (a.velocity[i] - b.velocity[j]).norm() / b.velocity[j].norm();
+            let dw = (a.angular_velocity[i] - b.angular_velocity[j]).norm()
+                / b.angular_velocity[j].norm();
+            worst = worst.max(dx);
+            assert!(
+                dx < 1e-9 && dv < 1e-9 && dw < 1e-9,
+                "t = {}, sphere {id}: position {dx:e} m, velocity {dv:e}, spin {dw:e}",
+                on_mesh.time()
+            );
+        }
+    }
+    let p = on_plane.particles();
+    let slip = (0..p.len())
+        .map(|i| (p.velocity[i].x - p.radius[i] * p.angular_velocity[i].y).abs())
+        .fold(0.0, f64::max);
+    // rolling down the slope accelerates at (5/7) g sin θ
+    let expected = 0.4 + 5.0 / 7.0 * 9.81 * slope.sin() * on_plane.time();
+    let odd = p.index_of_id()[1] as usize;
+    println!(
+        "{} rebuilds, order {order_before:?} -> {:?}; largest position difference {worst:.1e} m; \
+         largest slip {slip:.1e} m/s; down-slope speed {:.4} m/s, rolling without slip {expected:.4}",
+        on_mesh.neighbor_builds(),
+        on_mesh.particles().id,
+        -p.velocity[odd].x
+    );
+    // the test tests something: the spheres were reordered and roll on static friction
+    assert!(on_mesh.particles().id != order_before && on_mesh.neighbor_builds() > 10);
+    assert!(slip < 1e-3 && (-p.velocity[odd].x - expected).abs() < 0.01 * expected);
 }
 
 #[test]
