@@ -44,20 +44,6 @@ impl<'a> ParticleView<'a> {
         }
     }
 
-    /// All particles of `p` (read access), and their force and torque accumulators.
-    pub fn with_accumulators(p: &'a mut Particles) -> (Self, &'a mut [V3], &'a mut [V3]) {
-        let view = ParticleView {
-            offset: 0,
-            position: &p.position,
-            velocity: &p.velocity,
-            angular_velocity: &p.angular_velocity,
-            radius: &p.radius,
-            inverse_mass: &p.inverse_mass,
-            material: &p.material,
-        };
-        (view, &mut p.force, &mut p.torque)
-    }
-
     /// The particles `range` of a view of all particles (offset 0).
     pub fn range(&self, range: std::ops::Range<usize>) -> Self {
         debug_assert_eq!(self.offset, 0);
@@ -145,6 +131,13 @@ impl<'a> ParticleRange<'a> {
                 build_position: build.next().unwrap_or_default(),
             })
             .collect()
+    }
+
+    /// All particles of `p` as one range.
+    pub fn all(p: &'a mut Particles, build_position: &'a [[f32; 3]]) -> ParticleRange<'a> {
+        let n = p.len();
+        let mut one = Self::split(p, build_position, &[0, n]);
+        one.pop().expect("two cuts make one range")
     }
 
     /// Read access to this range, and its accumulators.

@@ -176,8 +176,6 @@ impl<H: ContactHistory> NeighborList<H> {
         keys.par_sort_unstable();
         let order: Vec<u32> = keys.iter().map(|k| *k as u32).collect();
         particles.permute(&order);
-        let cells: Vec<u32> = keys.iter().map(|k| (k >> 32) as u32).collect();
-        drop(keys);
         // the index after the sort of each index before it
         let mut new_index = vec![0u32; n];
         for (k, &old) in order.iter().enumerate() {
@@ -187,10 +185,10 @@ impl<H: ContactHistory> NeighborList<H> {
 
         let n_cells = grid.dims[0] * grid.dims[1] * grid.dims[2];
         let mut cell_start = vec![0u32; n_cells + 1];
-        for &c in &cells {
-            cell_start[c as usize + 1] += 1;
+        for key in &keys {
+            cell_start[(key >> 32) as usize + 1] += 1;
         }
-        drop(cells);
+        drop(keys);
         for c in 0..n_cells {
             cell_start[c + 1] += cell_start[c];
         }

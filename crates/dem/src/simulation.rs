@@ -24,7 +24,7 @@ use crate::contact::{
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::insertion::Template;
-use crate::integrator::{merge_ranges, split_mut, ParticleRange, ParticleView, Update};
+use crate::integrator::{merge_ranges, split_mut, ParticleRange, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -653,9 +653,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     /// Evaluates all contacts into the particles' force and torque accumulators (zero on
-    /// entry) and the wall ledgers and, with
-    /// an `update`, integrates every particle as soon as its forces are complete (the second
-    /// pair colour). Returns the largest speed [m/s] and displacement since the last rebuild
+    /// entry) and the wall ledgers and, with an `update`, integrates every particle as soon as
+    /// its forces are complete (the second pair colour). Returns the largest speed [m/s] and displacement since the last rebuild
     /// [m] after the update.
     fn contacts(
         &mut self,
@@ -781,12 +780,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             colour_cost,
             ..
         } = self;
-        let (kernel, slab, hist_slabs, _) =
+        let (kernel, slab, hist_slabs, build_position) =
             Self::pair_context(law, pairs, list, (dt, dt_history, reach));
         let ns = slab.len() - 1;
         let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
         cuts.push(slab[ns]);
-        let (all, force, torque) = ParticleView::with_accumulators(p);
+        let mut whole = ParticleRange::all(p, build_position);
+        let (all, force, torque) = whole.view_and_accumulators();
         let forces = split_mut(force, &cuts);
         let torques = split_mut(torque, &cuts);
         let tasks: Vec<_> = hist_slabs
@@ -946,9 +946,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             mesh_scratch,
             mesh_triangle_forces,
             wall_work,
+            list,
             ..
         } = self;
-        let (p, acc_force, acc_torque) = ParticleView::with_accumulators(p);
+        let mut whole = ParticleRange::all(p, &list.build_position);
+        let (p, acc_force, acc_torque) = whole.view_and_accumulators();
         let law = &*law;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;

@@ -204,16 +204,8 @@ fn rolling_spheres_keep_their_mesh_springs_across_reordering_rebuilds() {
         .collect();
     let slope = 10f64.to_radians();
     let gravity = 9.81 * Vector3::new(-slope.sin(), 0.0, -slope.cos());
-    let mut mesh_walls = WallSet::default();
-    let material = WallMaterial {
-        material: MaterialId(0),
-        rigid: false,
-    };
-    let mesh = floor_mesh(0.2, 40);
-    mesh_walls
-        .meshes
-        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
-    let mut on_mesh = spheres(&start, mesh_walls, gravity);
+    // 10 mm squares over ±0.05 m; the spheres stay within x ∈ [−0.03, 0.03] m
+    let mut on_mesh = spheres(&start, mesh_floor(10, MeshMotion::Static), gravity);
     let mut on_plane = spheres(&start, plane_floor(), gravity);
     let order_before = on_mesh.particles().id.clone();
     // a sphere that loses its spring at a rebuild slips until static friction reloads it;
