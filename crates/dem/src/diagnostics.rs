@@ -12,9 +12,10 @@ pub fn hertz_time(m_eff: f64, r_eff: f64, youngs_eff: f64, speed: f64) -> f64 {
     2.87 * (m_eff * m_eff / (r_eff * youngs_eff * youngs_eff * speed)).powf(0.2)
 }
 
-/// The energy balance of a run [J]. `total()` stays constant up to the time-integration error
-/// (physics.md §7): kinetic + potential + stored elastic + dissipated − work done by moving
-/// walls.
+/// The energy balance of a run [J]: kinetic + potential + stored elastic + dissipated − work
+/// done by moving walls. The dissipated energies are the work the integrator applies (each
+/// contact's booking is completed by the correction of the velocities it saw), so that
+/// `total()` stays constant up to the integrator's own O(Δt²) energy error (physics.md §7).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyLedger {
     /// Translational kinetic energy Σ ½ m v² [J].

@@ -2,6 +2,7 @@
 //! range of particles: the correction of a step fused with the drift of the next, so that the
 //! pipeline can update each slab of particles as soon as its forces are complete, while its
 //! data are still in cache.
+use crate::contact::ContactEnergy;
 use crate::materials::MaterialId;
 use crate::particles::Particles;
 use nalgebra::Vector3;
@@ -59,6 +60,106 @@ impl<'a> ParticleView<'a> {
     }
 }
 
+/// The non-conservative parts of the contact forces on one particle in one evaluation, by
+/// ledger category, in single precision (kept only with the energy ledger).
+///
+/// A contact books the work of its force with the velocities it was evaluated at, the
+/// prediction v½ + Δt/2 a₃₂. Over its two half kicks a force F does the work Δt F · v_{n+1}
+/// exactly, with the corrected velocity v_{n+1} = prediction + Δv; the correction books the
+/// rest, Δt F · Δv, from these per-particle sums, so that the dissipated energies are the
+/// work the integrator applies at any time step.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LedgerForces {
+    /// Normal damping force (with what a no-attraction clamp removes) [N].
+    damping: [f32; 3],
+    /// Cohesive force [N].
+    cohesion: [f32; 3],
+    /// Tangential force [N].
+    friction: [f32; 3],
+    /// Torque of the tangential force about the centre, plus the rolling torque [N m].
+    friction_torque: [f32; 3],
+}
+
+impl LedgerForces {
+    /// Adds one contact's parts on this particle: the damping part `damping` [N] and the
+    /// cohesive attraction `cohesion` [N] of the normal force along `normal` (toward the
+    /// particle), the tangential force [N] and the friction torque [N m].
+    #[inline(always)]
+    pub fn add(&mut self, normal: &V3, damping: f64, cohesion: f64, tangential: &V3, torque: &V3) {
+        for k in 0..3 {
+            self.damping[k] += (damping * normal[k]) as f32;
+            self.cohesion[k] -= (cohesion * normal[k]) as f32;
+            self.friction[k] += tangential[k] as f32;
+            self.friction_torque[k] += torque[k] as f32;
+        }
+    }
+
+    /// Energies [J] of the work these forces do through the velocity change `dv` [m/s] and
+    /// spin change `dw` [rad/s] over a step `dt` [s], signed as the ledger books them
+    /// (dissipated, and the change of the cohesion potential).
+    #[inline(always)]
+    fn correction(&self, dv: &V3, dw: &V3, dt: f64) -> ContactEnergy {
+        ContactEnergy {
+            elastic: 0.0,
+            damping: -dt * widen(&self.damping).dot(dv),
+            friction: -dt * (widen(&self.friction).dot(dv) + widen(&self.friction_torque).dot(dw)),
+            cohesion: -dt * widen(&self.cohesion).dot(dv),
+        }
+    }
+}
+
+/// The accumulators of an evaluation on a range of particles: force [N], torque [N m] and,
+/// with the energy ledger, the [`LedgerForces`] (empty without).
+pub(crate) struct Accumulators<'a> {
+    pub force: &'a mut [V3],
+    pub torque: &'a mut [V3],
+    pub ledger: &'a mut [LedgerForces],
+}
+
+impl<'a> Accumulators<'a> {
+    /// Splits at the interior `cuts` (the accumulators cover `cuts[0]..cuts[last]`).
+    pub fn split(self, cuts: &[usize]) -> Vec<Accumulators<'a>> {
+        let force = split_mut(self.force, cuts);
+        let torque = split_mut(self.torque, cuts);
+        let ledger = split_optional(self.ledger, cuts);
+        force
+            .into_iter()
+            .zip(torque)
+            .zip(ledger)
+            .map(|((force, torque), ledger)| Accumulators {
+                force,
+                torque,
+                ledger,
+            })
+            .collect()
+    }
+}
+
+/// What [`ParticleRange::integrate`] found on a range.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct RangeOutcome {
+    /// First particle (global index) whose corrected state is not finite.
+    pub unstable: Option<usize>,
+    /// Largest squared predicted speed [m²/s²].
+    pub speed2: f64,
+    /// Largest displacement from the (single-precision) build positions [m].
+    pub displacement: f64,
+    /// The ledger's share of the correction (see [`LedgerForces`]) [J].
+    pub work: ContactEnergy,
+}
+
+impl RangeOutcome {
+    /// Combines the outcomes of two ranges, this one the earlier: its non-finite particle,
+    /// the larger speed and displacement, the summed work.
+    pub fn merge(mut self, later: RangeOutcome) -> RangeOutcome {
+        self.unstable = self.unstable.or(later.unstable);
+        self.speed2 = self.speed2.max(later.speed2);
+        self.displacement = self.displacement.max(later.displacement);
+        self.work += later.work;
+        self
+    }
+}
+
 /// Mutable access to the particles `offset..offset + len`; their forces and torques are
 /// the accumulators of the evaluation.
 pub(crate) struct ParticleRange<'a> {
@@ -68,6 +169,7 @@ pub(crate) struct ParticleRange<'a> {
     angular_velocity: &'a mut [V3],
     force: &'a mut [V3],
     torque: &'a mut [V3],
+    ledger: &'a mut [LedgerForces],
     predictor_force: &'a mut [[f32; 3]],
     predictor_torque: &'a mut [[f32; 3]],
     radius: &'a [f64],
@@ -87,6 +189,15 @@ pub(crate) fn split_mut<'a, X>(mut s: &'a mut [X], cuts: &[usize]) -> Vec<&'a mu
     out
 }
 
+/// [`split_mut`], or empty pieces if `s` is empty (an array that is not kept).
+fn split_optional<'a, X>(s: &'a mut [X], cuts: &[usize]) -> Vec<&'a mut [X]> {
+    if s.is_empty() {
+        cuts.windows(2).map(|_| Default::default()).collect()
+    } else {
+        split_mut(s, cuts)
+    }
+}
+
 /// Splits `s` (covering `cuts[0]..cuts[last]`) at the interior cuts.
 fn split<'a, X>(s: &'a [X], cuts: &[usize]) -> std::vec::IntoIter<&'a [X]> {
     let base = cuts[0];
@@ -98,10 +209,11 @@ fn split<'a, X>(s: &'a [X], cuts: &[usize]) -> std::vec::IntoIter<&'a [X]> {
 
 impl<'a> ParticleRange<'a> {
     /// The ranges `cuts[k]..cuts[k + 1]` of all particle arrays (`cuts[0] = 0`, last cut =
-    /// particle count).
+    /// particle count) and of the `ledger` forces (empty: not kept).
     pub fn split(
         p: &'a mut Particles,
         build_position: &'a [[f32; 3]],
+        ledger: &'a mut [LedgerForces],
         cuts: &[usize],
     ) -> Vec<ParticleRange<'a>> {
         let mut position = split_mut(&mut p.position[..], cuts).into_iter();
@@ -109,6 +221,7 @@ impl<'a> ParticleRange<'a> {
         let mut angular_velocity = split_mut(&mut p.angular_velocity[..], cuts).into_iter();
         let mut force = split_mut(&mut p.force[..], cuts).into_iter();
         let mut torque = split_mut(&mut p.torque[..], cuts).into_iter();
+        let mut ledger = split_optional(ledger, cuts).into_iter();
         let mut predictor_force = split_mut(&mut p.predictor_force[..], cuts).into_iter();
         let mut predictor_torque = split_mut(&mut p.predictor_torque[..], cuts).into_iter();
         let mut radius = split(&p.radius, cuts);
@@ -123,6 +236,7 @@ impl<'a> ParticleRange<'a> {
                 angular_velocity: angular_velocity.next().unwrap_or_default(),
                 force: force.next().unwrap_or_default(),
                 torque: torque.next().unwrap_or_default(),
+                ledger: ledger.next().unwrap_or_default(),
                 predictor_force: predictor_force.next().unwrap_or_default(),
                 predictor_torque: predictor_torque.next().unwrap_or_default(),
                 radius: radius.next().unwrap_or_default(),
@@ -133,15 +247,19 @@ impl<'a> ParticleRange<'a> {
             .collect()
     }
 
-    /// All particles of `p` as one range.
-    pub fn all(p: &'a mut Particles, build_position: &'a [[f32; 3]]) -> ParticleRange<'a> {
+    /// All particles of `p` (and the `ledger` forces) as one range.
+    pub fn all(
+        p: &'a mut Particles,
+        build_position: &'a [[f32; 3]],
+        ledger: &'a mut [LedgerForces],
+    ) -> ParticleRange<'a> {
         let n = p.len();
-        let mut one = Self::split(p, build_position, &[0, n]);
+        let mut one = Self::split(p, build_position, ledger, &[0, n]);
         one.pop().expect("two cuts make one range")
     }
 
     /// Read access to this range, and its accumulators.
-    pub fn view_and_accumulators(&mut self) -> (ParticleView<'_>, &mut [V3], &mut [V3]) {
+    pub fn view_and_accumulators(&mut self) -> (ParticleView<'_>, Accumulators<'_>) {
         (
             ParticleView {
                 offset: self.offset,
@@ -152,17 +270,21 @@ impl<'a> ParticleRange<'a> {
                 inverse_mass: self.inverse_mass,
                 material: self.material,
             },
-            self.force,
-            self.torque,
+            Accumulators {
+                force: self.force,
+                torque: self.torque,
+                ledger: self.ledger,
+            },
         )
     }
 
-    /// Applies `update` to every particle of the range. Returns the first particle (global
-    /// index) whose corrected state is not finite, the largest squared predicted speed
-    /// [m²/s²] and the largest displacement from the (single-precision) build positions [m].
-    pub fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
+    /// Applies `update` to every particle of the range, books the ledger's share of the
+    /// correction and empties the ledger forces.
+    pub fn integrate(&mut self, u: &Update) -> RangeOutcome {
         let (dt, h, g) = (u.dt, 0.5 * u.dt, u.gravity);
         let mut bad = None;
+        let mut work = ContactEnergy::default();
+        let ledger = !self.ledger.is_empty();
         let (mut v2_max, mut d2_max) = (0.0f64, 0.0f64);
         // plain comparisons: `f64::max` also orders NaN, which costs a blend per call in this
         // loop (a NaN state is caught by `bad`)
@@ -187,8 +309,12 @@ impl<'a> ParticleRange<'a> {
                     widen(&self.predictor_force[k]),
                     widen(&self.predictor_torque[k]),
                 );
-                v += h * im * (f - pf);
-                w += h * angular * (t - pt);
+                let (dv, dw) = (h * im * (f - pf), h * angular * (t - pt));
+                v += dv;
+                w += dw;
+                if ledger {
+                    work += self.ledger[k].correction(&dv, &dw, dt);
+                }
                 // a NaN or infinity in any component makes the sum non-finite
                 if bad.is_none() && !(v.sum() + w.sum()).is_finite() {
                     bad = Some(self.offset + k);
@@ -211,12 +337,20 @@ impl<'a> ParticleRange<'a> {
                 let d = x - widen(x0);
                 d2_max = larger(d2_max, d.norm_squared());
             }
+            if ledger {
+                self.ledger[k] = LedgerForces::default();
+            }
             self.velocity[k] = v;
             self.angular_velocity[k] = w;
             self.force[k] = f;
             self.torque[k] = t;
         }
-        (bad, v2_max, d2_max.sqrt())
+        RangeOutcome {
+            unstable: bad,
+            speed2: v2_max,
+            displacement: d2_max.sqrt(),
+            work,
+        }
     }
 }
 
@@ -230,15 +364,6 @@ fn widen(x: &[f32; 3]) -> V3 {
 #[inline(always)]
 fn narrow(x: &V3) -> [f32; 3] {
     [x.x as f32, x.y as f32, x.z as f32]
-}
-
-/// Combines the results of [`ParticleRange::integrate`] on two ranges, the earlier first:
-/// its non-finite particle, the larger squared speed and displacement.
-pub(crate) fn merge_ranges(
-    a: (Option<usize>, f64, f64),
-    b: (Option<usize>, f64, f64),
-) -> (Option<usize>, f64, f64) {
-    (a.0.or(b.0), a.1.max(b.1), a.2.max(b.2))
 }
 
 /// What [`ParticleRange::integrate`] does.

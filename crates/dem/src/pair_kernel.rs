@@ -12,7 +12,7 @@ use crate::contact::{
     CohesionModel, ContactEnergy, ContactHistory, ContactLaw, Kinematics, LawHistory, NormalModel,
     PairTable, RollingModel, TangentialModel, Trial,
 };
-use crate::integrator::ParticleView;
+use crate::integrator::{Accumulators, ParticleView};
 use crate::simulation::{Blowup, OVERLAP_LIMIT};
 use nalgebra::Vector3;
 
@@ -48,12 +48,11 @@ struct Batch<Roots> {
     trial: [Trial; BATCH],
 }
 
-/// What one slab writes: its pair histories, the forces and torques of its particles and the
-/// next slab's, its energies [J] and its first blow-up.
+/// What one slab writes: its pair histories, the accumulators of its particles and the next
+/// slab's, its energies [J] and its first blow-up.
 struct SlabOutput<'a, H> {
     history: &'a mut [H],
-    force: &'a mut [V3],
-    torque: &'a mut [V3],
+    acc: Accumulators<'a>,
     energy: ContactEnergy,
     blowup: Option<Blowup>,
 }
@@ -86,15 +85,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
 
     /// Forces of the pairs whose first particle lies in `rows`, read from `p` (positions
     /// and velocities predicted at the end of the step; it holds the slab and the next), into
-    /// `force` and `torque` (which start at particle `p.offset`); `history` starts at the
+    /// the accumulators `acc` (which start at particle `p.offset`); `history` starts at the
     /// first pair of the slab. Returns the slab's contact energies and its first blow-up.
     pub(crate) fn slab(
         &self,
         p: &ParticleView,
         rows: std::ops::Range<usize>,
         history: &mut [LawHistory<T, R>],
-        force: &mut [V3],
-        torque: &mut [V3],
+        acc: Accumulators<'_>,
     ) -> (ContactEnergy, Option<Blowup>) {
         let p = &p.cut();
         let n = p.position.len();
@@ -120,10 +118,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             kinematics: [Kinematics::default(); BATCH],
             trial: [Trial::default(); BATCH],
         };
+        let ledger_len = if T::LEDGER { n } else { 0 };
         let mut out = SlabOutput {
             history,
-            force: &mut force[..n],
-            torque: &mut torque[..n],
+            acc: Accumulators {
+                force: &mut acc.force[..n],
+                torque: &mut acc.torque[..n],
+                ledger: &mut acc.ledger[..ledger_len],
+            },
             energy: ContactEnergy::default(),
             blowup: None,
         };
@@ -248,19 +250,24 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 continue;
             };
             let f = out.normal * normal + out.tangential;
-            sink.force[i] += f;
-            sink.force[j] -= f;
+            let acc = &mut sink.acc;
+            acc.force[i] += f;
+            acc.force[j] -= f;
+            let arm = normal.cross(&out.tangential);
             if T::ACTIVE {
-                let arm = normal.cross(&out.tangential);
-                sink.torque[i] -= li * arm;
-                sink.torque[j] -= lj * arm;
+                acc.torque[i] -= li * arm;
+                acc.torque[j] -= lj * arm;
             }
             if R::ACTIVE {
-                sink.torque[i] += out.rolling_torque;
-                sink.torque[j] -= out.rolling_torque;
+                acc.torque[i] += out.rolling_torque;
+                acc.torque[j] -= out.rolling_torque;
             }
             if T::LEDGER {
                 sink.energy += out.energy;
+                let (d, c) = (out.damping, out.cohesion);
+                let (roll, tangential) = (out.rolling_torque, out.tangential);
+                acc.ledger[i].add(&normal, d, c, &tangential, &(roll - li * arm));
+                acc.ledger[j].add(&-normal, d, c, &-tangential, &(-roll - lj * arm));
             }
             if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && sink.blowup.is_none() {
                 sink.blowup = Some(Blowup {

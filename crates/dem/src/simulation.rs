@@ -16,15 +16,15 @@
 //! the drift of the next. Each colour runs as one contiguous run of slabs per thread, the
 //! runs of about equal work, so that a step has two fork–joins and little idle time.
 use crate::contact::{
-    CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw,
-    Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger, MindlinHistory, NoCohesion,
-    NoLedger, NoRolling, NormalChoice, NormalModel, PairCoefficients, PairTable, Rolling,
-    RollingChoice, RollingModel, Sjkr, TangentialChoice, TangentialModel,
+    CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactForce, ContactHistory,
+    ContactLaw, Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger, MindlinHistory,
+    NoCohesion, NoLedger, NoRolling, NormalChoice, NormalModel, PairCoefficients, PairTable,
+    Rolling, RollingChoice, RollingModel, Sjkr, TangentialChoice, TangentialModel,
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::insertion::Template;
-use crate::integrator::{merge_ranges, split_mut, ParticleRange, Update};
+use crate::integrator::{split_mut, LedgerForces, ParticleRange, RangeOutcome, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -278,6 +278,9 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     wall_candidates: Vec<WallCandidates<LawHistory<T, R>>>,
     /// Smoothed time of each task of the two pair colours [s] (see [`map_balanced`]).
     colour_cost: [Vec<f64>; 2],
+    /// Per particle, with the energy ledger: the non-conservative contact forces of the
+    /// evaluation (empty without the ledger).
+    ledger_forces: Vec<LedgerForces>,
     /// `mesh_coeffs[m][material]`.
     mesh_coeffs: Vec<Vec<PairCoefficients>>,
     mesh_candidates: Vec<MeshCandidates<LawHistory<T, R>>>,
@@ -339,15 +342,14 @@ struct MeshCandidates<H> {
     slots: Vec<MeshSlots<H>>,
 }
 
-/// One mesh contact's result: the contact, force and torque on the particle, normal force,
-/// energies and the work done by the moving wall.
+/// One mesh contact's result: the contact, the law's result, force and torque on the
+/// particle and the work done by the moving wall [J].
 #[derive(Debug, Clone, Copy)]
 struct MeshContactOut {
     contact: MeshContact,
+    law: ContactForce,
     force: V3,
     torque: V3,
-    normal_force: f64,
-    energy: ContactEnergy,
     work: f64,
 }
 
@@ -514,6 +516,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             list: NeighborList::new(skin),
             wall_candidates: vec![WallCandidates::default(); nw],
             colour_cost: Default::default(),
+            ledger_forces: Vec::new(),
             mesh_coeffs,
             mesh_candidates: vec![MeshCandidates::default(); nm],
             mesh_scratch: vec![Vec::new(); nm],
@@ -601,19 +604,27 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             s.clear();
             s.resize(c.particle.len(), [None; MAX_MESH_CONTACTS]);
         }
+        if T::LEDGER {
+            // zero between evaluations, so that the sort need not move them
+            self.ledger_forces.clear();
+            self.ledger_forces
+                .resize(self.particles.len(), LedgerForces::default());
+        }
     }
 
     /// The particle update `u` on all particles, slab by slab in parallel (see
-    /// [`ParticleRange::integrate`]); returns the first non-finite particle, the largest
-    /// speed [m/s] and displacement since the last rebuild [m].
-    fn integrate(&mut self, u: &Update) -> (Option<usize>, f64, f64) {
+    /// [`ParticleRange::integrate`]).
+    fn integrate(&mut self, u: &Update) -> RangeOutcome {
         let cuts: Vec<usize> = self.list.slab_start.iter().map(|&s| s as usize).collect();
-        let (bad, v2, d) =
-            ParticleRange::split(&mut self.particles, &self.list.build_position, &cuts)
-                .into_par_iter()
-                .map(|mut r| r.integrate(u))
-                .reduce(|| (None, 0.0, 0.0), merge_ranges);
-        (bad, v2.sqrt(), d)
+        let (p, build, ledger) = (
+            &mut self.particles,
+            &self.list.build_position,
+            &mut self.ledger_forces,
+        );
+        ParticleRange::split(p, build, ledger, &cuts)
+            .into_par_iter()
+            .map(|mut r| r.integrate(u))
+            .reduce(RangeOutcome::default, RangeOutcome::merge)
     }
 
     /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin and
@@ -652,10 +663,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         Ok(())
     }
 
-    /// Evaluates all contacts into the particles' force and torque accumulators (zero on
-    /// entry) and the wall ledgers and, with an `update`, integrates every particle as soon as
-    /// its forces are complete (the second pair colour). Returns the largest speed [m/s] and displacement since the last rebuild
-    /// [m] after the update.
+    /// Evaluates all contacts into the particles' accumulators (zero on entry) and the wall
+    /// ledgers and, with an `update`, integrates every particle as soon as its forces are
+    /// complete (the second pair colour). Returns the largest speed [m/s] and displacement
+    /// since the last rebuild [m] after the update.
     fn contacts(
         &mut self,
         dt_history: f64,
@@ -666,7 +677,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         if let Some(b) = blowup.or(mesh_blowup) {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
         }
-        let (second, second_blowup, walls, bad, v2, d) = self.second_colour(dt_history, update);
+        let (second, second_blowup, walls, outcome) = self.second_colour(dt_history, update);
         let (wall_energy, wall_blowup) = self.commit_walls(&walls, dt_history);
         let second_blowup = second_blowup.or(wall_blowup);
         let energy = {
@@ -674,6 +685,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             e += second;
             e += mesh_energy;
             e += wall_energy;
+            e += outcome.work;
             e
         };
         self.elastic = energy.elastic;
@@ -683,10 +695,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         if let Some(b) = second_blowup {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
         }
-        if let Some(i) = bad {
+        if let Some(i) = outcome.unstable {
             return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
         }
-        Ok((v2.sqrt(), d))
+        Ok((outcome.speed2.sqrt(), outcome.displacement))
     }
 
     fn unstable(&self, i: usize, j: Option<usize>, overlap: f64, reason: &str) -> DemError {
@@ -778,6 +790,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             particles: p,
             list,
             colour_cost,
+            ledger_forces,
             ..
         } = self;
         let (kernel, slab, hist_slabs, build_position) =
@@ -785,15 +798,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let ns = slab.len() - 1;
         let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
         cuts.push(slab[ns]);
-        let mut whole = ParticleRange::all(p, build_position);
-        let (all, force, torque) = whole.view_and_accumulators();
-        let forces = split_mut(force, &cuts);
-        let torques = split_mut(torque, &cuts);
+        let mut whole = ParticleRange::all(p, build_position, ledger_forces);
+        let (all, acc) = whole.view_and_accumulators();
         let tasks: Vec<_> = hist_slabs
             .into_iter()
             .step_by(2)
-            .zip(forces)
-            .zip(torques)
+            .zip(acc.split(&cuts))
             .zip(cuts.windows(2))
             .enumerate()
             .collect();
@@ -803,10 +813,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             tasks,
             &mut colour_cost[0],
             estimate,
-            |(m, (((hist, f), t), w))| {
+            |(m, ((hist, acc), w))| {
                 let k = 2 * m;
                 let view = all.range(w[0]..w[1]);
-                kernel.slab(&view, slab[k]..slab[k + 1], hist, f, t)
+                kernel.slab(&view, slab[k]..slab[k + 1], hist, acc)
             },
         );
         sum_results(&results)
@@ -815,9 +825,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// The pairs of the odd slabs, each slab task then evaluating the plane and cylinder
     /// wall contacts of the particles whose pair forces it completed (odd slab k finishes
     /// slabs k and k + 1; slab 0 has its own task) and, with an `update`, integrating them.
-    /// Returns energies, the first blow-up, the wall partials of every task, the first
-    /// non-finite particle, the largest squared speed [m²/s²] and displacement [m].
-    #[allow(clippy::type_complexity)]
+    /// Returns energies, the first blow-up, the wall partials of every task and the outcome
+    /// of the update.
     fn second_colour(
         &mut self,
         dt_history: f64,
@@ -826,9 +835,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         ContactEnergy,
         Option<Blowup>,
         Vec<WallPartial>,
-        Option<usize>,
-        f64,
-        f64,
+        RangeOutcome,
     ) {
         let dt = self.dt;
         let reach = self.reach;
@@ -841,6 +848,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_coeffs,
             wall_candidates,
             colour_cost,
+            ledger_forces,
             ..
         } = self;
         let (kernel, slab, hist_slabs, build_position) =
@@ -867,7 +875,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let estimate = |m: usize| {
             (kernel.pairs_of(rows_of(m)) + (cuts[m + 1] - cuts[m]) + candidates[m]) as f64
         };
-        let ranges = ParticleRange::split(p, build_position, &cuts);
+        let ranges = ParticleRange::split(p, build_position, ledger_forces, &cuts);
         let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
         hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
         let tasks: Vec<_> = ranges
@@ -884,23 +892,23 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             &mut colour_cost[1],
             estimate,
             |(m, ((mut range, hist), candidates))| {
-                let (view, f, t) = range.view_and_accumulators();
-                let (energy, blowup) = kernel.slab(&view, rows_of(m), hist, f, t);
+                let (view, acc) = range.view_and_accumulators();
+                let (energy, blowup) = kernel.slab(&view, rows_of(m), hist, acc);
                 let walls = wall_range(law, walls, wall_coeffs, candidates, &mut range, params);
-                let (bad, v2, d) = match &update {
+                let outcome = match &update {
                     Some(u) => range.integrate(u),
-                    None => (None, 0.0, 0.0),
+                    None => RangeOutcome::default(),
                 };
-                ((energy, blowup), walls, (bad, v2, d))
+                ((energy, blowup), walls, outcome)
             },
         );
         let (energy, blowup) = sum_results(&results.iter().map(|r| r.0).collect::<Vec<_>>());
-        let (bad, v2, d) = results
+        let outcome = results
             .iter()
             .map(|r| r.2)
-            .fold((None, 0.0, 0.0), merge_ranges);
+            .fold(RangeOutcome::default(), RangeOutcome::merge);
         let walls = results.into_iter().map(|r| r.1).collect();
-        (energy, blowup, walls, bad, v2, d)
+        (energy, blowup, walls, outcome)
     }
 
     /// Books the wall forces of this evaluation, summed over the ranges in order, into the
@@ -947,10 +955,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             mesh_triangle_forces,
             wall_work,
             list,
+            ledger_forces,
             ..
         } = self;
-        let mut whole = ParticleRange::all(p, &list.build_position);
-        let (p, acc_force, acc_torque) = whole.view_and_accumulators();
+        let mut whole = ParticleRange::all(p, &list.build_position, ledger_forces);
+        let (p, acc) = whole.view_and_accumulators();
         let law = &*law;
         let mut energy = ContactEnergy::default();
         let mut blowup = None;
@@ -1009,10 +1018,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 let force = f.normal * n + f.tangential;
                                 out[k] = Some(MeshContactOut {
                                     contact: *contact,
+                                    law: f,
                                     force,
                                     torque: ci.cross(&f.tangential) + f.rolling_torque,
-                                    normal_force: f.normal,
-                                    energy: f.energy,
                                     work: (force.dot(&vw) + f.rolling_torque.dot(&wall_spin))
                                         * dt_history,
                                 });
@@ -1025,17 +1033,19 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             for (k, outs) in mesh_scratch[m].iter().enumerate() {
                 let i = cand.particle[k] as usize;
                 for o in outs.iter().flatten() {
-                    acc_force[i] += o.force;
-                    acc_torque[i] += o.torque;
+                    acc.force[i] += o.force;
+                    acc.torque[i] += o.torque;
                     if T::LEDGER {
-                        energy += o.energy;
+                        let (n, f) = (o.contact.normal, &o.law);
+                        acc.ledger[i].add(&n, f.damping, f.cohesion, &f.tangential, &o.torque);
+                        energy += f.energy;
                         *wall_work += o.work;
                     }
                     let owners = wall.mesh.owners(&o.contact);
                     let share = 1.0 / owners.len() as f64;
                     for &t in owners {
                         tri_force[t as usize] -= share * o.force;
-                        tri_normal[t as usize] += share * o.normal_force;
+                        tri_normal[t as usize] += share * o.law.normal;
                     }
                     if o.contact.overlap + reach > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
                         blowup = Some(Blowup {
@@ -1092,7 +1102,7 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
     (dt, dt_history, reach): (f64, f64, f64),
 ) -> WallPartial {
     let mut part = WallPartial::default();
-    let (p, acc_force, acc_torque) = range.view_and_accumulators();
+    let (p, acc) = range.view_and_accumulators();
     for ((wall, coeffs), (particle, history)) in walls.iter().zip(wall_coeffs).zip(candidates) {
         let shape = wall.shape;
         let (mut wall_force, mut wall_normal) = (V3::zeros(), 0.0);
@@ -1124,11 +1134,13 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
                 continue;
             };
             let force = c.normal * n + c.tangential;
-            acc_force[i] += force;
-            acc_torque[i] += ci.cross(&c.tangential) + c.rolling_torque;
+            let torque = ci.cross(&c.tangential) + c.rolling_torque;
+            acc.force[i] += force;
+            acc.torque[i] += torque;
             wall_force -= force;
             wall_normal += c.normal;
             if T::LEDGER {
+                acc.ledger[i].add(&n, c.damping, c.cohesion, &c.tangential, &torque);
                 part.energy += c.energy;
                 // power of the moving surface: force and rolling torque
                 part.work +=
@@ -1308,7 +1320,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             correct: false,
             drift: true,
         };
-        let (_, mut v_max, mut displacement) = self.integrate(&update);
+        let drifted = self.integrate(&update);
+        let (mut v_max, mut displacement) = (drifted.speed2.sqrt(), drifted.displacement);
         for k in 0..n {
             self.prepare_step(v_max, displacement)?;
             // the correction of this step and the drift of the next in one pass

@@ -1,12 +1,20 @@
 //! The energy ledger closes (physics.md §7, foundation issue item 5): in a bed that falls
 //! into a box and settles, kinetic + potential + elastic + dissipated energy stays equal to the
-//! initial energy within 1 % of the energy dissipated, at Δt = 0.15 T_R.
+//! initial energy within 1 % of the energy dissipated at Δt = 0.15 T_R, and at 0.47 T_R what
+//! is left is the integrator's own second-order energy error.
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
 use tephra_dem::prelude::*;
 
-fn falling_bed(friction: f64, tangential: TangentialChoice, dt: f64, skin: f64) -> (f64, f64) {
+/// Balance residual (as a fraction of the dissipated energy) and dissipated energy [J] of
+/// the bed settled for 0.3 s on a plane floor or, with `mesh_floor`, on a two-triangle mesh.
+fn falling_bed(
+    friction: f64,
+    tangential: TangentialChoice,
+    dt: f64,
+    mesh_floor: bool,
+) -> (f64, f64) {
     let mat = single_material(1e7, 0.3, 2500.0, 0.5, friction);
     let mut rng = Rng(3);
     let mut p = Particles::default();
@@ -26,7 +34,18 @@ fn falling_bed(friction: f64, tangential: TangentialChoice, dt: f64, skin: f64) 
     }
     let l = 0.0145;
     let mut walls = WallSet::default();
-    walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
+    if mesh_floor {
+        let material = WallMaterial {
+            material: MaterialId(0),
+            rigid: false,
+        };
+        let mesh = floor_mesh(l, 1);
+        walls
+            .meshes
+            .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    } else {
+        walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
+    }
     walls.push(plane("x0", [0.0; 3], [1.0, 0.0, 0.0], 0, false));
     walls.push(plane("x1", [l, 0.0, 0.0], [-1.0, 0.0, 0.0], 0, false));
     walls.push(plane("y0", [0.0; 3], [0.0, 1.0, 0.0], 0, false));
@@ -34,7 +53,7 @@ fn falling_bed(friction: f64, tangential: TangentialChoice, dt: f64, skin: f64) 
     let cfg = SimulationConfig {
         time_step: dt,
         gravity: Vector3::new(0.0, 0.0, -9.81),
-        skin: Some(skin),
+        skin: Some(4e-4),
         max_radius: None,
     };
     let choice = ContactChoice {
@@ -51,13 +70,33 @@ fn falling_bed(friction: f64, tangential: TangentialChoice, dt: f64, skin: f64) 
 
 #[test]
 fn ledger_closes_in_a_settling_bed() {
-    let dt = 0.15 * 8.7e-5; // 0.15 T_R for r = 1 mm
-    for (label, mu, t) in [
-        ("frictionless", 0.0, TangentialChoice::None),
-        ("frictional", 0.5, TangentialChoice::History),
+    let t_r = 8.7e-5; // Rayleigh time for r = 1 mm (physics.md §6)
+    for (label, mu, t, mesh) in [
+        ("frictionless", 0.0, TangentialChoice::None, false),
+        ("frictional", 0.5, TangentialChoice::History, false),
+        (
+            "frictional, mesh floor",
+            0.5,
+            TangentialChoice::History,
+            true,
+        ),
     ] {
-        let (residual, dissipated) = falling_bed(mu, t, dt, 4e-4);
-        println!("{label}: dissipated {dissipated:.4e} J, balance residual {residual:+.3e} of it");
+        let (residual, dissipated) = falling_bed(mu, t, 0.15 * t_r, mesh);
+        println!("{label}, 0.15 T_R: dissipated {dissipated:.4e} J, balance residual {residual:+.3e} of it");
         assert!(residual.abs() < 0.01, "{label}: residual {residual}");
+        // at the sand-impact study's 0.47 T_R (physics.md §12) the contacts book the work the
+        // integrator applies, so that what is left is its own O(Δt²) energy error: the
+        // residual at 0.15 T_R scaled by (0.47/0.15)², within 20 % (booking with the predicted
+        // velocities alone gave 6.2 times that in the frictional bed)
+        let (coarse, coarse_dissipated) = falling_bed(mu, t, 0.47 * t_r, mesh);
+        let second_order = residual * (0.47f64 / 0.15).powi(2);
+        println!(
+            "{label}, 0.47 T_R: dissipated {coarse_dissipated:.4e} J, residual {coarse:+.3e}, \
+             second-order estimate {second_order:+.3e}"
+        );
+        assert!(
+            (coarse / second_order - 1.0).abs() < 0.2,
+            "{label}: residual {coarse} at 0.47 T_R against {second_order}"
+        );
     }
 }

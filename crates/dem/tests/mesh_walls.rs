@@ -24,30 +24,6 @@ fn material() -> MaterialTable {
     single_material(1e7, 0.3, 2500.0, 0.5, 0.5)
 }
 
-/// A square floor z = 0 over [−half, half]², `n`×`n` squares of two triangles each.
-fn floor_mesh(half: f64, n: usize) -> TriangleMesh {
-    let mut vertices = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            let s = 2.0 * half / n as f64;
-            vertices.push(Vector3::new(
-                -half + i as f64 * s,
-                -half + j as f64 * s,
-                0.0,
-            ));
-        }
-    }
-    let mut triangles = Vec::new();
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    for j in 0..n {
-        for i in 0..n {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriangleMesh::try_new(vertices, triangles).unwrap()
-}
-
 fn mesh_floor(n: usize, motion: MeshMotion) -> WallSet {
     let mut walls = WallSet::default();
     let material = WallMaterial {

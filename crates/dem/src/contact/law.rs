@@ -37,6 +37,11 @@ pub struct Kinematics {
 pub struct ContactForce {
     /// Normal force along n, repulsive positive, cohesion included [N].
     pub normal: f64,
+    /// Part of `normal` that is not elastic: damping, and what a no-attraction clamp
+    /// removes [N].
+    pub damping: f64,
+    /// Cohesive attraction subtracted from `normal` [N].
+    pub cohesion: f64,
     /// Tangential force [N].
     pub tangential: V3,
     /// Rolling-resistance torque on i [N m].
@@ -148,16 +153,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         };
         let mut out = ContactForce {
             normal: r.force,
+            damping: r.force - r.elastic_force,
             ..Default::default()
         };
         out.energy.elastic = r.elastic_energy;
-        out.energy.damping = (r.force - r.elastic_force) * u * dt_history;
+        out.energy.damping = out.damping * u * dt_history;
         if k.overlap <= 0.0 {
             out.energy.friction = self.forget(c, k, history, u, dt_history);
         } else {
             if C::ACTIVE {
                 let f_c = self.cohesion.force(c, k.overlap, k.r_i, k.r_j);
                 out.normal -= f_c;
+                out.cohesion = f_c;
                 // the attraction's work on the approach leaves the cohesion potential
                 out.energy.cohesion = -f_c * u * dt_history;
             }

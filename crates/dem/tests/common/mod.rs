@@ -108,3 +108,27 @@ pub fn cloud(
     }
     p
 }
+
+/// A square floor z = 0 over [−half, half]², `n`×`n` squares of two triangles each.
+pub fn floor_mesh(half: f64, n: usize) -> TriangleMesh {
+    let mut vertices = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let s = 2.0 * half / n as f64;
+            vertices.push(Vector3::new(
+                -half + i as f64 * s,
+                -half + j as f64 * s,
+                0.0,
+            ));
+        }
+    }
+    let mut triangles = Vec::new();
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriangleMesh::try_new(vertices, triangles).unwrap()
+}
