@@ -67,7 +67,8 @@ impl<'a> ParticleView<'a> {
 /// prediction v½ + Δt/2 a₃₂. Over its two half kicks a force F does the work Δt F · v_{n+1}
 /// exactly, with the corrected velocity v_{n+1} = prediction + Δv; the correction books the
 /// rest, Δt F · Δv, from these per-particle sums, so that the dissipated energies are the
-/// work the integrator applies at any time step.
+/// work the integrator applies at any time step. The torques need no sum of their own: every
+/// contact torque is the tangential force's or the rolling torque, both booked as friction.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct LedgerForces {
     /// Normal damping force (with what a no-attraction clamp removes) [N].
@@ -76,33 +77,45 @@ pub(crate) struct LedgerForces {
     cohesion: [f32; 3],
     /// Tangential force [N].
     friction: [f32; 3],
-    /// Torque of the tangential force about the centre, plus the rolling torque [N m].
-    friction_torque: [f32; 3],
 }
 
 impl LedgerForces {
     /// Adds one contact's parts on this particle: the damping part `damping` [N] and the
-    /// cohesive attraction `cohesion` [N] of the normal force along `normal` (toward the
-    /// particle), the tangential force [N] and the friction torque [N m].
+    /// cohesive attraction [N] of the normal force along `normal` (toward the particle), and
+    /// the tangential force [N]; `None` for a sub-model that is not in the law.
     #[inline(always)]
-    pub fn add(&mut self, normal: &V3, damping: f64, cohesion: f64, tangential: &V3, torque: &V3) {
+    pub fn add(
+        &mut self,
+        normal: &V3,
+        damping: f64,
+        cohesion: Option<f64>,
+        tangential: Option<V3>,
+    ) {
         for k in 0..3 {
             self.damping[k] += (damping * normal[k]) as f32;
-            self.cohesion[k] -= (cohesion * normal[k]) as f32;
-            self.friction[k] += tangential[k] as f32;
-            self.friction_torque[k] += torque[k] as f32;
+        }
+        if let Some(c) = cohesion {
+            for k in 0..3 {
+                self.cohesion[k] -= (c * normal[k]) as f32;
+            }
+        }
+        if let Some(force) = tangential {
+            for k in 0..3 {
+                self.friction[k] += force[k] as f32;
+            }
         }
     }
 
-    /// Energies [J] of the work these forces do through the velocity change `dv` [m/s] and
-    /// spin change `dw` [rad/s] over a step `dt` [s], signed as the ledger books them
-    /// (dissipated, and the change of the cohesion potential).
+    /// Energies [J] of the work these forces and the contact torque `torque` [N m] do
+    /// through the velocity change `dv` [m/s] and spin change `dw` [rad/s] over a step `dt`
+    /// [s], signed as the ledger books them (dissipated, and the change of the cohesion
+    /// potential).
     #[inline(always)]
-    fn correction(&self, dv: &V3, dw: &V3, dt: f64) -> ContactEnergy {
+    fn correction(&self, torque: &V3, dv: &V3, dw: &V3, dt: f64) -> ContactEnergy {
         ContactEnergy {
             elastic: 0.0,
             damping: -dt * widen(&self.damping).dot(dv),
-            friction: -dt * (widen(&self.friction).dot(dv) + widen(&self.friction_torque).dot(dw)),
+            friction: -dt * (widen(&self.friction).dot(dv) + torque.dot(dw)),
             cohesion: -dt * widen(&self.cohesion).dot(dv),
         }
     }
@@ -313,7 +326,7 @@ impl<'a> ParticleRange<'a> {
                 v += dv;
                 w += dw;
                 if ledger {
-                    work += self.ledger[k].correction(&dv, &dw, dt);
+                    work += self.ledger[k].correction(&t, &dv, &dw, dt);
                 }
                 // a NaN or infinity in any component makes the sum non-finite
                 if bad.is_none() && !(v.sum() + w.sum()).is_finite() {

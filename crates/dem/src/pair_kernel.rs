@@ -253,8 +253,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             let acc = &mut sink.acc;
             acc.force[i] += f;
             acc.force[j] -= f;
-            let arm = normal.cross(&out.tangential);
             if T::ACTIVE {
+                let arm = normal.cross(&out.tangential);
                 acc.torque[i] -= li * arm;
                 acc.torque[j] -= lj * arm;
             }
@@ -264,10 +264,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             }
             if T::LEDGER {
                 sink.energy += out.energy;
-                let (d, c) = (out.damping, out.cohesion);
-                let (roll, tangential) = (out.rolling_torque, out.tangential);
-                acc.ledger[i].add(&normal, d, c, &tangential, &(roll - li * arm));
-                acc.ledger[j].add(&-normal, d, c, &-tangential, &(-roll - lj * arm));
+                let (d, c) = (out.damping, C::ACTIVE.then_some(out.cohesion));
+                let t = out.tangential;
+                acc.ledger[i].add(&normal, d, c, T::ACTIVE.then_some(t));
+                acc.ledger[j].add(&-normal, d, c, T::ACTIVE.then_some(-t));
             }
             if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && sink.blowup.is_none() {
                 sink.blowup = Some(Blowup {

@@ -1037,7 +1037,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     acc.torque[i] += o.torque;
                     if T::LEDGER {
                         let (n, f) = (o.contact.normal, &o.law);
-                        acc.ledger[i].add(&n, f.damping, f.cohesion, &f.tangential, &o.torque);
+                        let cohesion = C::ACTIVE.then_some(f.cohesion);
+                        let tangential = T::ACTIVE.then_some(f.tangential);
+                        acc.ledger[i].add(&n, f.damping, cohesion, tangential);
                         energy += f.energy;
                         *wall_work += o.work;
                     }
@@ -1134,13 +1136,14 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
                 continue;
             };
             let force = c.normal * n + c.tangential;
-            let torque = ci.cross(&c.tangential) + c.rolling_torque;
             acc.force[i] += force;
-            acc.torque[i] += torque;
+            acc.torque[i] += ci.cross(&c.tangential) + c.rolling_torque;
             wall_force -= force;
             wall_normal += c.normal;
             if T::LEDGER {
-                acc.ledger[i].add(&n, c.damping, c.cohesion, &c.tangential, &torque);
+                let cohesion = C::ACTIVE.then_some(c.cohesion);
+                let tangential = T::ACTIVE.then_some(c.tangential);
+                acc.ledger[i].add(&n, c.damping, cohesion, tangential);
                 part.energy += c.energy;
                 // power of the moving surface: force and rolling torque
                 part.work +=

@@ -157,9 +157,9 @@ impl Scene {
         (self.duration / self.time_step.step - 1e-9).ceil().max(0.0) as u64
     }
 
-    /// Rough memory need of the run \[bytes\]: 440 B per particle (streamed ones included at
-    /// their particle rate), between the heap peak (423 B) and the growth of the peak resident
-    /// memory from 10 000 to 50 625 particles (446 B) per particle measured on the settled-bed
+    /// Rough memory need of the run \[bytes\]: 420 B per particle (streamed ones included at
+    /// their particle rate), between the heap peak (411 B) and the growth of the peak resident
+    /// memory from 10 000 to 50 625 particles (428 B) per particle measured on the settled-bed
     /// benchmark with the energy ledger, as scenes book it by default (outputs not counted).
     pub fn memory_estimate(&self) -> usize {
         let streamed: f64 = self
@@ -170,7 +170,7 @@ impl Scene {
                 StreamRate::KilogramsPerSecond(_) => 0.0,
             })
             .sum();
-        440 * (self.particles.len() + streamed as usize)
+        420 * (self.particles.len() + streamed as usize)
     }
 }
 
