@@ -1,21 +1,28 @@
 //! The energy ledger closes (physics.md §7, foundation issue item 5): in a bed that falls
-//! into a box and settles, kinetic + potential + elastic + dissipated energy stays equal to the
-//! initial energy within 1 % of the energy dissipated at Δt = 0.15 T_R, and at 0.47 T_R what
-//! is left is the integrator's own second-order energy error.
+//! into a box and settles, kinetic + potential + elastic + dissipated (+ cohesion potential)
+//! energy stays equal to the initial energy within 1 % of the energy dissipated at
+//! Δt = 0.15 T_R, and at 0.47 T_R what is left is the integrator's own second-order energy
+//! error; with friction, on a mesh floor, and with EPSD rolling resistance and SJKR cohesion.
 mod common;
 use common::*;
-use tephra_dem::contact::ContactChoice;
+use tephra_dem::contact::{CohesionChoice, ContactChoice, RollingChoice};
 use tephra_dem::prelude::*;
 
-/// Balance residual (as a fraction of the dissipated energy) and dissipated energy [J] of
-/// the bed settled for 0.3 s on a plane floor or, with `mesh_floor`, on a two-triangle mesh.
-fn falling_bed(
-    friction: f64,
-    tangential: TangentialChoice,
-    dt: f64,
+/// One bed: its contact law and pair properties, and its floor.
+struct Bed {
+    label: &'static str,
+    pair: PairProperties,
+    choice: ContactChoice,
+    /// A two-triangle mesh floor instead of a plane.
     mesh_floor: bool,
-) -> (f64, f64) {
-    let mat = single_material(1e7, 0.3, 2500.0, 0.5, friction);
+}
+
+/// Balance residual (as a fraction of the dissipated energy) and dissipated energy [J] of
+/// the bed settled for 0.3 s.
+fn falling_bed(bed: &Bed, dt: f64) -> (f64, f64) {
+    let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
+    mat.set_pair(MaterialId(0), MaterialId(0), bed.pair)
+        .unwrap();
     let mut rng = Rng(3);
     let mut p = Particles::default();
     for a in 0..6 {
@@ -34,7 +41,7 @@ fn falling_bed(
     }
     let l = 0.0145;
     let mut walls = WallSet::default();
-    if mesh_floor {
+    if bed.mesh_floor {
         let material = WallMaterial {
             material: MaterialId(0),
             rigid: false,
@@ -56,11 +63,7 @@ fn falling_bed(
         skin: Some(4e-4),
         max_radius: None,
     };
-    let choice = ContactChoice {
-        tangential,
-        ..Default::default()
-    };
-    let mut sim = Simulation::build(cfg, choice, mat, p, walls).unwrap();
+    let mut sim = Simulation::build(cfg, bed.choice, mat, p, walls).unwrap();
     let e0 = sim.energy().total();
     sim.run_steps((0.3 / dt) as u64).unwrap();
     let e = sim.energy();
@@ -71,24 +74,57 @@ fn falling_bed(
 #[test]
 fn ledger_closes_in_a_settling_bed() {
     let t_r = 8.7e-5; // Rayleigh time for r = 1 mm (physics.md §6)
-    for (label, mu, t, mesh) in [
-        ("frictionless", 0.0, TangentialChoice::None, false),
-        ("frictional", 0.5, TangentialChoice::History, false),
-        (
-            "frictional, mesh floor",
-            0.5,
-            TangentialChoice::History,
-            true,
-        ),
-    ] {
-        let (residual, dissipated) = falling_bed(mu, t, 0.15 * t_r, mesh);
+    let frictional = ContactChoice {
+        tangential: TangentialChoice::History,
+        ..Default::default()
+    };
+    let beds = [
+        Bed {
+            label: "frictionless",
+            pair: PairProperties::new(0.5, 0.0),
+            choice: ContactChoice {
+                tangential: TangentialChoice::None,
+                ..Default::default()
+            },
+            mesh_floor: false,
+        },
+        Bed {
+            label: "frictional",
+            pair: PairProperties::new(0.5, 0.5),
+            choice: frictional,
+            mesh_floor: false,
+        },
+        Bed {
+            label: "frictional, mesh floor",
+            pair: PairProperties::new(0.5, 0.5),
+            choice: frictional,
+            mesh_floor: true,
+        },
+        Bed {
+            label: "frictional, EPSD rolling, SJKR cohesion",
+            pair: PairProperties {
+                rolling_friction: 0.1,
+                cohesion_energy_density: 1e5,
+                ..PairProperties::new(0.5, 0.5)
+            },
+            choice: ContactChoice {
+                rolling: RollingChoice::ElasticPlastic { damping_ratio: 0.3 },
+                cohesion: CohesionChoice::Sjkr,
+                ..frictional
+            },
+            mesh_floor: false,
+        },
+    ];
+    for bed in &beds {
+        let label = bed.label;
+        let (residual, dissipated) = falling_bed(bed, 0.15 * t_r);
         println!("{label}, 0.15 T_R: dissipated {dissipated:.4e} J, balance residual {residual:+.3e} of it");
         assert!(residual.abs() < 0.01, "{label}: residual {residual}");
         // at the sand-impact study's 0.47 T_R (physics.md §12) the contacts book the work the
         // integrator applies, so that what is left is its own O(Δt²) energy error: the
         // residual at 0.15 T_R scaled by (0.47/0.15)², within 20 % (booking with the predicted
         // velocities alone gave 6.2 times that in the frictional bed)
-        let (coarse, coarse_dissipated) = falling_bed(mu, t, 0.47 * t_r, mesh);
+        let (coarse, coarse_dissipated) = falling_bed(bed, 0.47 * t_r);
         let second_order = residual * (0.47f64 / 0.15).powi(2);
         println!(
             "{label}, 0.47 T_R: dissipated {coarse_dissipated:.4e} J, residual {coarse:+.3e}, \

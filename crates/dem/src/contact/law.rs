@@ -142,7 +142,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
             .normal
             .response(c, roots, k.overlap, u, k.r_eff, k.m_eff, dt)
         else {
-            let released = self.forget(c, k, history, u, dt_history);
+            let released = self.forget(history);
             return (released != 0.0).then(|| ContactForce {
                 energy: ContactEnergy {
                     friction: released,
@@ -159,7 +159,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
         out.energy.elastic = r.elastic_energy;
         out.energy.damping = out.damping * u * dt_history;
         if k.overlap <= 0.0 {
-            out.energy.friction = self.forget(c, k, history, u, dt_history);
+            out.energy.friction = self.forget(history);
         } else {
             if C::ACTIVE {
                 let f_c = self.cohesion.force(c, k.overlap, k.r_i, k.r_j);
@@ -209,33 +209,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
     }
 
     /// Forgets the history of a contact that has opened and returns the spring energy it held
-    /// at the end of the previous step (the rolling spring's at overlap δ − u Δt), which the
-    /// ledger books as dissipated: the springs are discarded, not unloaded.
+    /// at the end of the previous step, which the ledger books as dissipated: the springs are
+    /// discarded, not unloaded.
     #[inline]
-    fn forget(
-        &self,
-        c: &PairCoefficients,
-        k: &Kinematics,
-        history: &mut LawHistory<T, R>,
-        u: f64,
-        dt_history: f64,
-    ) -> f64 {
+    fn forget(&self, history: &mut LawHistory<T, R>) -> f64 {
         if !(T::ACTIVE || R::ACTIVE) || history.is_empty() {
             return 0.0;
         }
-        if !T::LEDGER {
-            *history = Default::default();
-            return 0.0;
-        }
-        let before = k.overlap - u * dt_history;
-        let rolling = if before > 0.0 {
-            let k_n = self.normal.normal_stiffness(c, before, k.r_eff, k.m_eff);
-            self.rolling
-                .stored_energy(&history.1, k_n, k.r_eff, c.rolling_friction)
+        let released = if T::LEDGER {
+            self.tangential.stored_energy(&history.0) + self.rolling.stored_energy(&history.1)
         } else {
             0.0
         };
-        let released = self.tangential.stored_energy(&history.0) + rolling;
         *history = Default::default();
         released
     }

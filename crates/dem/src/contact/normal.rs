@@ -52,9 +52,6 @@ pub trait NormalModel: Copy + Send + Sync + 'static {
         m_eff: f64,
         dt: f64,
     ) -> Option<NormalResponse>;
-
-    /// Normal tangent stiffness k_n [N/m] at overlap δ > 0 [m].
-    fn normal_stiffness(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, m_eff: f64) -> f64;
 }
 
 /// Where the contact is during the kick interval.
@@ -105,11 +102,6 @@ pub struct HertzRoots {
 
 impl NormalModel for Hertz {
     type Roots = HertzRoots;
-
-    #[inline(always)]
-    fn normal_stiffness(&self, c: &PairCoefficients, overlap: f64, r_eff: f64, _: f64) -> f64 {
-        2.0 * c.youngs_eff * (r_eff * overlap).sqrt()
-    }
 
     /// With q = √(R* δ): F_e = (4/3) Y* q δ, k_t = 8 G* q, √(S_n m*) = √(2 Y* m* q) and
     /// √(S_t m*) = √(S_n m*) √(4 G*/Y*), so two roots serve the whole law.
@@ -197,11 +189,6 @@ pub struct HookeRoots {
 
 impl NormalModel for Hooke {
     type Roots = HookeRoots;
-
-    #[inline(always)]
-    fn normal_stiffness(&self, c: &PairCoefficients, _: f64, r_eff: f64, m_eff: f64) -> f64 {
-        self.stiffness(c.youngs_eff, r_eff, m_eff)
-    }
 
     #[inline(always)]
     fn roots(&self, youngs_eff: f64, _: f64, r_eff: f64, m_eff: f64) -> HookeRoots {

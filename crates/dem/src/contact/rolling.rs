@@ -50,9 +50,8 @@ pub trait RollingModel: Copy + Send + Sync + 'static {
     fn torque(&self, history: &mut Self::History, input: &RollingInput, dt: f64)
         -> RollingResponse;
 
-    /// Elastic energy [J] held by `history` for normal stiffness k_n [N/m], effective radius
-    /// R* [m] and rolling friction μ_r.
-    fn stored_energy(&self, history: &Self::History, k_n: f64, r_eff: f64, mu: f64) -> f64;
+    /// Elastic energy [J] held by `history` after the last step.
+    fn stored_energy(&self, history: &Self::History) -> f64;
 }
 
 /// EPSD rolling stiffness k_r = 2.25 k_n μ_r² R*² [N m/rad].
@@ -69,7 +68,7 @@ impl RollingModel for NoRolling {
     type History = ();
     const ACTIVE: bool = false;
     #[inline]
-    fn stored_energy(&self, _: &(), _: f64, _: f64, _: f64) -> f64 {
+    fn stored_energy(&self, _: &()) -> f64 {
         0.0
     }
     #[inline]
@@ -90,22 +89,19 @@ pub enum Rolling {
 }
 
 impl RollingModel for Rolling {
-    type History = [f64; 3];
+    /// The spring torque [N m] and the elastic energy it held after the last step [J] (kept,
+    /// so that the ledger books every change of it, however the overlap and with it k_r
+    /// changed since, and the projection onto the new tangent plane).
+    type History = [f64; 4];
     const ACTIVE: bool = true;
 
     #[inline]
-    fn stored_energy(&self, history: &[f64; 3], k_n: f64, r_eff: f64, mu: f64) -> f64 {
-        let k_r = rolling_stiffness(k_n, r_eff, mu);
-        match self {
-            Rolling::ElasticPlastic if k_r > 0.0 => {
-                0.5 * Vector3::from(*history).norm_squared() / k_r
-            }
-            _ => 0.0,
-        }
+    fn stored_energy(&self, history: &[f64; 4]) -> f64 {
+        history[3]
     }
 
     #[inline]
-    fn torque(&self, history: &mut [f64; 3], k: &RollingInput, dt: f64) -> RollingResponse {
+    fn torque(&self, history: &mut [f64; 4], k: &RollingInput, dt: f64) -> RollingResponse {
         let limit = k.mu * k.r_eff * k.normal_force;
         match self {
             Rolling::ConstantTorque => {
@@ -122,13 +118,9 @@ impl RollingModel for Rolling {
             }
             Rolling::ElasticPlastic => {
                 let k_r = rolling_stiffness(k.normal_stiffness, k.r_eff, k.mu);
-                let mut spring = Vector3::from(*history);
+                let stored_before = history[3];
+                let mut spring = Vector3::new(history[0], history[1], history[2]);
                 spring -= k.normal * spring.dot(&k.normal);
-                let stored_before = if k_r > 0.0 {
-                    0.5 * spring.norm_squared() / k_r
-                } else {
-                    0.0
-                };
                 spring -= k_r * k.spin * dt;
                 let mut damping = -k.damping_ratio * 2.0 * (k.inertia * k_r).sqrt() * k.spin;
                 let m = spring.norm();
@@ -136,13 +128,13 @@ impl RollingModel for Rolling {
                     spring *= limit / m;
                     damping = Vector3::zeros();
                 }
-                *history = spring.into();
                 let torque = spring + damping;
                 let elastic_energy = if k_r > 0.0 {
                     0.5 * spring.norm_squared() / k_r
                 } else {
                     0.0
                 };
+                *history = [spring.x, spring.y, spring.z, elastic_energy];
                 RollingResponse {
                     torque,
                     elastic_energy,
