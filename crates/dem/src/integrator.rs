@@ -124,8 +124,11 @@ impl LedgerForces {
 /// The accumulators of an evaluation on a range of particles: force [N], torque [N m] and,
 /// with the energy ledger, the [`LedgerForces`] (empty without).
 pub(crate) struct Accumulators<'a> {
+    /// Force on each particle [N].
     pub force: &'a mut [V3],
+    /// Torque on each particle [N m].
     pub torque: &'a mut [V3],
+    /// Ledger forces of each particle (empty without the ledger).
     pub ledger: &'a mut [LedgerForces],
 }
 

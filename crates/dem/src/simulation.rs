@@ -621,10 +621,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             &self.list.build_position,
             &mut self.ledger_forces,
         );
-        ParticleRange::split(p, build, ledger, &cuts)
+        // merged in range order, so that the booked work is summed in a fixed order
+        let outcomes: Vec<RangeOutcome> = ParticleRange::split(p, build, ledger, &cuts)
             .into_par_iter()
             .map(|mut r| r.integrate(u))
-            .reduce(RangeOutcome::default, RangeOutcome::merge)
+            .collect();
+        outcomes
+            .into_iter()
+            .fold(RangeOutcome::default(), RangeOutcome::merge)
     }
 
     /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin and
