@@ -2,7 +2,7 @@
 //! range of particles: the correction of a step fused with the drift of the next, so that the
 //! pipeline can update each slab of particles as soon as its forces are complete, while its
 //! data are still in cache.
-use crate::contact::ContactEnergy;
+use crate::contact::{ContactEnergy, LedgerParts};
 use crate::materials::MaterialId;
 use crate::particles::Particles;
 use nalgebra::Vector3;
@@ -80,26 +80,19 @@ pub(crate) struct LedgerForces {
 }
 
 impl LedgerForces {
-    /// Adds one contact's parts on this particle: the damping part `damping` [N] and the
-    /// cohesive attraction [N] of the normal force along `normal` (toward the particle), and
-    /// the tangential force [N]; `None` for a sub-model that is not in the law.
+    /// Adds one contact's `parts` on this particle, whose contact normal (toward the particle)
+    /// is `normal`.
     #[inline(always)]
-    pub fn add(
-        &mut self,
-        normal: &V3,
-        damping: f64,
-        cohesion: Option<f64>,
-        tangential: Option<V3>,
-    ) {
+    pub fn add(&mut self, normal: &V3, parts: &LedgerParts) {
         for k in 0..3 {
-            self.damping[k] += (damping * normal[k]) as f32;
+            self.damping[k] += (parts.damping * normal[k]) as f32;
         }
-        if let Some(c) = cohesion {
+        if let Some(c) = parts.cohesion {
             for k in 0..3 {
                 self.cohesion[k] -= (c * normal[k]) as f32;
             }
         }
-        if let Some(force) = tangential {
+        if let Some(force) = parts.tangential {
             for k in 0..3 {
                 self.friction[k] += force[k] as f32;
             }

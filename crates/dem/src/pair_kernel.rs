@@ -264,10 +264,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             }
             if T::LEDGER {
                 sink.energy += out.energy;
-                let (d, c) = (out.damping, C::ACTIVE.then_some(out.cohesion));
-                let t = out.tangential;
-                acc.ledger[i].add(&normal, d, c, T::ACTIVE.then_some(t));
-                acc.ledger[j].add(&-normal, d, c, T::ACTIVE.then_some(-t));
+                let parts = self.law.ledger_parts(&out);
+                acc.ledger[i].add(&normal, &parts);
+                acc.ledger[j].add(&-normal, &parts.on_partner());
             }
             if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && sink.blowup.is_none() {
                 sink.blowup = Some(Blowup {

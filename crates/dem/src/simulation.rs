@@ -1040,11 +1040,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     acc.force[i] += o.force;
                     acc.torque[i] += o.torque;
                     if T::LEDGER {
-                        let (n, f) = (o.contact.normal, &o.law);
-                        let cohesion = C::ACTIVE.then_some(f.cohesion);
-                        let tangential = T::ACTIVE.then_some(f.tangential);
-                        acc.ledger[i].add(&n, f.damping, cohesion, tangential);
-                        energy += f.energy;
+                        acc.ledger[i].add(&o.contact.normal, &law.ledger_parts(&o.law));
+                        energy += o.law.energy;
                         *wall_work += o.work;
                     }
                     let owners = wall.mesh.owners(&o.contact);
@@ -1145,9 +1142,7 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
             wall_force -= force;
             wall_normal += c.normal;
             if T::LEDGER {
-                let cohesion = C::ACTIVE.then_some(c.cohesion);
-                let tangential = T::ACTIVE.then_some(c.tangential);
-                acc.ledger[i].add(&n, c.damping, cohesion, tangential);
+                acc.ledger[i].add(&n, &law.ledger_parts(&c));
                 part.energy += c.energy;
                 // power of the moving surface: force and rolling torque
                 part.work +=

@@ -121,9 +121,10 @@ fn ledger_closes_in_a_settling_bed() {
         println!("{label}, 0.15 T_R: dissipated {dissipated:.4e} J, balance residual {residual:+.3e} of it");
         assert!(residual.abs() < 0.01, "{label}: residual {residual}");
         // at the sand-impact study's 0.47 T_R (physics.md §12) the contacts book the work the
-        // integrator applies, so that what is left is its own O(Δt²) energy error: the
-        // residual at 0.15 T_R scaled by (0.47/0.15)², within 20 % (booking with the predicted
-        // velocities alone gave 6.2 times that in the frictional bed)
+        // integrator applies, so that what is left is its own energy error, which shrinks as
+        // Δt² (physics.md §7): the residual at 0.15 T_R scaled by (0.47/0.15)², within 20 %
+        // (booking with the predicted velocities alone gave 6.2 times that in the frictional
+        // bed)
         let (coarse, coarse_dissipated) = falling_bed(bed, 0.47 * t_r);
         let second_order = residual * (0.47f64 / 0.15).powi(2);
         println!(

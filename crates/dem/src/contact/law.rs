@@ -50,6 +50,29 @@ pub struct ContactForce {
     pub energy: ContactEnergy,
 }
 
+/// What the energy ledger sums, per particle, of one contact force on particle i (see
+/// `integrator::LedgerForces`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LedgerParts {
+    /// Damping part of the normal force [N].
+    pub damping: f64,
+    /// Cohesive attraction [N]; `None` without a cohesion model.
+    pub cohesion: Option<f64>,
+    /// Tangential force [N]; `None` without a tangential model.
+    pub tangential: Option<V3>,
+}
+
+impl LedgerParts {
+    /// The parts on the partner j, whose contact normal is the opposite one.
+    #[inline(always)]
+    pub fn on_partner(self) -> LedgerParts {
+        LedgerParts {
+            tangential: self.tangential.map(|t| -t),
+            ..self
+        }
+    }
+}
+
 /// The branch-free start of a contact's evaluation (see [`ContactLaw::trial`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Trial {
@@ -81,6 +104,17 @@ pub struct ContactLaw<N, T, C, R> {
 }
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> ContactLaw<N, T, C, R> {
+    /// The parts of the contact force `f` that the energy ledger sums; a sub-model the law
+    /// does not have gives none.
+    #[inline(always)]
+    pub(crate) fn ledger_parts(&self, f: &ContactForce) -> LedgerParts {
+        LedgerParts {
+            damping: f.damping,
+            cohesion: C::ACTIVE.then_some(f.cohesion),
+            tangential: T::ACTIVE.then_some(f.tangential),
+        }
+    }
+
     /// The normal model's roots for the contact `k` (see [`NormalModel::roots`]).
     #[inline(always)]
     pub fn roots(&self, c: &PairCoefficients, k: &Kinematics) -> N::Roots {

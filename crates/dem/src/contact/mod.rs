@@ -18,6 +18,7 @@ pub mod rolling;
 pub mod tangential;
 
 pub use cohesion::{CohesionModel, NoCohesion, Sjkr};
+pub(crate) use law::LedgerParts;
 pub use law::{ContactForce, ContactLaw, Kinematics, LawHistory, Trial};
 pub use normal::{Hertz, Hooke, NormalModel, NormalResponse};
 pub use rolling::{NoRolling, Rolling, RollingInput, RollingModel, RollingResponse};
