@@ -113,6 +113,30 @@ impl Grid {
     fn linear(&self, c: [usize; 3]) -> usize {
         (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
     }
+
+    /// The neighbour cells of cell `c` that can hold a partner j > i of a particle i in `c`
+    /// (the particles are sorted by cell, so such a j lies in a cell of no smaller linear
+    /// index), as at most five runs of consecutive linear cell indices in ascending order:
+    /// `c` and the next cell along the minor axis, then the three-cell rows at middle + 1
+    /// and at major + 1, middle − 1 ..= middle + 1. Visiting them in this order lists the
+    /// partners in ascending j.
+    #[inline]
+    fn forward_rows(&self, c: [usize; 3]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let [d0, d1, d2] = self.dims;
+        let (lo2, hi2) = (c[2].saturating_sub(1), (c[2] + 1).min(d2 - 1));
+        let row = move |c0: usize, c1: usize, from: usize| {
+            self.linear([c0, c1, from])..self.linear([c0, c1, hi2]) + 1
+        };
+        let own = std::iter::once(row(c[0], c[1], c[2]));
+        let middle = (c[1] + 1 < d1).then(|| row(c[0], c[1] + 1, lo2));
+        let major = (c[0] + 1 < d0)
+            .then(|| {
+                (c[1].saturating_sub(1)..(c[1] + 2).min(d1)).map(move |c1| row(c[0] + 1, c1, lo2))
+            })
+            .into_iter()
+            .flatten();
+        own.chain(middle).chain(major)
+    }
 }
 
 impl<H: ContactHistory> NeighborList<H> {
@@ -201,30 +225,15 @@ impl<H: ContactHistory> NeighborList<H> {
         let rad = &particles.radius;
         let skin = self.skin;
         let for_each_partner = |i: usize, visit: &mut dyn FnMut(usize)| {
-            let c = grid.coords(&pos[i]);
-            for d0 in -1i64..=1 {
-                let c0 = c[0] as i64 + d0;
-                if c0 < 0 || c0 >= grid.dims[0] as i64 {
-                    continue;
-                }
-                for d1 in -1i64..=1 {
-                    let c1 = c[1] as i64 + d1;
-                    if c1 < 0 || c1 >= grid.dims[1] as i64 {
-                        continue;
-                    }
-                    for d2 in -1i64..=1 {
-                        let c2 = c[2] as i64 + d2;
-                        if c2 < 0 || c2 >= grid.dims[2] as i64 {
-                            continue;
-                        }
-                        let cell = grid.linear([c0 as usize, c1 as usize, c2 as usize]);
-                        let (a, b) = (cell_start[cell] as usize, cell_start[cell + 1] as usize);
-                        for j in a.max(i + 1)..b {
-                            let reach = rad[i] + rad[j] + skin;
-                            if (pos[i] - pos[j]).norm_squared() < reach * reach {
-                                visit(j);
-                            }
-                        }
+            for cells in grid.forward_rows(grid.coords(&pos[i])) {
+                let (a, b) = (
+                    cell_start[cells.start] as usize,
+                    cell_start[cells.end] as usize,
+                );
+                for j in a.max(i + 1)..b {
+                    let reach = rad[i] + rad[j] + skin;
+                    if (pos[i] - pos[j]).norm_squared() < reach * reach {
+                        visit(j);
                     }
                 }
             }
