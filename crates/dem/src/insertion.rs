@@ -1067,28 +1067,53 @@ impl Stream {
             "insertion: stream time must be finite, got {t}"
         );
         let active = t.clamp(self.spec.start, self.spec.end) - self.spec.start;
-        let (StreamRate::ParticlesPerSecond(rate) | StreamRate::KilogramsPerSecond(rate)) =
-            self.spec.rate;
-        let allowance = rate * active;
+        let allowance = self.rate() * active;
         let mut count = 0;
         loop {
-            let (radius, material) = *self.next.get_or_insert_with(|| {
-                self.spec
-                    .distribution
-                    .sample(&mut self.sizes, &self.materials)
-            });
-            let cost = match self.spec.rate {
-                StreamRate::ParticlesPerSecond(_) => 1.0,
-                StreamRate::KilogramsPerSecond(_) => sphere_mass(radius, material, &self.materials),
-            };
+            let (next, cost) = self.peek();
             if self.consumed + cost > allowance + TOLERANCE * cost {
                 return count;
             }
             self.consumed += cost;
-            self.backlog.push((radius, material));
+            self.backlog.push(next);
             self.next = None;
             count += 1;
         }
+    }
+
+    /// The earliest time [s] at which [`Stream::due`] makes another particle due; infinite
+    /// once the stream has ended. Samples the next particle if it is not yet (the one `due`
+    /// takes next, so that the particles are the same).
+    pub fn next_due_time(&mut self) -> f64 {
+        let (_, cost) = self.peek();
+        let t = self.spec.start + (self.consumed + cost - TOLERANCE * cost) / self.rate();
+        if t > self.spec.end {
+            f64::INFINITY
+        } else {
+            t
+        }
+    }
+
+    /// Particles [1/s] or kilograms [kg/s] per second.
+    fn rate(&self) -> f64 {
+        let (StreamRate::ParticlesPerSecond(rate) | StreamRate::KilogramsPerSecond(rate)) =
+            self.spec.rate;
+        rate
+    }
+
+    /// The next particle (radius [m], material), sampled once and kept until it is due, and
+    /// its cost against the rate: 1, or its mass [kg].
+    fn peek(&mut self) -> ((f64, MaterialId), f64) {
+        let (radius, material) = *self.next.get_or_insert_with(|| {
+            self.spec
+                .distribution
+                .sample(&mut self.sizes, &self.materials)
+        });
+        let cost = match self.spec.rate {
+            StreamRate::ParticlesPerSecond(_) => 1.0,
+            StreamRate::KilogramsPerSecond(_) => sphere_mass(radius, material, &self.materials),
+        };
+        ((radius, material), cost)
     }
 
     /// Makes due the particles up to time `t` [s] ([`Stream::due`]) and places the backlog
@@ -1530,6 +1555,35 @@ mod tests {
             .sum();
         assert!((mass - 0.5).abs() < 0.02 * 0.5, "mass {mass}");
         assert!((s.inserted_mass() - mass).abs() < 1e-12);
+    }
+
+    /// `next_due_time` names the time at which `due` makes the next particle due, for a
+    /// number and a mass rate, and infinity once the stream has ended: a run may step
+    /// without looking until then.
+    #[test]
+    fn next_due_time_is_when_the_next_particle_becomes_due() {
+        let dist = SizeDistribution::Uniform {
+            min: 0.002,
+            max: 0.004,
+            material: MaterialId(0),
+        };
+        for rate in [
+            StreamRate::ParticlesPerSecond(1000.0),
+            StreamRate::KilogramsPerSecond(0.5),
+        ] {
+            let mut s = stream(disk(0.05), rate, dist.clone());
+            let mut due = 0;
+            while due < 200 {
+                let t = s.next_due_time();
+                assert!(t.is_finite() && t <= 1.0);
+                assert_eq!(s.due(t * (1.0 - 1e-6)), 0, "before {t}");
+                let now = s.due(t * (1.0 + 1e-6));
+                assert!(now >= 1, "none due at {t}");
+                due += now;
+            }
+            s.due(1.0);
+            assert_eq!(s.next_due_time(), f64::INFINITY);
+        }
     }
 
     #[test]

@@ -1161,6 +1161,11 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
     part
 }
 
+/// Measured work of a region [s] below which [`map_balanced`] runs it on the calling thread:
+/// waking the pool's other threads costs tens of µs on a virtual machine, more than they
+/// would save on such a region.
+const SERIAL_BELOW: f64 = 50e-6;
+
 /// Spin iterations (one `PAUSE` each, some tens of ns on current x86) a thread waits for the
 /// others of a region before it yields its core.
 const SPIN_LIMIT: u32 = 100_000;
@@ -1212,6 +1217,19 @@ fn map_balanced<I: Send, O: Send>(
         return items.into_iter().map(f).collect();
     }
     let fresh = cost.len() != items.len();
+    if !fresh && cost.iter().sum::<f64>() < SERIAL_BELOW {
+        // timed, so that the region goes parallel again once its work has grown
+        return items
+            .into_iter()
+            .zip(cost.iter_mut())
+            .map(|(item, c)| {
+                let start = std::time::Instant::now();
+                let out = f(item);
+                *c = smoothed(*c, start.elapsed().as_secs_f64(), false);
+                out
+            })
+            .collect();
+    }
     if fresh {
         *cost = (0..items.len()).map(estimate).collect();
     }
@@ -1282,20 +1300,25 @@ fn map_balanced<I: Send, O: Send>(
         .flatten()
         .collect();
     timed.sort_unstable_by_key(|r| r.0);
-    // smoothing over a few steps rides out a preempted item
-    const KEEP: f64 = 0.75;
     timed
         .into_iter()
         .zip(cost.iter_mut())
         .map(|((_, out, seconds), c)| {
-            *c = if fresh {
-                seconds
-            } else {
-                KEEP * *c + (1.0 - KEEP) * seconds
-            };
+            *c = smoothed(*c, seconds, fresh);
             out
         })
         .collect()
+}
+
+/// The measured time of an item [s] smoothed into its earlier `cost` [s] (replaced when
+/// `fresh`): smoothing over a few steps rides out a preempted item.
+fn smoothed(cost: f64, seconds: f64, fresh: bool) -> f64 {
+    const KEEP: f64 = 0.75;
+    if fresh {
+        seconds
+    } else {
+        KEEP * cost + (1.0 - KEEP) * seconds
+    }
 }
 
 /// Sums the energies of slab results and keeps the first blow-up.

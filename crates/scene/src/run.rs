@@ -435,7 +435,29 @@ fn run_in_pool<F: FnMut(Progress)>(
     let shapes: Vec<WallShape> = sim.walls().walls.iter().map(|w| w.shape).collect();
     let mut inserted_energy = 0.0;
     while sim.steps() < total {
-        if let Err(e) = sim.step() {
+        // the steps up to the next event (a stream's particle due, a frame, a progress
+        // report) run in one call, so that the engine fuses each step's correction with the
+        // next step's drift; the event's step itself is found as before, step by step
+        let steps = sim.steps();
+        let to_time = |t: f64| ((t - sim.time()) / dt).floor().max(0.0) as u64;
+        let chunk = streams
+            .iter_mut()
+            .map(|s| {
+                if s.backlog() > 0 {
+                    1
+                } else {
+                    to_time(s.next_due_time()).saturating_sub(1)
+                }
+            })
+            .chain([
+                total - steps,
+                report_every - steps % report_every,
+                to_time(next_output).saturating_sub(1),
+            ])
+            .min()
+            .unwrap_or(1)
+            .max(1);
+        if let Err(e) = sim.run_steps(chunk) {
             failure = Some(e);
             break;
         }
