@@ -5,8 +5,8 @@
 # wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history.
 # Δt = 1e-5 s as in the study (0.47 T_R: above the customary 0.2 T_R, a warning).
 # Run: tephra run examples/sand_impact.yaml --out out/sand_impact
-# Release wall clock: 31.6 s on 2 threads (100 000 steps, 2000 particles, all inserted by
-# t = 0.25 s). At rest (t ≥ 0.5 s) the floor carries 1607 N of the 1775 N weight (the side
+# Release wall clock: 14.7 s on 2 threads without VTK frames (2026-12-14; 100 000 steps, 2000
+# particles, all inserted by t = 0.25 s). At rest (t ≥ 0.5 s) the floor carries 1607 N of the 1775 N weight (the side
 # walls take the rest by friction): mean pressure 10.0 kPa against the weight per area 11.1 kPa.
 time: {step: 1.0e-5, duration: 1.0}
 gravity: [0, 0, -9.81]
