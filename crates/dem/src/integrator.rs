@@ -290,10 +290,28 @@ impl<'a> ParticleRange<'a> {
     /// Applies `update` to every particle of the range, books the ledger's share of the
     /// correction and empties the ledger forces.
     pub fn integrate(&mut self, u: &Update) -> RangeOutcome {
+        // the fused step gets loops of its own, with the choices as constants, so that the
+        // per-particle body has no branch on them
+        match (u.correct, u.drift, !self.ledger.is_empty()) {
+            (true, true, false) => self.integrate_with(u, true, true, false),
+            (true, true, true) => self.integrate_with(u, true, true, true),
+            (c, d, ledger) => self.integrate_with(u, c, d, ledger),
+        }
+    }
+
+    /// The loop of [`ParticleRange::integrate`] (inlined, so that literal choices are
+    /// constants in it).
+    #[inline(always)]
+    fn integrate_with(
+        &mut self,
+        u: &Update,
+        correct: bool,
+        drift: bool,
+        ledger: bool,
+    ) -> RangeOutcome {
         let (dt, h, g) = (u.dt, 0.5 * u.dt, u.gravity);
         let mut bad = None;
         let mut work = ContactEnergy::default();
-        let ledger = !self.ledger.is_empty();
         let (mut v2_max, mut d2_max) = (0.0f64, 0.0f64);
         // plain comparisons: `f64::max` also orders NaN, which costs a blend per call in this
         // loop (a NaN state is caught by `bad`)
@@ -310,7 +328,7 @@ impl<'a> ParticleRange<'a> {
             // stalls on store forwarding
             let (mut v, mut w) = (self.velocity[k], self.angular_velocity[k]);
             let (mut f, mut t) = (self.force[k], self.torque[k]);
-            if u.correct {
+            if correct {
                 // v holds v½ + Δt/2 a₃₂ (a₃₂ from the predictor force, the very value added):
                 // v ← v½ + Δt/2 a_new
                 f += g * mass;
@@ -329,7 +347,7 @@ impl<'a> ParticleRange<'a> {
                     bad = Some(self.offset + k);
                 }
             }
-            if u.drift {
+            if drift {
                 // the half step in full precision (it alone moves the particle, so that
                 // momentum is exact), the prediction with the rounded force
                 let (pf, pt) = (narrow(&f), narrow(&t));

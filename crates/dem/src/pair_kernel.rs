@@ -43,8 +43,7 @@ struct Batch<Roots> {
     r_eff: [f64; BATCH],
     m_eff: [f64; BATCH],
     roots: [Roots; BATCH],
-    /// Stage 3a: the kinematics and the branch-free start of the law.
-    kinematics: [Kinematics; BATCH],
+    /// Stage 3a: the branch-free start of the law.
     trial: [Trial; BATCH],
 }
 
@@ -115,7 +114,6 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             r_eff: [0.0; BATCH],
             m_eff: [0.0; BATCH],
             roots: [N::Roots::default(); BATCH],
-            kinematics: [Kinematics::default(); BATCH],
             trial: [Trial::default(); BATCH],
         };
         let ledger_len = if T::LEDGER { n } else { 0 };
@@ -167,6 +165,37 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         (out.energy, out.blowup)
     }
 
+    /// The kinematics of gathered pair `l` after stage 2, from the predicted velocities of `p`.
+    #[inline(always)]
+    fn kinematics(b: &Batch<N::Roots>, p: &ParticleView, l: usize) -> Kinematics {
+        let (i, j) = (b.i[l] as usize, b.j[l] as usize);
+        let (ri, rj) = (p.radius[i], p.radius[j]);
+        let overlap = b.overlap[l];
+        let normal = b.separation[l] * b.inverse_distance[l];
+        // lever arms to the contact point: c_i = −l_i n, c_j = l_j n, so that the relative
+        // velocity and both torques need one cross product each
+        let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+        let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
+        Kinematics {
+            overlap,
+            normal,
+            relative_velocity: p.velocity[i] - p.velocity[j] - (li * wi + lj * wj).cross(&normal),
+            relative_spin: wi - wj,
+            r_i: ri,
+            r_j: Some(rj),
+            r_eff: b.r_eff[l],
+            m_eff: b.m_eff[l],
+            rolling_inertia: if R::ACTIVE {
+                // I + m R² = (7/5) m R² for a solid sphere
+                let ai = 1.4 * ri * ri / p.inverse_mass[i];
+                let aj = 1.4 * rj * rj / p.inverse_mass[j];
+                ai * aj / (ai + aj)
+            } else {
+                0.0
+            },
+        }
+    }
+
     /// Stages 2 and 3 on the gathered pairs; empties the batch.
     #[inline(always)]
     fn flush(
@@ -194,53 +223,27 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                     .normal
                     .roots(b.youngs_eff[l], b.overlap[l], b.r_eff[l], b.m_eff[l]);
         }
-        // stage 3a: the kinematics of every pair (a loop of its own keeps the registers of
-        // the law free)
+        // stage 3a: the branch-free start of every pair's law (a loop of its own keeps the
+        // registers of the law free)
         for l in 0..n {
-            let (i, j) = (b.i[l] as usize, b.j[l] as usize);
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let overlap = b.overlap[l];
-            let normal = b.separation[l] * b.inverse_distance[l];
-            // lever arms to the contact point: c_i = −l_i n, c_j = l_j n, so that the relative
-            // velocity and both torques need one cross product each
-            let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-            let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
-            let kin = Kinematics {
-                overlap,
-                normal,
-                relative_velocity: p.velocity[i]
-                    - p.velocity[j]
-                    - (li * wi + lj * wj).cross(&normal),
-                relative_spin: wi - wj,
-                r_i: ri,
-                r_j: Some(rj),
-                r_eff: b.r_eff[l],
-                m_eff: b.m_eff[l],
-                rolling_inertia: if R::ACTIVE {
-                    // I + m R² = (7/5) m R² for a solid sphere
-                    let ai = 1.4 * ri * ri / p.inverse_mass[i];
-                    let aj = 1.4 * rj * rj / p.inverse_mass[j];
-                    ai * aj / (ai + aj)
-                } else {
-                    0.0
-                },
-            };
+            let kin = Self::kinematics(b, p, l);
             b.trial[l] = self
                 .law
                 .trial(&kin, &sink.history[b.slot[l] as usize], self.dt_history);
-            b.kinematics[l] = kin;
         }
         // stage 3b: the law and the scatter, in list order
         for l in 0..n {
             let (i, j) = (b.i[l] as usize, b.j[l] as usize);
-            let kin = &b.kinematics[l];
+            // recomputed rather than stored by stage 3a: what the law does not read (the
+            // relative velocity, without rolling the spin) is dropped by the compiler
+            let kin = Self::kinematics(b, p, l);
             let (ri, rj, overlap, normal) = (kin.r_i, p.radius[j], kin.overlap, kin.normal);
             let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
             let c = self.pairs.get(p.material[i].0, p.material[j].0);
             let h = &mut sink.history[b.slot[l] as usize];
             let Some(out) = self.law.resolve_trial(
                 c,
-                kin,
+                &kin,
                 &b.roots[l],
                 &b.trial[l],
                 h,
