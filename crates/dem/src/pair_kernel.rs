@@ -172,9 +172,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         let (ri, rj) = (p.radius[i], p.radius[j]);
         let overlap = b.overlap[l];
         let normal = b.separation[l] * b.inverse_distance[l];
-        // lever arms to the contact point: c_i = −l_i n, c_j = l_j n, so that the relative
-        // velocity and both torques need one cross product each
-        let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+        let (li, lj) = lever_arms(ri, rj, overlap);
         let (wi, wj) = (p.angular_velocity[i], p.angular_velocity[j]);
         Kinematics {
             overlap,
@@ -238,7 +236,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             // relative velocity, without rolling the spin) is dropped by the compiler
             let kin = Self::kinematics(b, p, l);
             let (ri, rj, overlap, normal) = (kin.r_i, p.radius[j], kin.overlap, kin.normal);
-            let (li, lj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+            let (li, lj) = lever_arms(ri, rj, overlap);
             let c = self.pairs.get(p.material[i].0, p.material[j].0);
             let h = &mut sink.history[b.slot[l] as usize];
             let Some(out) = self.law.resolve_trial(
@@ -281,4 +279,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         }
         b.len = 0;
     }
+}
+
+/// Lever arms l_i, l_j [m] from the centres of spheres of radii `ri`, `rj` [m] to their contact
+/// point at `overlap` [m]: c_i = −l_i n, c_j = l_j n, so that the relative velocity and both
+/// torques need one cross product each.
+#[inline(always)]
+fn lever_arms(ri: f64, rj: f64, overlap: f64) -> (f64, f64) {
+    (ri - 0.5 * overlap, rj - 0.5 * overlap)
 }

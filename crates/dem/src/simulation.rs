@@ -1223,9 +1223,8 @@ fn map_balanced<I: Send, O: Send>(
             .into_iter()
             .zip(cost.iter_mut())
             .map(|(item, c)| {
-                let start = std::time::Instant::now();
-                let out = f(item);
-                *c = smoothed(*c, start.elapsed().as_secs_f64(), false);
+                let (out, seconds) = timed(&f, item);
+                *c = smoothed(*c, seconds, false);
                 out
             })
             .collect();
@@ -1255,9 +1254,8 @@ fn map_balanced<I: Send, O: Send>(
     let run_item = |k: usize, out: &mut Vec<(usize, O, f64)>| {
         let item = slots[k].lock().unwrap_or_else(|e| e.into_inner()).take();
         if let Some(item) = item {
-            let start = std::time::Instant::now();
-            let result = f(item);
-            out.push((k, result, start.elapsed().as_secs_f64()));
+            let (result, seconds) = timed(&f, item);
+            out.push((k, result, seconds));
         }
     };
     let (started, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
@@ -1308,6 +1306,13 @@ fn map_balanced<I: Send, O: Send>(
             out
         })
         .collect()
+}
+
+/// `f(item)` and the time it took [s].
+fn timed<I, O>(f: &impl Fn(I) -> O, item: I) -> (O, f64) {
+    let start = std::time::Instant::now();
+    let out = f(item);
+    (out, start.elapsed().as_secs_f64())
 }
 
 /// The measured time of an item [s] smoothed into its earlier `cost` [s] (replaced when

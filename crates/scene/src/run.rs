@@ -440,6 +440,9 @@ fn run_in_pool<F: FnMut(Progress)>(
         // next step's drift; the event's step itself is found as before, step by step
         let steps = sim.steps();
         let to_time = |t: f64| ((t - sim.time()) / dt).floor().max(0.0) as u64;
+        let until_frame_or_report = (total - steps)
+            .min(report_every - steps % report_every)
+            .min(to_time(next_output).saturating_sub(1));
         let chunk = streams
             .iter_mut()
             .map(|s| {
@@ -449,13 +452,7 @@ fn run_in_pool<F: FnMut(Progress)>(
                     to_time(s.next_due_time()).saturating_sub(1)
                 }
             })
-            .chain([
-                total - steps,
-                report_every - steps % report_every,
-                to_time(next_output).saturating_sub(1),
-            ])
-            .min()
-            .unwrap_or(1)
+            .fold(until_frame_or_report, u64::min)
             .max(1);
         if let Err(e) = sim.run_steps(chunk) {
             failure = Some(e);
