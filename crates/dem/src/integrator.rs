@@ -151,7 +151,8 @@ pub(crate) struct RangeOutcome {
     pub unstable: Option<usize>,
     /// Largest squared predicted speed [m²/s²].
     pub speed2: f64,
-    /// Largest displacement from the (single-precision) build positions [m].
+    /// Largest displacement from the (single-precision) reference positions of the neighbour
+    /// list [m].
     pub displacement: f64,
     /// The ledger's share of the correction (see [`LedgerForces`]) [J].
     pub work: ContactEnergy,
@@ -184,7 +185,7 @@ pub(crate) struct ParticleRange<'a> {
     radius: &'a [f64],
     inverse_mass: &'a [f64],
     material: &'a [MaterialId],
-    build_position: &'a [[f32; 3]],
+    reference_position: &'a [[f32; 3]],
 }
 
 /// Splits `s` (covering `cuts[0]..cuts[last]`) at the interior cuts.
@@ -221,7 +222,7 @@ impl<'a> ParticleRange<'a> {
     /// particle count) and of the `ledger` forces (empty: not kept).
     pub fn split(
         p: &'a mut Particles,
-        build_position: &'a [[f32; 3]],
+        reference_position: &'a [[f32; 3]],
         ledger: &'a mut [LedgerForces],
         cuts: &[usize],
     ) -> Vec<ParticleRange<'a>> {
@@ -236,7 +237,7 @@ impl<'a> ParticleRange<'a> {
         let mut radius = split(&p.radius, cuts);
         let mut inverse_mass = split(&p.inverse_mass, cuts);
         let mut material = split(&p.material, cuts);
-        let mut build = split(build_position, cuts);
+        let mut reference = split(reference_position, cuts);
         cuts.windows(2)
             .map(|w| ParticleRange {
                 offset: w[0],
@@ -251,7 +252,7 @@ impl<'a> ParticleRange<'a> {
                 radius: radius.next().unwrap_or_default(),
                 inverse_mass: inverse_mass.next().unwrap_or_default(),
                 material: material.next().unwrap_or_default(),
-                build_position: build.next().unwrap_or_default(),
+                reference_position: reference.next().unwrap_or_default(),
             })
             .collect()
     }
@@ -259,11 +260,11 @@ impl<'a> ParticleRange<'a> {
     /// All particles of `p` (and the `ledger` forces) as one range.
     pub fn all(
         p: &'a mut Particles,
-        build_position: &'a [[f32; 3]],
+        reference_position: &'a [[f32; 3]],
         ledger: &'a mut [LedgerForces],
     ) -> ParticleRange<'a> {
         let n = p.len();
-        let mut one = Self::split(p, build_position, ledger, &[0, n]);
+        let mut one = Self::split(p, reference_position, ledger, &[0, n]);
         one.pop().expect("two cuts make one range")
     }
 
@@ -360,7 +361,7 @@ impl<'a> ParticleRange<'a> {
                 (f, t) = (V3::zeros(), V3::zeros());
                 self.position[k] = x;
                 v2_max = larger(v2_max, v.norm_squared());
-                let x0 = &self.build_position[k];
+                let x0 = &self.reference_position[k];
                 let d = x - widen(x0);
                 d2_max = larger(d2_max, d.norm_squared());
             }

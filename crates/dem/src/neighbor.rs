@@ -8,6 +8,13 @@
 //!
 //! Contact history (tangential springs) is carried across rebuilds: every pair whose history
 //! is not the default moves, in place, to the slot of the same pair in the new list.
+//!
+//! Each row is split into a near tier, the pairs closer than r_i + r_j + `near_skin` (an
+//! eighth of the skin) at the rebuild or holding a history, and the rest. While no particle has
+//! moved far enough to bring a pair of the rest within reach, the force loop scans the near
+//! tiers alone: in a resting bed it reads about two thirds of the list. Both tiers keep their
+//! pairs in ascending j, so that the pairs the force loop meets come in the same order either
+//! way.
 use crate::contact::ContactHistory;
 use crate::integrator::split_mut;
 use crate::particles::Particles;
@@ -17,6 +24,11 @@ use rayon::prelude::*;
 
 /// Rows per task of the rebuild's parallel passes.
 const ROWS_PER_TASK: usize = 1024;
+
+/// Width of the near tier as a fraction of the skin: the narrower, the fewer pairs the force
+/// loop reads while it lasts, and the sooner the particles' motion ends it (at a displacement of
+/// half its width).
+const NEAR_FRACTION: f64 = 0.125;
 
 /// The rows `0..rows` in ranges of [`ROWS_PER_TASK`].
 fn row_tasks(rows: usize) -> Vec<std::ops::Range<usize>> {
@@ -33,18 +45,30 @@ pub struct NeighborList<H> {
     pub skin: f64,
     /// Row i holds pairs `row_start[i] .. row_start[i + 1]`.
     pub row_start: Vec<u32>,
-    /// Partner j > i of each pair, ascending within a row.
+    /// Partner j > i of each pair, ascending within each tier of a row.
     pub partner: Vec<u32>,
+    /// Row i's near tier is `row_start[i] .. near_end[i]`: the pairs closer than r_i + r_j +
+    /// `near_skin` at the rebuild, or holding a history.
+    pub near_end: Vec<u32>,
+    /// Width of the near tier [m].
+    pub near_skin: f64,
+    /// Whether the near tiers still hold every pair that can be within reach (from the
+    /// rebuild until a particle has moved too far, see [`NeighborList::check_near`]).
+    pub near_only: bool,
     /// Contact history of each pair.
     pub history: Vec<H>,
     /// Slab k holds particles `slab_start[k] .. slab_start[k + 1]`.
     pub slab_start: Vec<u32>,
-    /// Positions at the last rebuild [m], in single precision: the skin test needs them only
-    /// to a small fraction of the skin, and the skin test adds [`NeighborList::build_rounding`].
-    pub build_position: Vec<[f32; 3]>,
-    /// Bound on the single-precision rounding of every build position [m], added to the
+    /// Positions at the last rebuild or split of the near tiers [m], from which the integrator
+    /// measures the displacements, in single precision: the skin tests need them only to a
+    /// small fraction of the skin, and add [`NeighborList::reference_rounding`].
+    pub reference_position: Vec<[f32; 3]>,
+    /// Bound on the single-precision rounding of every reference position [m], added to the
     /// displacements measured from them.
-    pub build_rounding: f64,
+    pub reference_rounding: f64,
+    /// Bound on every particle's displacement from its position at the last rebuild to its
+    /// reference position [m] (the sum of the displacements at each split since).
+    pub displacement_before: f64,
     /// Number of rebuilds so far.
     pub builds: u64,
 }
@@ -144,8 +168,58 @@ impl<H: ContactHistory> NeighborList<H> {
     pub fn new(skin: f64) -> Self {
         NeighborList {
             skin,
+            near_skin: NEAR_FRACTION * skin,
             ..Default::default()
         }
+    }
+
+    /// Whether the list may miss a pair or a wall candidate, given the largest displacement
+    /// of a particle from its (rounded) reference position, `displacement` [m], the distance a
+    /// contact can close within half a step, `reach` [m], and how far the walls have moved
+    /// since the rebuild, `wall_travel` [m].
+    pub fn needs_rebuild(&self, displacement: f64, reach: f64, wall_travel: f64) -> bool {
+        let since_rebuild = self.displacement_before + displacement + self.reference_rounding;
+        2.0 * (since_rebuild + reach) + wall_travel >= self.skin
+    }
+
+    /// Keeps the near tiers valid for the next evaluation, given the largest displacement of a
+    /// particle from its (rounded) reference position, `displacement` [m], and the distance a
+    /// contact can close within half a step, `reach` [m]. A pair of the rest was
+    /// at least r_i + r_j + `near_skin` apart at the split and has closed by at most twice the
+    /// displacement; once that could bring it within reach, the rows are split anew from the
+    /// `position`s and `radius`es [m] if the reach is small enough for the split to last some
+    /// steps (a sixteenth of the near skin, at least seven), else scanned whole.
+    pub fn update_near(
+        &mut self,
+        displacement: f64,
+        reach: f64,
+        position: &[Vector3<f64>],
+        radius: &[f64],
+    ) {
+        let displacement = displacement + self.reference_rounding;
+        if self.near_only && 2.0 * (displacement + reach) < self.near_skin {
+            return;
+        }
+        if 16.0 * reach < self.near_skin {
+            self.displacement_before += displacement;
+            self.split_near(position, radius);
+            self.set_reference(position);
+        } else {
+            self.near_only = false;
+        }
+    }
+
+    /// Takes `position` [m] as the reference positions.
+    fn set_reference(&mut self, position: &[Vector3<f64>]) {
+        self.reference_position.clear();
+        self.reference_position.par_extend(
+            position
+                .par_iter()
+                .map(|x| [x.x as f32, x.y as f32, x.z as f32]),
+        );
+        // |x − fl32(x)| ≤ |x| ε₃₂/2 per component, so ε₃₂ max|x| bounds the vector's
+        let largest = position.iter().fold(0.0f64, |m, x| m.max(x.amax()));
+        self.reference_rounding = 2.0 * largest * f32::EPSILON as f64;
     }
 
     /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
@@ -178,7 +252,9 @@ impl<H: ContactHistory> NeighborList<H> {
             self.partner.clear();
             self.history.clear();
             self.slab_start = vec![0, 0];
-            self.build_position.clear();
+            self.near_end.clear();
+            self.near_only = false;
+            self.reference_position.clear();
             for cand in wall_candidates.iter_mut() {
                 cand.particle.clear();
                 cand.history.clear();
@@ -272,19 +348,12 @@ impl<H: ContactHistory> NeighborList<H> {
                     });
                 }
             });
-        self.build_position.clear();
-        self.build_position.par_extend(
-            particles
-                .position
-                .par_iter()
-                .map(|x| [x.x as f32, x.y as f32, x.z as f32]),
-        );
-        // |x − fl32(x)| ≤ |x| ε₃₂/2 per component, so ε₃₂ max|x| bounds the vector's
-        let largest = particles
-            .position
-            .iter()
-            .fold(0.0f64, |m, x| m.max(x.amax()));
-        self.build_rounding = 2.0 * largest * f32::EPSILON as f64;
+        self.set_reference(pos);
+        self.displacement_before = 0.0;
+        // one tier per row, scanned whole, until `update_near` splits them
+        self.near_end.clear();
+        self.near_end.extend_from_slice(&self.row_start[1..]);
+        self.near_only = false;
 
         self.move_histories(&old_row_start, &mut old_partner, &new_index);
         drop((old_row_start, old_partner));
@@ -310,6 +379,61 @@ impl<H: ContactHistory> NeighborList<H> {
             }
         }
         new_index
+    }
+
+    /// Orders every row into its near tier, from the current `position`s and `radius`es [m],
+    /// and the rest, each in ascending j, the histories moving with their pairs (none of the
+    /// rest holds one), records the tiers' ends and puts the near tiers in use.
+    fn split_near(&mut self, position: &[Vector3<f64>], radius: &[f64]) {
+        let n = self.row_start.len() - 1;
+        let rows = row_tasks(n);
+        let cuts: Vec<usize> = rows
+            .iter()
+            .map(|r| self.row_start[r.start] as usize)
+            .chain([self.partner.len()])
+            .collect();
+        self.near_end.clear();
+        self.near_end.resize(n, 0);
+        let (row_start, near_skin) = (&self.row_start, self.near_skin);
+        split_mut(&mut self.partner, &cuts)
+            .into_par_iter()
+            .zip(split_mut(&mut self.history, &cuts))
+            .zip(self.near_end.par_chunks_mut(ROWS_PER_TASK))
+            .zip(rows)
+            .for_each(|(((partner, history), near_end), rows)| {
+                let base = row_start[rows.start] as usize;
+                let (mut near, mut rest) = (Vec::new(), Vec::new());
+                for (i, end) in rows.zip(near_end) {
+                    let (a, b) = (
+                        row_start[i] as usize - base,
+                        row_start[i + 1] as usize - base,
+                    );
+                    for k in a..b {
+                        let j = partner[k] as usize;
+                        let cut = radius[i] + radius[j] + near_skin;
+                        let d2 = (position[i] - position[j]).norm_squared();
+                        if d2 < cut * cut || !history[k].is_empty() {
+                            near.push((partner[k], history[k]));
+                        } else {
+                            rest.push(partner[k]);
+                        }
+                    }
+                    // each is made of at most two ascending runs, the tiers of the last split,
+                    // which the stable sort merges
+                    near.sort_by_key(|e| e.0);
+                    rest.sort();
+                    *end = (base + a + near.len()) as u32;
+                    for (k, (j, h)) in (a..).zip(near.drain(..)) {
+                        partner[k] = j;
+                        history[k] = h;
+                    }
+                    for (k, j) in (b - rest.len()..).zip(rest.drain(..)) {
+                        partner[k] = j;
+                        history[k] = H::default();
+                    }
+                }
+            });
+        self.near_only = true;
     }
 
     /// Moves every history from its slot in the old list (`old_row_start`, `old_partner`,
@@ -498,5 +622,130 @@ mod tests {
             }
             assert_eq!(within, now.len());
         }
+    }
+
+    /// Particles drifting at steady speeds, slower and then faster than the near tiers allow
+    /// (a sixteenth of the near skin per step), with a history on every touching pair as the
+    /// force loop keeps it: at every step the scanned part of the rows holds every pair within
+    /// reach and every history, each tier ascends in j, and the steps exercise the near tiers,
+    /// their splits, the whole rows and the rebuilds.
+    #[test]
+    fn near_tiers_hold_every_pair_within_reach() {
+        let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
+        let mut seed = 777u64;
+        let mut uniform = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut p = Particles::default();
+        let mut velocity = Vec::new();
+        for _ in 0..500 {
+            let x = Vector3::new(8.0 * uniform(), 8.0 * uniform(), 8.0 * uniform());
+            p.push(
+                x,
+                Vector3::zeros(),
+                0.4 + 0.2 * uniform(),
+                MaterialId(0),
+                &mat,
+            );
+            let v = Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+            velocity.push(v / v.norm());
+        }
+        let mut list = NeighborList::<[f64; 2]>::new(0.4);
+        let (mut near_steps, mut whole_steps, mut splits, mut rebuilds) = (0, 0, 0, 0);
+        let mut displacement = 0.0f64;
+        list.rebuild(&mut p, &[], &mut []);
+        for step in 0..400 {
+            // displacement per step: 0.3 and then 2 sixteenths of the near skin
+            let speed = if (250..300).contains(&step) { 2.0 } else { 0.3 } * list.near_skin / 16.0;
+            let reach = speed;
+            if list.needs_rebuild(displacement, reach, 0.0) {
+                let new_index = list.rebuild(&mut p, &[], &mut []);
+                let old = velocity.clone();
+                for (k, v) in old.into_iter().enumerate() {
+                    velocity[new_index[k] as usize] = v;
+                }
+                rebuilds += 1;
+                displacement = 0.0;
+            }
+            let before = (list.near_only, list.displacement_before);
+            list.update_near(displacement, reach, &p.position, &p.radius);
+            if list.near_only && (!before.0 || list.displacement_before != before.1) {
+                splits += 1;
+            }
+            if list.near_only {
+                near_steps += 1;
+            } else {
+                whole_steps += 1;
+            }
+            let scan_end = |i: usize| {
+                if list.near_only {
+                    list.near_end[i] as usize
+                } else {
+                    list.row_start[i + 1] as usize
+                }
+            };
+            let mut scanned = HashMap::new();
+            for i in 0..p.len() {
+                let (a, near, b) = (
+                    list.row_start[i] as usize,
+                    list.near_end[i] as usize,
+                    list.row_start[i + 1] as usize,
+                );
+                for tier in [a..near, near..b] {
+                    assert!(
+                        list.partner[tier.clone()].windows(2).all(|w| w[0] < w[1]),
+                        "step {step} row {i} {:?} {:?} near_only {}",
+                        tier,
+                        &list.partner[a..b],
+                        list.near_only
+                    );
+                }
+                for k in a..b {
+                    let j = list.partner[k] as usize;
+                    if k < scan_end(i) {
+                        scanned.insert((i, j), k);
+                        // the force loop's history: kept while touching
+                        let touching =
+                            (p.position[i] - p.position[j]).norm() < p.radius[i] + p.radius[j];
+                        list.history[k] = if touching {
+                            [1.0, 1.0]
+                        } else {
+                            Default::default()
+                        };
+                    } else {
+                        assert!(list.history[k].is_empty(), "history beyond the scan");
+                    }
+                }
+            }
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    let cut = p.radius[i] + p.radius[j] + reach;
+                    if (p.position[i] - p.position[j]).norm_squared() < cut * cut {
+                        assert!(
+                            scanned.contains_key(&(i, j)),
+                            "step {step}: pair ({i}, {j})"
+                        );
+                    }
+                }
+            }
+            // drift, and the displacement from the reference positions as the integrator
+            // measures it
+            for (x, v) in p.position.iter_mut().zip(&velocity) {
+                *x += speed * v;
+            }
+            displacement = p
+                .position
+                .iter()
+                .zip(&list.reference_position)
+                .map(|(x, r)| (x - Vector3::new(r[0] as f64, r[1] as f64, r[2] as f64)).norm())
+                .fold(0.0, f64::max);
+        }
+        assert!(
+            near_steps > 200 && whole_steps > 20 && splits > 10 && rebuilds > 2,
+            "near {near_steps}, whole {whole_steps}, splits {splits}, rebuilds {rebuilds}"
+        );
     }
 }

@@ -64,6 +64,9 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
     pub pairs: &'a PairTable,
     /// Row starts of the half list.
     pub row_start: &'a [u32],
+    /// End of the part of each row to scan: its near tier or its end (see
+    /// [`crate::neighbor::NeighborList::near_only`]).
+    pub scan_end: &'a [u32],
     /// Partners of the half list.
     pub partner: &'a [u32],
     /// Step Δt [s].
@@ -135,7 +138,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 p.inverse_mass[i],
                 p.material[i].0,
             );
-            for kp in self.row_start[gi] as usize..self.row_start[gi + 1] as usize {
+            for kp in self.row_start[gi] as usize..self.scan_end[gi] as usize {
                 let j = self.partner[kp] as usize - off;
                 let slot = kp - hist_base;
                 let d = xi - p.position[j];

@@ -537,6 +537,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         };
         engine.rebuild();
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
+        let (list, p) = (&mut engine.list, &engine.particles);
+        list.update_near(0.0, engine.reach, &p.position, &p.radius);
         engine.contacts(0.0, None)?;
         for k in 0..n {
             let weight = engine.gravity * engine.particles.mass(k);
@@ -618,7 +620,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let cuts: Vec<usize> = self.list.slab_start.iter().map(|&s| s as usize).collect();
         let (p, build, ledger) = (
             &mut self.particles,
-            &self.list.build_position,
+            &self.list.reference_position,
             &mut self.ledger_forces,
         );
         // merged in range order, so that the booked work is summed in a fixed order
@@ -631,9 +633,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .fold(RangeOutcome::default(), RangeOutcome::merge)
     }
 
-    /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin and
-    /// rebuilds the neighbour list if the particles (largest `displacement` since the last
-    /// rebuild [m]) or the walls may have left it.
+    /// Moves the mesh walls, checks the predicted speed `v_max` [m/s] against the skin,
+    /// rebuilds the neighbour list if the particles (largest `displacement` from the reference
+    /// positions [m]) or the walls may have left it, and keeps its near tiers valid.
     fn prepare_step(&mut self, v_max: f64, displacement: f64) -> Result<(), DemError> {
         for m in &mut self.walls.meshes {
             m.advance(self.dt);
@@ -659,11 +661,17 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 ),
             ));
         }
-        // the build positions' rounding added, `displacement` bounds every particle's
-        let displacement = displacement + self.list.build_rounding;
-        if 2.0 * (displacement + self.reach) + self.wall_travel >= self.list.skin {
+        let mut displacement = displacement;
+        if self
+            .list
+            .needs_rebuild(displacement, self.reach, self.wall_travel)
+        {
             self.rebuild();
+            displacement = 0.0;
         }
+        let p = &self.particles;
+        self.list
+            .update_near(displacement, self.reach, &p.position, &p.radius);
         Ok(())
     }
 
@@ -765,22 +773,36 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             slab_start,
             row_start,
             partner,
+            near_end,
+            near_only,
             history,
-            build_position,
+            reference_position,
             ..
         } = list;
+        // the near tiers while they hold every pair within reach, else the whole rows
+        let scan_end = if *near_only {
+            &near_end[..]
+        } else {
+            &row_start[1..]
+        };
         let slab: Vec<usize> = slab_start.iter().map(|&s| s as usize).collect();
         let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s] as usize).collect();
         let kernel = PairContext {
             law,
             pairs,
             row_start,
+            scan_end,
             partner,
             dt,
             dt_history,
             reach,
         };
-        (kernel, slab, split_mut(history, &hist_cuts), build_position)
+        (
+            kernel,
+            slab,
+            split_mut(history, &hist_cuts),
+            reference_position,
+        )
     }
 
     /// The pairs of the even slabs into the accumulators (slab k writes particles of slabs
@@ -797,12 +819,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             ledger_forces,
             ..
         } = self;
-        let (kernel, slab, hist_slabs, build_position) =
+        let (kernel, slab, hist_slabs, reference_position) =
             Self::pair_context(law, pairs, list, (dt, dt_history, reach));
         let ns = slab.len() - 1;
         let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
         cuts.push(slab[ns]);
-        let mut whole = ParticleRange::all(p, build_position, ledger_forces);
+        let mut whole = ParticleRange::all(p, reference_position, ledger_forces);
         let (all, acc) = whole.view_and_accumulators();
         let tasks: Vec<_> = hist_slabs
             .into_iter()
@@ -855,7 +877,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             ledger_forces,
             ..
         } = self;
-        let (kernel, slab, hist_slabs, build_position) =
+        let (kernel, slab, hist_slabs, reference_position) =
             Self::pair_context(law, pairs, list, (dt, dt_history, reach));
         let ns = slab.len() - 1;
         // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
@@ -879,7 +901,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let estimate = |m: usize| {
             (kernel.pairs_of(rows_of(m)) + (cuts[m + 1] - cuts[m]) + candidates[m]) as f64
         };
-        let ranges = ParticleRange::split(p, build_position, ledger_forces, &cuts);
+        let ranges = ParticleRange::split(p, reference_position, ledger_forces, &cuts);
         let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
         hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
         let tasks: Vec<_> = ranges
@@ -962,7 +984,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             ledger_forces,
             ..
         } = self;
-        let mut whole = ParticleRange::all(p, &list.build_position, ledger_forces);
+        let mut whole = ParticleRange::all(p, &list.reference_position, ledger_forces);
         let (p, acc) = whole.view_and_accumulators();
         let law = &*law;
         let mut energy = ContactEnergy::default();
