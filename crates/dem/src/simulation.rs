@@ -756,7 +756,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     /// The pair kernel of this evaluation, the slab starts, the pair-history slice of every
-    /// slab and the build positions.
+    /// slab and the reference positions of the list.
     #[allow(clippy::type_complexity)]
     fn pair_context<'a>(
         law: &'a ContactLaw<N, T, C, R>,
