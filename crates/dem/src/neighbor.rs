@@ -516,6 +516,16 @@ mod tests {
     use crate::materials::{Material, MaterialId, MaterialTable};
     use std::collections::HashMap;
 
+    /// Uniform numbers in [0, 1) from a linear congruential generator started at `seed`.
+    fn uniform_numbers(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// A pair's ids, smaller first.
     fn key(p: &Particles, i: usize, j: usize) -> (u32, u32) {
         let (a, b) = (p.id[i], p.id[j]);
@@ -542,13 +552,7 @@ mod tests {
     #[test]
     fn rebuild_moves_every_history_to_its_pair() {
         let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
-        let mut seed = 12345u64;
-        let mut uniform = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_numbers(12345);
         let mut p = Particles::default();
         let add = |p: &mut Particles, count: usize, uniform: &mut dyn FnMut() -> f64| {
             for _ in 0..count {
@@ -632,13 +636,7 @@ mod tests {
     #[test]
     fn near_tiers_hold_every_pair_within_reach() {
         let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
-        let mut seed = 777u64;
-        let mut uniform = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_numbers(777);
         let mut p = Particles::default();
         let mut velocity = Vec::new();
         for _ in 0..500 {
