@@ -48,12 +48,13 @@ pub struct NeighborList<H> {
     /// Partner j > i of each pair, ascending within each tier of a row.
     pub partner: Vec<u32>,
     /// Row i's near tier is `row_start[i] .. near_end[i]`: the pairs closer than r_i + r_j +
-    /// `near_skin` at the rebuild, or holding a history.
+    /// `near_skin` at the last split, or holding a history (the whole row until the first
+    /// split after a rebuild).
     pub near_end: Vec<u32>,
     /// Width of the near tier [m].
     pub near_skin: f64,
-    /// Whether the near tiers still hold every pair that can be within reach (from the
-    /// rebuild until a particle has moved too far, see [`NeighborList::check_near`]).
+    /// Whether the near tiers hold every pair that can be within reach (from a split until a
+    /// particle has moved too far, see [`NeighborList::update_near`]).
     pub near_only: bool,
     /// Contact history of each pair.
     pub history: Vec<H>,
@@ -206,6 +207,17 @@ impl<H: ContactHistory> NeighborList<H> {
             self.set_reference(position);
         } else {
             self.near_only = false;
+        }
+    }
+
+    /// End of the part of each row the force loop scans, from the fields `near_only`,
+    /// `near_end` and `row_start` (separate, so that a caller may hold the histories mutably):
+    /// the near tier while it holds every pair within reach, else the whole row.
+    pub fn scan_end<'a>(near_only: bool, near_end: &'a [u32], row_start: &'a [u32]) -> &'a [u32] {
+        if near_only {
+            near_end
+        } else {
+            &row_start[1..]
         }
     }
 
@@ -678,13 +690,9 @@ mod tests {
             } else {
                 whole_steps += 1;
             }
-            let scan_end = |i: usize| {
-                if list.near_only {
-                    list.near_end[i] as usize
-                } else {
-                    list.row_start[i + 1] as usize
-                }
-            };
+            let scan_end =
+                NeighborList::<[f64; 2]>::scan_end(list.near_only, &list.near_end, &list.row_start)
+                    .to_vec();
             let mut scanned = HashMap::new();
             for i in 0..p.len() {
                 let (a, near, b) = (
@@ -703,7 +711,7 @@ mod tests {
                 }
                 for k in a..b {
                     let j = list.partner[k] as usize;
-                    if k < scan_end(i) {
+                    if k < scan_end[i] as usize {
                         scanned.insert((i, j), k);
                         // the force loop's history: kept while touching
                         let touching =

@@ -65,7 +65,7 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
     /// Row starts of the half list.
     pub row_start: &'a [u32],
     /// End of the part of each row to scan: its near tier or its end (see
-    /// [`crate::neighbor::NeighborList::near_only`]).
+    /// [`crate::neighbor::NeighborList::scan_end`]).
     pub scan_end: &'a [u32],
     /// Partners of the half list.
     pub partner: &'a [u32],

@@ -618,13 +618,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// [`ParticleRange::integrate`]).
     fn integrate(&mut self, u: &Update) -> RangeOutcome {
         let cuts: Vec<usize> = self.list.slab_start.iter().map(|&s| s as usize).collect();
-        let (p, build, ledger) = (
+        let (p, reference, ledger) = (
             &mut self.particles,
             &self.list.reference_position,
             &mut self.ledger_forces,
         );
         // merged in range order, so that the booked work is summed in a fixed order
-        let outcomes: Vec<RangeOutcome> = ParticleRange::split(p, build, ledger, &cuts)
+        let outcomes: Vec<RangeOutcome> = ParticleRange::split(p, reference, ledger, &cuts)
             .into_par_iter()
             .map(|mut r| r.integrate(u))
             .collect();
@@ -661,14 +661,15 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 ),
             ));
         }
-        let mut displacement = displacement;
-        if self
+        let displacement = if self
             .list
             .needs_rebuild(displacement, self.reach, self.wall_travel)
         {
             self.rebuild();
-            displacement = 0.0;
-        }
+            0.0
+        } else {
+            displacement
+        };
         let p = &self.particles;
         self.list
             .update_near(displacement, self.reach, &p.position, &p.radius);
@@ -779,12 +780,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             reference_position,
             ..
         } = list;
-        // the near tiers while they hold every pair within reach, else the whole rows
-        let scan_end = if *near_only {
-            &near_end[..]
-        } else {
-            &row_start[1..]
-        };
+        let scan_end = NeighborList::<LawHistory<T, R>>::scan_end(*near_only, near_end, row_start);
         let slab: Vec<usize> = slab_start.iter().map(|&s| s as usize).collect();
         let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s] as usize).collect();
         let kernel = PairContext {
