@@ -45,6 +45,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    tephra_io::memory::map_large_blocks();
     let cli = Cli::parse();
     let scene_path = match &cli.command {
         Command::Run { scene, .. } | Command::Check { scene } => scene,

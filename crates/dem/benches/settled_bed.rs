@@ -50,17 +50,21 @@ unsafe impl GlobalAlloc for CountingAllocator {
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
-fn peak_rss_bytes() -> u64 {
+/// A field of /proc/self/status in KiB (0 if absent): `VmHWM:` is the peak resident memory,
+/// `RssAnon:` and `RssFile:` the current anonymous and file-backed (code) parts.
+fn status_kib(field: &str) -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     status
         .lines()
-        .find(|l| l.starts_with("VmHWM:"))
+        .find(|l| l.starts_with(field))
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|kb| kb.parse::<u64>().ok())
-        .map_or(0, |kb| kb * 1024)
+        .unwrap_or(0)
 }
 
 fn main() {
+    // the allocator policy of the `tephra` binary
+    tephra_io::memory::map_large_blocks();
     let args: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with("--"))
@@ -78,7 +82,7 @@ fn main() {
     let dir =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/liggghts/bed");
     let file = dir.join(format!("bed_{tag}.csv.gz"));
-    let rss_before = peak_rss_bytes();
+    let rss_before = status_kib("VmHWM:");
     let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));
     let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
     mat.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(0.5, 0.5))
@@ -160,22 +164,23 @@ fn main() {
         let start = Instant::now();
         sim.run_steps(steps).unwrap();
         let secs = start.elapsed().as_secs_f64();
-        let peak = peak_rss_bytes();
+        let peak = status_kib("VmHWM:");
         let heap_live = HEAP_LIVE.load(Ordering::Relaxed) as f64 / n as f64;
         let heap_peak = HEAP_PEAK.load(Ordering::Relaxed) as f64 / n as f64;
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
         println!(
             "bed {tag} floor {} ledger {ledger} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
-             pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_MiB {:.1} bytes/particle (peak - before load) {:.0} (peak/N) {:.0} heap bytes/particle: live {heap_live:.0}, peak over the timed steps {heap_peak:.0}",
+             pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_KiB {peak} (before load {rss_before}; at the end anonymous {} file {}) bytes/particle (peak - before load) {:.0} (peak/N) {:.0} heap bytes/particle: live {heap_live:.0}, peak over the timed steps {heap_peak:.0}",
             if mesh_floor { "mesh" } else { "plane" },
             n as f64 * steps as f64 / secs,
             sim.pair_count() as f64 / n as f64,
             sim.neighbor_builds() - builds0,
             ke0,
             sim.energy().kinetic_translational,
-            peak as f64 / 1048576.0,
-            (peak - rss_before) as f64 / n as f64,
-            peak as f64 / n as f64,
+            status_kib("RssAnon:"),
+            status_kib("RssFile:"),
+            (peak - rss_before) as f64 * 1024.0 / n as f64,
+            peak as f64 * 1024.0 / n as f64,
         );
     });
 }

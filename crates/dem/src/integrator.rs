@@ -4,7 +4,7 @@
 //! data are still in cache.
 use crate::contact::{ContactEnergy, LedgerParts};
 use crate::materials::MaterialId;
-use crate::particles::Particles;
+use crate::particles::{sphere_mass, Particles};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -22,10 +22,10 @@ pub(crate) struct ParticleView<'a> {
     pub angular_velocity: &'a [V3],
     /// Radii [m].
     pub radius: &'a [f64],
-    /// Inverse masses [1/kg].
-    pub inverse_mass: &'a [f64],
     /// Materials.
     pub material: &'a [MaterialId],
+    /// Mass coefficient (4/3)πρ of each material [kg/m³] (not cut to the range).
+    pub mass_coefficient: &'a [f64],
 }
 
 impl<'a> ParticleView<'a> {
@@ -40,9 +40,15 @@ impl<'a> ParticleView<'a> {
             velocity: &self.velocity[..n],
             angular_velocity: &self.angular_velocity[..n],
             radius: &self.radius[..n],
-            inverse_mass: &self.inverse_mass[..n],
             material: &self.material[..n],
+            mass_coefficient: self.mass_coefficient,
         }
+    }
+
+    /// Mass [kg] of particle `k` of the view.
+    #[inline(always)]
+    pub fn mass(&self, k: usize) -> f64 {
+        sphere_mass(self.mass_coefficient, self.material[k], self.radius[k])
     }
 
     /// The particles `range` of a view of all particles (offset 0).
@@ -54,8 +60,8 @@ impl<'a> ParticleView<'a> {
             velocity: &self.velocity[range.clone()],
             angular_velocity: &self.angular_velocity[range.clone()],
             radius: &self.radius[range.clone()],
-            inverse_mass: &self.inverse_mass[range.clone()],
             material: &self.material[range],
+            mass_coefficient: self.mass_coefficient,
         }
     }
 }
@@ -183,8 +189,8 @@ pub(crate) struct ParticleRange<'a> {
     predictor_force: &'a mut [[f32; 3]],
     predictor_torque: &'a mut [[f32; 3]],
     radius: &'a [f64],
-    inverse_mass: &'a [f64],
     material: &'a [MaterialId],
+    mass_coefficient: &'a [f64],
     reference_position: &'a [[f32; 3]],
 }
 
@@ -235,7 +241,6 @@ impl<'a> ParticleRange<'a> {
         let mut predictor_force = split_mut(&mut p.predictor_force[..], cuts).into_iter();
         let mut predictor_torque = split_mut(&mut p.predictor_torque[..], cuts).into_iter();
         let mut radius = split(&p.radius, cuts);
-        let mut inverse_mass = split(&p.inverse_mass, cuts);
         let mut material = split(&p.material, cuts);
         let mut reference = split(reference_position, cuts);
         cuts.windows(2)
@@ -250,8 +255,8 @@ impl<'a> ParticleRange<'a> {
                 predictor_force: predictor_force.next().unwrap_or_default(),
                 predictor_torque: predictor_torque.next().unwrap_or_default(),
                 radius: radius.next().unwrap_or_default(),
-                inverse_mass: inverse_mass.next().unwrap_or_default(),
                 material: material.next().unwrap_or_default(),
+                mass_coefficient: &p.mass_coefficient,
                 reference_position: reference.next().unwrap_or_default(),
             })
             .collect()
@@ -277,8 +282,8 @@ impl<'a> ParticleRange<'a> {
                 velocity: self.velocity,
                 angular_velocity: self.angular_velocity,
                 radius: self.radius,
-                inverse_mass: self.inverse_mass,
                 material: self.material,
+                mass_coefficient: self.mass_coefficient,
             },
             Accumulators {
                 force: self.force,
@@ -318,13 +323,12 @@ impl<'a> ParticleRange<'a> {
         // loop (a NaN state is caught by `bad`)
         let larger = |a: f64, b: f64| if b > a { b } else { a };
         for k in 0..self.position.len() {
-            let im = self.inverse_mass[k];
             let r = self.radius[k];
-            // one division gives the mass m = 1/im and 1/r²: the angular factor
-            // 1/I = 2.5 im / r² for a solid sphere
-            let inv = 1.0 / (im * r * r);
-            let mass = inv * r * r;
-            let angular = 2.5 * im * (inv * im);
+            let mass = sphere_mass(self.mass_coefficient, self.material[k], r);
+            // one division gives 1/m and the angular factor 1/I = 2.5/(m r²) of a solid sphere
+            let inv = 1.0 / (mass * r * r);
+            let im = inv * r * r;
+            let angular = 2.5 * inv;
             // work on copies and store once: updating through the references and reading back
             // stalls on store forwarding
             let (mut v, mut w) = (self.velocity[k], self.angular_velocity[k]);

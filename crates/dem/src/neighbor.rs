@@ -10,11 +10,13 @@
 //! is not the default moves, in place, to the slot of the same pair in the new list.
 //!
 //! Each row is split into a near tier, the pairs closer than r_i + r_j + `near_skin` (an
-//! eighth of the skin) at the rebuild or holding a history, and the rest. While no particle has
-//! moved far enough to bring a pair of the rest within reach, the force loop scans the near
-//! tiers alone: in a resting bed it reads about two thirds of the list. Both tiers keep their
-//! pairs in ascending j, so that the pairs the force loop meets come in the same order either
-//! way.
+//! eighth of the skin) at the rebuild or the last split or holding a history, and the rest.
+//! While no particle has moved far enough to bring a pair of the rest within reach, the force
+//! loop scans the near tiers alone (in a resting bed about two thirds of the list), and only
+//! they have history slots: no pair of the rest can touch, so that it needs none. Both tiers
+//! keep their pairs in ascending j, so that the pairs the force loop meets come in the same
+//! order either way. When the particles move too fast for the tiers to last, every row is
+//! scanned whole and every pair has a history slot.
 use crate::contact::ContactHistory;
 use crate::integrator::split_mut;
 use crate::particles::Particles;
@@ -38,25 +40,25 @@ fn row_tasks(rows: usize) -> Vec<std::ops::Range<usize>> {
         .collect()
 }
 
-/// Half neighbour list in compressed rows, with one history slot per pair.
+/// Half neighbour list in compressed rows, with one history slot per scanned pair.
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList<H> {
     /// Verlet skin [m].
     pub skin: f64,
     /// Row i holds pairs `row_start[i] .. row_start[i + 1]`.
     pub row_start: Vec<u32>,
-    /// Partner j > i of each pair, ascending within each tier of a row.
+    /// Partner j > i of each pair, ascending within each tier of a row (near tier first).
     pub partner: Vec<u32>,
-    /// Row i's near tier is `row_start[i] .. near_end[i]`: the pairs closer than r_i + r_j +
-    /// `near_skin` at the last split, or holding a history (the whole row until the first
-    /// split after a rebuild).
-    pub near_end: Vec<u32>,
+    /// The force loop scans the first `history_start[i + 1] − history_start[i]` pairs of row
+    /// i, whose histories are `history[history_start[i] .. history_start[i + 1]]`: the near
+    /// tier while `near_only`, else the whole row (then `history_start` equals `row_start`).
+    pub history_start: Vec<u32>,
     /// Width of the near tier [m].
     pub near_skin: f64,
     /// Whether the near tiers hold every pair that can be within reach (from a split until a
     /// particle has moved too far, see [`NeighborList::update_near`]).
     pub near_only: bool,
-    /// Contact history of each pair.
+    /// Contact history of each scanned pair (see `history_start`).
     pub history: Vec<H>,
     /// Slab k holds particles `slab_start[k] .. slab_start[k + 1]`.
     pub slab_start: Vec<u32>,
@@ -183,13 +185,20 @@ impl<H: ContactHistory> NeighborList<H> {
         2.0 * (since_rebuild + reach) + wall_travel >= self.skin
     }
 
-    /// Keeps the near tiers valid for the next evaluation, given the largest displacement of a
-    /// particle from its (rounded) reference position, `displacement` [m], and the distance a
-    /// contact can close within half a step, `reach` [m]. A pair of the rest was
-    /// at least r_i + r_j + `near_skin` apart at the split and has closed by at most twice the
-    /// displacement; once that could bring it within reach, the rows are split anew from the
-    /// `position`s and `radius`es [m] if the reach is small enough for the split to last some
-    /// steps (a sixteenth of the near skin, at least seven), else scanned whole.
+    /// Whether near tiers split with this `reach` [m] last some steps: a reach below a
+    /// sixteenth of the near skin, so that at least seven steps pass before a pair of the rest
+    /// can come within reach.
+    fn tiers_last(&self, reach: f64) -> bool {
+        16.0 * reach < self.near_skin
+    }
+
+    /// Keeps the scanned part of every row valid for the next evaluation, given the largest
+    /// displacement of a particle from its (rounded) reference position, `displacement` [m],
+    /// and the distance a contact can close within half a step, `reach` [m]. A pair of the
+    /// rest was at least r_i + r_j + `near_skin` apart at the split and has closed by at most
+    /// twice the displacement; once that could bring it within reach, the rows are split anew
+    /// from the `position`s and `radius`es [m] if the tiers would last
+    /// ([`NeighborList::tiers_last`]), else scanned whole.
     pub fn update_near(
         &mut self,
         displacement: f64,
@@ -201,23 +210,12 @@ impl<H: ContactHistory> NeighborList<H> {
         if self.near_only && 2.0 * (displacement + reach) < self.near_skin {
             return;
         }
-        if 16.0 * reach < self.near_skin {
+        if self.tiers_last(reach) {
             self.displacement_before += displacement;
             self.split_near(position, radius);
             self.set_reference(position);
-        } else {
-            self.near_only = false;
-        }
-    }
-
-    /// End of the part of each row the force loop scans, from the fields `near_only`,
-    /// `near_end` and `row_start` (separate, so that a caller may hold the histories mutably):
-    /// the near tier while it holds every pair within reach, else the whole row.
-    pub fn scan_end<'a>(near_only: bool, near_end: &'a [u32], row_start: &'a [u32]) -> &'a [u32] {
-        if near_only {
-            near_end
-        } else {
-            &row_start[1..]
+        } else if self.near_only {
+            self.scan_whole_rows();
         }
     }
 
@@ -234,14 +232,31 @@ impl<H: ContactHistory> NeighborList<H> {
         self.reference_rounding = 2.0 * largest * f32::EPSILON as f64;
     }
 
+    /// The row and the history slot of every history of the rows `rows` that is not the
+    /// default, in the layout `history_start`.
+    fn held_histories<'s>(
+        &'s self,
+        history_start: &'s [u32],
+        rows: std::ops::Range<usize>,
+    ) -> impl Iterator<Item = (usize, usize)> + 's {
+        rows.flat_map(move |i| {
+            (history_start[i] as usize..history_start[i + 1] as usize)
+                .filter(|&h| !self.history[h].is_empty())
+                .map(move |h| (i, h))
+        })
+    }
+
     /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
-    /// carries every non-default history over to the new lists. Returns the index after the
-    /// sort of every index before it (for other per-particle state to follow the particles).
+    /// carries every non-default history over to the new lists. The rows are split into near
+    /// tiers at once if they would last with this `reach` [m]
+    /// ([`NeighborList::tiers_last`]), else scanned whole. Returns the index after the sort of
+    /// every index before it (for other per-particle state to follow the particles).
     pub fn rebuild(
         &mut self,
         particles: &mut Particles,
         walls: &[WallShape],
         wall_candidates: &mut [WallCandidates<H>],
+        reach: f64,
     ) -> Vec<u32> {
         let n = particles.len();
         self.builds += 1;
@@ -261,10 +276,10 @@ impl<H: ContactHistory> NeighborList<H> {
         let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
         if n == 0 {
             self.row_start = vec![0];
+            self.history_start = vec![0];
             self.partner.clear();
             self.history.clear();
             self.slab_start = vec![0, 0];
-            self.near_end.clear();
             self.near_only = false;
             self.reference_position.clear();
             for cand in wall_candidates.iter_mut() {
@@ -277,7 +292,23 @@ impl<H: ContactHistory> NeighborList<H> {
         // the same particles until the sort below (particles are only appended between
         // rebuilds)
         let old_row_start = std::mem::take(&mut self.row_start);
+        let old_history_start = std::mem::take(&mut self.history_start);
         let mut old_partner = std::mem::take(&mut self.partner);
+        let old_rows = old_row_start.len().saturating_sub(1);
+        // only the partners of the scanned pairs are needed, one per history slot (a history
+        // slot never lies after the partner slot of its pair, so that they move down in place)
+        for i in 0..old_rows {
+            let (k0, h0) = (old_row_start[i] as usize, old_history_start[i] as usize);
+            for h in h0..old_history_start[i + 1] as usize {
+                old_partner[h] = old_partner[k0 + h - h0];
+            }
+        }
+        old_partner.truncate(self.history.len());
+        old_partner.shrink_to_fit();
+        drop(old_row_start);
+        // taken anew from the sorted positions below: released now, it lowers the rebuild's
+        // peak memory
+        self.reference_position = Vec::new();
         let cutoff = 2.0 * r_max + self.skin;
         let grid = Grid::new(particles, cutoff);
         let mut keys: Vec<u64> = (0..n)
@@ -308,11 +339,41 @@ impl<H: ContactHistory> NeighborList<H> {
             .map(|s| cell_start[(s * grid.dims[1] * grid.dims[2]).min(n_cells)])
             .collect();
 
-        // the pairs (i, j > i) within reach, in ascending j
         let pos = &particles.position;
         let rad = &particles.radius;
-        let skin = self.skin;
-        let for_each_partner = |i: usize, visit: &mut dyn FnMut(usize)| {
+        let (skin, near_skin) = (self.skin, self.near_skin);
+        let split = self.tiers_last(reach);
+        // the pairs that hold a history but lie beyond the near cut (new indices, smaller
+        // first): they join the near tiers, as at a split
+        let mut held_apart: Vec<(u32, u32)> = if split {
+            let (old_partner, new_index) = (&old_partner, &new_index);
+            let held = |rows| self.held_histories(&old_history_start, rows);
+            row_tasks(old_rows)
+                .into_par_iter()
+                .flat_map_iter(|rows| {
+                    held(rows).filter_map(move |(old_i, h)| {
+                        let (a, b) = (new_index[old_i], new_index[old_partner[h] as usize]);
+                        let (i, j) = (a.min(b), a.max(b));
+                        let cut = rad[i as usize] + rad[j as usize] + near_skin;
+                        let d2 = (pos[i as usize] - pos[j as usize]).norm_squared();
+                        (d2 >= cut * cut).then_some((i, j))
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        held_apart.sort_unstable();
+        // whether pair (i, j) at squared distance `d2` belongs to the near tier
+        let near = |i: usize, j: usize, d2: f64| {
+            let cut = rad[i] + rad[j] + near_skin;
+            !split
+                || d2 < cut * cut
+                || (!held_apart.is_empty()
+                    && held_apart.binary_search(&(i as u32, j as u32)).is_ok())
+        };
+        // the pairs (i, j > i) within reach, in ascending j, with their squared distances
+        let for_each_partner = |i: usize, visit: &mut dyn FnMut(usize, f64)| {
             for cells in grid.forward_rows(grid.coords(&pos[i])) {
                 let (a, b) = (
                     cell_start[cells.start] as usize,
@@ -320,8 +381,9 @@ impl<H: ContactHistory> NeighborList<H> {
                 );
                 for j in a.max(i + 1)..b {
                     let reach = rad[i] + rad[j] + skin;
-                    if (pos[i] - pos[j]).norm_squared() < reach * reach {
-                        visit(j);
+                    let d2 = (pos[i] - pos[j]).norm_squared();
+                    if d2 < reach * reach {
+                        visit(j, d2);
                     }
                 }
             }
@@ -331,14 +393,20 @@ impl<H: ContactHistory> NeighborList<H> {
         // would leave spare capacity resident); these are new arrays, since the old list is
         // held until its springs have moved
         self.row_start = vec![0; n + 1];
+        self.history_start = vec![0; n + 1];
         self.row_start[1..]
             .par_iter_mut()
+            .zip(self.history_start[1..].par_iter_mut())
             .enumerate()
-            .for_each(|(i, count)| {
-                for_each_partner(i, &mut |_| *count += 1);
+            .for_each(|(i, (count, near_count))| {
+                for_each_partner(i, &mut |j, d2| {
+                    *count += 1;
+                    *near_count += near(i, j, d2) as u32;
+                });
             });
         for i in 0..n {
             self.row_start[i + 1] += self.row_start[i];
+            self.history_start[i + 1] += self.history_start[i];
         }
         let rows = row_tasks(n);
         let cuts: Vec<usize> = rows
@@ -347,28 +415,69 @@ impl<H: ContactHistory> NeighborList<H> {
             .chain([self.row_start[n] as usize])
             .collect();
         self.partner = vec![0; cuts[rows.len()]];
+        let (row_start, history_start) = (&self.row_start, &self.history_start);
         split_mut(&mut self.partner, &cuts)
             .into_par_iter()
             .zip(rows)
             .for_each(|(out, rows)| {
-                let mut out = out.iter_mut();
+                let base = row_start[rows.start] as usize;
                 for i in rows {
-                    for_each_partner(i, &mut |j| {
-                        if let Some(slot) = out.next() {
-                            *slot = j as u32;
-                        }
+                    // the near tier from the row's start, the rest after it
+                    let first = row_start[i] as usize - base;
+                    let near_len = (history_start[i + 1] - history_start[i]) as usize;
+                    let (mut to_near, mut to_rest) = (first, first + near_len);
+                    for_each_partner(i, &mut |j, d2| {
+                        let to = if near(i, j, d2) {
+                            &mut to_near
+                        } else {
+                            &mut to_rest
+                        };
+                        out[*to] = j as u32;
+                        *to += 1;
                     });
                 }
             });
-        self.set_reference(pos);
+        drop(held_apart);
         self.displacement_before = 0.0;
-        // one tier per row, scanned whole, until `update_near` splits them
-        self.near_end.clear();
-        self.near_end.extend_from_slice(&self.row_start[1..]);
-        self.near_only = false;
+        self.near_only = split;
 
-        self.move_histories(&old_row_start, &mut old_partner, &new_index);
-        drop((old_row_start, old_partner));
+        // each history's destination, written over the old partner of its pair
+        let old_cuts: Vec<usize> = row_tasks(old_rows)
+            .iter()
+            .map(|r| old_history_start[r.start] as usize)
+            .chain([old_partner.len()])
+            .collect();
+        let (row_start, partner, history_start) =
+            (&self.row_start, &self.partner, &self.history_start);
+        let held = |rows| self.held_histories(&old_history_start, rows);
+        let mut destination = old_partner;
+        split_mut(&mut destination, &old_cuts)
+            .into_par_iter()
+            .zip(row_tasks(old_rows))
+            .for_each(|(destination, rows)| {
+                let base = old_history_start[rows.start] as usize;
+                let mut ended = base;
+                for (old_i, h) in held(rows) {
+                    // the slots since the last history hold none
+                    destination[ended - base..h - base].fill(NONE);
+                    ended = h + 1;
+                    let slot = &mut destination[h - base];
+                    let (a, b) = (new_index[old_i], new_index[*slot as usize]);
+                    let (i, j) = (a.min(b) as usize, a.max(b));
+                    // a history lies in the near tier (the whole row, without a split)
+                    let (first, h0) = (row_start[i] as usize, history_start[i]);
+                    let tier = &partner[first..first + (history_start[i + 1] - h0) as usize];
+                    *slot = tier.binary_search(&j).map_or(NONE, |s| h0 + s as u32);
+                }
+                destination[ended - base..].fill(NONE);
+            });
+        relocate(
+            &mut self.history,
+            &mut destination,
+            self.history_start[n] as usize,
+        );
+        drop((old_history_start, destination));
+        self.set_reference(pos);
 
         for ((shape, cand), carried) in walls
             .iter()
@@ -394,132 +503,146 @@ impl<H: ContactHistory> NeighborList<H> {
     }
 
     /// Orders every row into its near tier, from the current `position`s and `radius`es [m],
-    /// and the rest, each in ascending j, the histories moving with their pairs (none of the
-    /// rest holds one), records the tiers' ends and puts the near tiers in use.
+    /// and the rest, each in ascending j, keeps one history slot per pair of the near tiers
+    /// (none of the rest holds a history) and puts the near tiers in use.
     fn split_near(&mut self, position: &[Vector3<f64>], radius: &[f64]) {
         let n = self.row_start.len() - 1;
+        let near_skin = self.near_skin;
+        let (row_start, history_start, history) =
+            (&self.row_start, &self.history_start, &self.history);
+        // whether the pair with partner j in slot q of row i belongs to the near tier
+        let near = |i: usize, j: usize, q: usize| {
+            let cut = radius[i] + radius[j] + near_skin;
+            let h = history_start[i] as usize + q;
+            (position[i] - position[j]).norm_squared() < cut * cut
+                || (h < history_start[i + 1] as usize && !history[h].is_empty())
+        };
+        let mut new_start = vec![0u32; n + 1];
+        new_start[1..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, count)| {
+                let row = &self.partner[row_start[i] as usize..row_start[i + 1] as usize];
+                let in_near = row
+                    .iter()
+                    .enumerate()
+                    .filter(|&(q, &j)| near(i, j as usize, q));
+                *count = in_near.count() as u32;
+            });
+        for i in 0..n {
+            new_start[i + 1] += new_start[i];
+        }
         let rows = row_tasks(n);
-        let cuts: Vec<usize> = rows
+        let pair_cuts: Vec<usize> = rows
             .iter()
-            .map(|r| self.row_start[r.start] as usize)
+            .map(|r| row_start[r.start] as usize)
             .chain([self.partner.len()])
             .collect();
-        self.near_end.clear();
-        self.near_end.resize(n, 0);
-        let (row_start, near_skin) = (&self.row_start, self.near_skin);
-        split_mut(&mut self.partner, &cuts)
+        let history_cuts: Vec<usize> = rows
+            .iter()
+            .map(|r| history_start[r.start] as usize)
+            .chain([history.len()])
+            .collect();
+        let mut destination = vec![NONE; history.len()];
+        let new_start_ref = &new_start;
+        split_mut(&mut self.partner, &pair_cuts)
             .into_par_iter()
-            .zip(split_mut(&mut self.history, &cuts))
-            .zip(self.near_end.par_chunks_mut(ROWS_PER_TASK))
+            .zip(split_mut(&mut destination, &history_cuts))
             .zip(rows)
-            .for_each(|(((partner, history), near_end), rows)| {
-                let base = row_start[rows.start] as usize;
-                let (mut near, mut rest) = (Vec::new(), Vec::new());
-                for (i, end) in rows.zip(near_end) {
+            .for_each(|((partner, destination), rows)| {
+                let (base, history_base) = (
+                    row_start[rows.start] as usize,
+                    history_start[rows.start] as usize,
+                );
+                let (mut to_near, mut rest) = (Vec::new(), Vec::new());
+                for i in rows {
                     let (a, b) = (
                         row_start[i] as usize - base,
                         row_start[i + 1] as usize - base,
                     );
-                    for k in a..b {
-                        let j = partner[k] as usize;
-                        let cut = radius[i] + radius[j] + near_skin;
-                        let d2 = (position[i] - position[j]).norm_squared();
-                        if d2 < cut * cut || !history[k].is_empty() {
-                            near.push((partner[k], history[k]));
+                    let (h0, h1) = (history_start[i] as usize, history_start[i + 1] as usize);
+                    let row = &mut partner[a..b];
+                    for (q, &j) in row.iter().enumerate() {
+                        if near(i, j as usize, q) {
+                            let h = h0 + q;
+                            let held = h < h1 && !history[h].is_empty();
+                            to_near.push((j, if held { h as u32 } else { NONE }));
                         } else {
-                            rest.push(partner[k]);
+                            rest.push(j);
                         }
                     }
                     // each is made of at most two ascending runs, the tiers of the last split,
                     // which the stable sort merges
-                    near.sort_by_key(|e| e.0);
+                    to_near.sort_by_key(|e| e.0);
                     rest.sort();
-                    *end = (base + a + near.len()) as u32;
-                    for (k, (j, h)) in (a..).zip(near.drain(..)) {
-                        partner[k] = j;
-                        history[k] = h;
+                    let near_len = to_near.len();
+                    for (q, (j, h)) in to_near.drain(..).enumerate() {
+                        row[q] = j;
+                        if h != NONE {
+                            destination[h as usize - history_base] = new_start_ref[i] + q as u32;
+                        }
                     }
-                    for (k, j) in (b - rest.len()..).zip(rest.drain(..)) {
-                        partner[k] = j;
-                        history[k] = H::default();
+                    for (slot, j) in row[near_len..].iter_mut().zip(rest.drain(..)) {
+                        *slot = j;
                     }
                 }
             });
+        relocate(&mut self.history, &mut destination, new_start[n] as usize);
+        self.history_start = new_start;
         self.near_only = true;
     }
 
-    /// Moves every history from its slot in the old list (`old_row_start`, `old_partner`,
-    /// in the particle indices before the rebuild's sort, which `new_index` maps to the current
-    /// ones) to the slot of the same pair in the new list, and resets the others. In place:
-    /// `old_partner` is overwritten by the destinations, and a history moves along a chain
-    /// (it displaces the history at its destination, which moves on to its own), so that the
-    /// rebuild holds no copy of the histories.
-    fn move_histories(
-        &mut self,
-        old_row_start: &[u32],
-        old_partner: &mut [u32],
-        new_index: &[u32],
-    ) {
-        const NONE: u32 = u32::MAX;
-        let old_rows = row_tasks(old_row_start.len().saturating_sub(1));
-        let cuts: Vec<usize> = old_rows
-            .iter()
-            .map(|r| old_row_start[r.start] as usize)
-            .chain([old_partner.len()])
-            .collect();
-        let (row_start, partner, history) = (&self.row_start, &self.partner, &self.history);
-        split_mut(old_partner, &cuts)
-            .into_par_iter()
-            .zip(old_rows)
-            .for_each(|(destination, rows)| {
-                let base = old_row_start[rows.start] as usize;
-                for old_i in rows {
-                    for k in old_row_start[old_i] as usize..old_row_start[old_i + 1] as usize {
-                        let slot = &mut destination[k - base];
-                        *slot = if history[k].is_empty() {
-                            NONE
-                        } else {
-                            let (a, b) = (new_index[old_i], new_index[*slot as usize]);
-                            let (i, j) = (a.min(b) as usize, a.max(b));
-                            let first = row_start[i];
-                            let row = &partner[first as usize..row_start[i + 1] as usize];
-                            row.binary_search(&j).map_or(NONE, |s| first + s as u32)
-                        };
-                    }
-                }
-            });
-        let destination = old_partner;
-        let history = &mut self.history;
-        let old_len = history.len();
-        // an exact growth: a doubling one would leave spare capacity for good
-        history.reserve_exact(partner.len().saturating_sub(old_len));
-        history.resize(old_len.max(partner.len()), H::default());
-        // histories of pairs that left the list end here (a slot receives at most one history,
-        // so that every slot ends with the one it receives or the default)
-        for (h, &d) in history.iter_mut().zip(destination.iter()) {
-            if d == NONE {
-                *h = H::default();
-            }
+    /// Leaves the near tiers: every row is scanned whole, with one history slot per pair.
+    fn scan_whole_rows(&mut self) {
+        let n = self.row_start.len() - 1;
+        let mut destination = vec![NONE; self.history.len()];
+        for (i, h) in self.held_histories(&self.history_start, 0..n) {
+            destination[h] = self.row_start[i] + (h as u32 - self.history_start[i]);
         }
-        for start in 0..old_len {
-            if destination[start] == NONE {
-                continue;
-            }
-            let mut moving = std::mem::take(&mut history[start]);
-            let mut at = std::mem::replace(&mut destination[start], NONE) as usize;
-            loop {
-                let displaced = std::mem::replace(&mut history[at], moving);
-                // a slot past the old list, or one whose history has moved or ended, held the
-                // default
-                if at >= old_len || destination[at] == NONE {
-                    break;
-                }
-                moving = displaced;
-                at = std::mem::replace(&mut destination[at], NONE) as usize;
-            }
-        }
-        history.truncate(partner.len());
+        relocate(&mut self.history, &mut destination, self.partner.len());
+        self.history_start.clone_from(&self.row_start);
+        self.near_only = false;
     }
+}
+
+/// Marks a slot without a destination.
+const NONE: u32 = u32::MAX;
+
+/// Moves every history to its `destination` slot (a slot receives at most one history; one
+/// without a destination, [`NONE`], ends) and makes `history` `len` slots long, every slot
+/// that receives none holding the default. In place: a history moves along a chain (it
+/// displaces the history at its destination, which moves on to its own), so that no copy of
+/// the histories is made; `destination` is used up.
+fn relocate<H: ContactHistory>(history: &mut Vec<H>, destination: &mut [u32], len: usize) {
+    let old_len = history.len();
+    debug_assert_eq!(destination.len(), old_len);
+    // an exact growth: a doubling one would leave spare capacity for good
+    history.reserve_exact(len.saturating_sub(old_len));
+    history.resize(old_len.max(len), H::default());
+    for (h, &d) in history.iter_mut().zip(destination.iter()) {
+        if d == NONE {
+            *h = H::default();
+        }
+    }
+    for start in 0..old_len {
+        if destination[start] == NONE {
+            continue;
+        }
+        let mut moving = std::mem::take(&mut history[start]);
+        let mut at = std::mem::replace(&mut destination[start], NONE) as usize;
+        loop {
+            let displaced = std::mem::replace(&mut history[at], moving);
+            // a slot past the old list, or one whose history has moved or ended, held the
+            // default
+            if at >= old_len || destination[at] == NONE {
+                break;
+            }
+            moving = displaced;
+            at = std::mem::replace(&mut destination[at], NONE) as usize;
+        }
+    }
+    history.truncate(len);
+    history.shrink_to_fit();
 }
 
 #[cfg(test)]
@@ -544,23 +667,33 @@ mod tests {
         (a.min(b), a.max(b))
     }
 
-    /// Every listed pair of `list` with its history, by ids.
+    /// The history slot of the pair in partner slot `row_start[i] + q`, if it has one.
+    fn history_slot(list: &NeighborList<[f64; 2]>, i: usize, q: usize) -> Option<usize> {
+        let h = list.history_start[i] as usize + q;
+        (h < list.history_start[i + 1] as usize).then_some(h)
+    }
+
+    /// Every listed pair of `list` with its history (the default without a slot), by ids.
     fn pairs(list: &NeighborList<[f64; 2]>, p: &Particles) -> HashMap<(u32, u32), [f64; 2]> {
+        assert_eq!(list.history.len(), list.history_start[p.len()] as usize);
         let mut out = HashMap::new();
         for i in 0..p.len() {
-            for k in list.row_start[i] as usize..list.row_start[i + 1] as usize {
+            for (q, k) in (list.row_start[i] as usize..list.row_start[i + 1] as usize).enumerate() {
                 let j = list.partner[k] as usize;
                 assert!(j > i, "half list: partner {j} of row {i}");
-                assert!(out.insert(key(p, i, j), list.history[k]).is_none());
+                let h = history_slot(list, i, q).map_or_else(Default::default, |h| list.history[h]);
+                assert!(out.insert(key(p, i, j), h).is_none());
             }
         }
         out
     }
 
     /// Across rebuilds that reorder the particles, drop pairs, add pairs and add particles,
-    /// every listed pair that was listed before keeps its history, every other slot holds
-    /// the default, no listed pair within reach is missed, and the returned index map
-    /// follows every particle.
+    /// with and without near tiers, every listed pair that was listed before keeps its
+    /// history (in the near tier if there is one, even beyond the near cut), every other
+    /// slot holds the default, the near tiers hold exactly the pairs within the near cut or
+    /// holding a history, no pair within reach is missed, and the returned index map follows
+    /// every particle.
     #[test]
     fn rebuild_moves_every_history_to_its_pair() {
         let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
@@ -580,35 +713,46 @@ mod tests {
         };
         add(&mut p, 400, &mut uniform);
         let mut list = NeighborList::<[f64; 2]>::new(0.3);
-        list.rebuild(&mut p, &[], &mut []);
-        for round in 0..4 {
-            // a history on two pairs of three, naming its pair; none on the others
+        list.rebuild(&mut p, &[], &mut [], 1.0);
+        // (largest move per component, reach): moves beyond the skin or within the near
+        // tiers, a reach that lets the tiers last (0) or not (1)
+        let (big, small) = (0.8, list.near_skin / 8.0);
+        let rounds = [
+            (big, 0.0),
+            (small, 0.0),
+            (big, 1.0),
+            (small, 0.0),
+            (small, 1.0),
+        ];
+        let (mut kept, mut dropped, mut held_apart) = (0, 0, 0);
+        for (round, &(moves, reach)) in rounds.iter().enumerate() {
+            // a history on two scanned pairs of three, naming its pair; none on the others
             let mut expected = HashMap::new();
             for i in 0..p.len() {
-                for k in list.row_start[i] as usize..list.row_start[i + 1] as usize {
-                    let (a, b) = key(&p, i, list.partner[k] as usize);
-                    if (a + b + round) % 3 != 0 {
-                        list.history[k] = [a as f64 + 1.0, b as f64 + 1.0];
-                        expected.insert((a, b), list.history[k]);
-                    } else {
-                        list.history[k] = Default::default();
+                for (q, k) in (list.row_start[i]..list.row_start[i + 1]).enumerate() {
+                    let (a, b) = key(&p, i, list.partner[k as usize] as usize);
+                    if let Some(h) = history_slot(&list, i, q) {
+                        list.history[h] = if (a + b + round as u32) % 3 != 0 {
+                            expected.insert((a, b), [a as f64 + 1.0, b as f64 + 1.0]);
+                            [a as f64 + 1.0, b as f64 + 1.0]
+                        } else {
+                            Default::default()
+                        };
                     }
                 }
             }
-            // moves of up to 0.8 (beyond the skin), and new particles
             for x in p.position.iter_mut() {
-                *x += Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5) * 1.6;
+                *x += Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5) * 2.0 * moves;
             }
             add(&mut p, 25, &mut uniform);
             let ids_before = p.id.clone();
-            let new_index = list.rebuild(&mut p, &[], &mut []);
+            let new_index = list.rebuild(&mut p, &[], &mut [], reach);
             // the returned map follows every particle, the appended ones included
             for (old, &id) in ids_before.iter().enumerate() {
                 assert_eq!(p.id[new_index[old] as usize], id);
             }
+            assert_eq!(list.near_only, reach == 0.0, "round {round}");
             let now = pairs(&list, &p);
-            assert_eq!(list.history.len(), list.partner.len());
-            let (mut kept, mut dropped) = (0, 0);
             for (pair, h) in &now {
                 assert_eq!(
                     *h,
@@ -623,11 +767,23 @@ mod tests {
                     dropped += 1;
                 }
             }
-            // the rounds test something: histories kept and histories dropped
-            assert!(kept > 100 && dropped > 20, "kept {kept}, dropped {dropped}");
-            // the list holds exactly the pairs within reach
+            // the list holds exactly the pairs within reach, the near tiers exactly those
+            // within the near cut or holding a history, each tier in ascending j
             let mut within = 0;
             for i in 0..p.len() {
+                let (a, b) = (list.row_start[i] as usize, list.row_start[i + 1] as usize);
+                let near_end = a + (list.history_start[i + 1] - list.history_start[i]) as usize;
+                for tier in [a..near_end, near_end..b] {
+                    assert!(list.partner[tier].windows(2).all(|w| w[0] < w[1]));
+                }
+                for k in a..b {
+                    let j = list.partner[k] as usize;
+                    let cut = p.radius[i] + p.radius[j] + list.near_skin;
+                    let close = (p.position[i] - p.position[j]).norm() < cut;
+                    let held = expected.contains_key(&key(&p, i, j));
+                    assert_eq!(k < near_end, !list.near_only || close || held);
+                    held_apart += (list.near_only && held && !close) as usize;
+                }
                 for j in i + 1..p.len() {
                     let reach = p.radius[i] + p.radius[j] + list.skin;
                     if (p.position[i] - p.position[j]).norm_squared() < reach * reach {
@@ -638,6 +794,11 @@ mod tests {
             }
             assert_eq!(within, now.len());
         }
+        // the rounds test something: histories kept and dropped, some held beyond the near cut
+        assert!(
+            kept > 500 && dropped > 100 && held_apart > 20,
+            "kept {kept}, dropped {dropped}, held apart {held_apart}"
+        );
     }
 
     /// Particles drifting at steady speeds, slower and then faster than the near tiers allow
@@ -666,13 +827,14 @@ mod tests {
         let mut list = NeighborList::<[f64; 2]>::new(0.4);
         let (mut near_steps, mut whole_steps, mut splits, mut rebuilds) = (0, 0, 0, 0);
         let mut displacement = 0.0f64;
-        list.rebuild(&mut p, &[], &mut []);
+        let mut held = HashMap::new();
+        list.rebuild(&mut p, &[], &mut [], 0.0);
         for step in 0..400 {
             // displacement per step: 0.3 and then 2 sixteenths of the near skin
             let speed = if (250..300).contains(&step) { 2.0 } else { 0.3 } * list.near_skin / 16.0;
             let reach = speed;
             if list.needs_rebuild(displacement, reach, 0.0) {
-                let new_index = list.rebuild(&mut p, &[], &mut []);
+                let new_index = list.rebuild(&mut p, &[], &mut [], reach);
                 let old = velocity.clone();
                 for (k, v) in old.into_iter().enumerate() {
                     velocity[new_index[k] as usize] = v;
@@ -690,40 +852,41 @@ mod tests {
             } else {
                 whole_steps += 1;
             }
-            let scan_end =
-                NeighborList::<[f64; 2]>::scan_end(list.near_only, &list.near_end, &list.row_start)
-                    .to_vec();
+            // every history survives the rebuilds, the splits and the changes of layout
+            let now = pairs(&list, &p);
+            for (pair, h) in held.drain() {
+                assert_eq!(now.get(&pair), Some(&h), "step {step}: history of {pair:?}");
+            }
             let mut scanned = HashMap::new();
             for i in 0..p.len() {
-                let (a, near, b) = (
-                    list.row_start[i] as usize,
-                    list.near_end[i] as usize,
-                    list.row_start[i + 1] as usize,
-                );
-                for tier in [a..near, near..b] {
-                    assert!(
-                        list.partner[tier.clone()].windows(2).all(|w| w[0] < w[1]),
-                        "step {step} row {i} {:?} {:?} near_only {}",
-                        tier,
-                        &list.partner[a..b],
-                        list.near_only
-                    );
-                }
-                for k in a..b {
-                    let j = list.partner[k] as usize;
-                    if k < scan_end[i] as usize {
-                        scanned.insert((i, j), k);
-                        // the force loop's history: kept while touching
-                        let touching =
-                            (p.position[i] - p.position[j]).norm() < p.radius[i] + p.radius[j];
-                        list.history[k] = if touching {
-                            [1.0, 1.0]
-                        } else {
-                            Default::default()
-                        };
-                    } else {
-                        assert!(list.history[k].is_empty(), "history beyond the scan");
+                let (a, b) = (list.row_start[i] as usize, list.row_start[i + 1] as usize);
+                let near_end = a + (list.history_start[i + 1] - list.history_start[i]) as usize;
+                if list.near_only {
+                    for tier in [a..near_end, near_end..b] {
+                        assert!(
+                            list.partner[tier.clone()].windows(2).all(|w| w[0] < w[1]),
+                            "step {step} row {i} {:?} {:?}",
+                            tier,
+                            &list.partner[a..b],
+                        );
                     }
+                } else {
+                    assert_eq!(near_end, b);
+                }
+                for (q, k) in (a..near_end).enumerate() {
+                    let j = list.partner[k] as usize;
+                    scanned.insert((i, j), k);
+                    // a history naming its pair, held while closer than r_i + r_j plus two
+                    // near skins (as one that outlives the contact would be)
+                    let gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
+                    let h = history_slot(&list, i, q).expect("a scanned pair has a slot");
+                    list.history[h] = if gap < 2.0 * list.near_skin {
+                        let (a, b) = key(&p, i, j);
+                        held.insert((a, b), [a as f64 + 1.0, b as f64 + 1.0]);
+                        [a as f64 + 1.0, b as f64 + 1.0]
+                    } else {
+                        Default::default()
+                    };
                 }
             }
             for i in 0..p.len() {

@@ -32,10 +32,11 @@ struct Batch<Roots> {
     separation: [V3; BATCH],
     /// |x_i − x_j|² [m²].
     dist2: [f64; BATCH],
-    /// r_i, r_j [m], 1/m_i + 1/m_j [1/kg] and the pair's Y* [Pa].
+    /// r_i, r_j [m], m_i + m_j [kg], m_i m_j [kg²] and the pair's Y* [Pa].
     r_i: [f64; BATCH],
     r_j: [f64; BATCH],
-    inverse_mass_sum: [f64; BATCH],
+    mass_sum: [f64; BATCH],
+    mass_product: [f64; BATCH],
     youngs_eff: [f64; BATCH],
     /// Stage 2: overlap δ [m], 1/|x_i − x_j| [1/m], R* [m], m* [kg] and the roots.
     overlap: [f64; BATCH],
@@ -64,9 +65,9 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
     pub pairs: &'a PairTable,
     /// Row starts of the half list.
     pub row_start: &'a [u32],
-    /// End of the part of each row to scan: its near tier or its end (see
-    /// [`crate::neighbor::NeighborList::scan_end`]).
-    pub scan_end: &'a [u32],
+    /// History starts of the rows: row i's first `history_start[i + 1] − history_start[i]`
+    /// pairs are scanned (see [`crate::neighbor::NeighborList::history_start`]).
+    pub history_start: &'a [u32],
     /// Partners of the half list.
     pub partner: &'a [u32],
     /// Step Δt [s].
@@ -80,9 +81,9 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
     PairContext<'_, N, T, C, R>
 {
-    /// Number of listed pairs whose first particle lies in `rows`.
+    /// Number of scanned pairs whose first particle lies in `rows`.
     pub(crate) fn pairs_of(&self, rows: std::ops::Range<usize>) -> usize {
-        (self.row_start[rows.end] - self.row_start[rows.start]) as usize
+        (self.history_start[rows.end] - self.history_start[rows.start]) as usize
     }
 
     /// Forces of the pairs whose first particle lies in `rows`, read from `p` (positions
@@ -98,7 +99,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
     ) -> (ContactEnergy, Option<Blowup>) {
         let p = &p.cut();
         let n = p.position.len();
-        let hist_base = self.row_start[rows.start] as usize;
+        let hist_base = self.history_start[rows.start] as usize;
         let off = p.offset;
         let reach = self.reach;
         let mut batch = Batch {
@@ -110,7 +111,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             dist2: [0.0; BATCH],
             r_i: [0.0; BATCH],
             r_j: [0.0; BATCH],
-            inverse_mass_sum: [0.0; BATCH],
+            mass_sum: [0.0; BATCH],
+            mass_product: [0.0; BATCH],
             youngs_eff: [0.0; BATCH],
             overlap: [0.0; BATCH],
             inverse_distance: [0.0; BATCH],
@@ -132,15 +134,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         };
         for gi in rows {
             let i = gi - off;
-            let (xi, ri, imi, mi) = (
-                p.position[i],
-                p.radius[i],
-                p.inverse_mass[i],
-                p.material[i].0,
-            );
-            for kp in self.row_start[gi] as usize..self.scan_end[gi] as usize {
+            let (xi, ri, mass_i, mi) = (p.position[i], p.radius[i], p.mass(i), p.material[i].0);
+            let slots = self.history_start[gi] as usize..self.history_start[gi + 1] as usize;
+            let first = self.row_start[gi] as usize;
+            for (kp, h) in (first..).zip(slots) {
                 let j = self.partner[kp] as usize - off;
-                let slot = kp - hist_base;
+                let slot = h - hist_base;
                 let d = xi - p.position[j];
                 let dist2 = d.norm_squared();
                 let rj = p.radius[j];
@@ -156,7 +155,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 batch.dist2[l] = dist2;
                 batch.r_i[l] = ri;
                 batch.r_j[l] = rj;
-                batch.inverse_mass_sum[l] = imi + p.inverse_mass[j];
+                let mass_j = p.mass(j);
+                batch.mass_sum[l] = mass_i + mass_j;
+                batch.mass_product[l] = mass_i * mass_j;
                 batch.youngs_eff[l] = self.pairs.get(mi, p.material[j].0).youngs_eff;
                 batch.len += keep as usize;
                 if batch.len == BATCH {
@@ -188,8 +189,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             m_eff: b.m_eff[l],
             rolling_inertia: if R::ACTIVE {
                 // I + m R² = (7/5) m R² for a solid sphere
-                let ai = 1.4 * ri * ri / p.inverse_mass[i];
-                let aj = 1.4 * rj * rj / p.inverse_mass[j];
+                let ai = 1.4 * ri * ri * p.mass(i);
+                let aj = 1.4 * rj * rj * p.mass(j);
                 ai * aj / (ai + aj)
             } else {
                 0.0
@@ -209,16 +210,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         // all lanes, so that the loop has a fixed length and vectorises (lanes past `n` hold
         // stale but finite data, or zeros)
         for l in 0..BATCH {
-            let (ri, rj, ims) = (b.r_i[l], b.r_j[l], b.inverse_mass_sum[l]);
+            let (ri, rj, sum_m) = (b.r_i[l], b.r_j[l], b.mass_sum[l]);
             let sum_r = ri + rj;
             let dist = b.dist2[l].sqrt();
-            // one division for 1/|d|, R* = r_i r_j/(r_i + r_j) and m* = 1/(1/m_i + 1/m_j):
+            // one division for 1/|d|, R* = r_i r_j/(r_i + r_j) and m* = m_i m_j/(m_i + m_j):
             // the divider, not the adder, limits this loop
-            let inv = 1.0 / (dist * sum_r * ims);
+            let inv = 1.0 / (dist * sum_r * sum_m);
             b.overlap[l] = sum_r - dist;
-            b.inverse_distance[l] = inv * (sum_r * ims);
-            b.r_eff[l] = ri * rj * (inv * (dist * ims));
-            b.m_eff[l] = inv * (dist * sum_r);
+            b.inverse_distance[l] = inv * (sum_r * sum_m);
+            b.r_eff[l] = ri * rj * (inv * (dist * sum_m));
+            b.m_eff[l] = b.mass_product[l] * (inv * (dist * sum_r));
             b.roots[l] =
                 self.law
                     .normal

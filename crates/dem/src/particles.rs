@@ -27,10 +27,18 @@ pub struct Particles {
     pub predictor_torque: Vec<[f32; 3]>,
     /// Radius R [m].
     pub radius: Vec<f64>,
-    /// Inverse mass 1/m [1/kg].
-    pub inverse_mass: Vec<f64>,
     /// Material of the particle.
     pub material: Vec<MaterialId>,
+    /// Mass per cubed radius, (4/3)πρ, of each material of the table the particles were
+    /// pushed with [kg/m³]: the masses follow from the radii (see [`sphere_mass`]).
+    pub mass_coefficient: Vec<f64>,
+}
+
+/// Mass m = c R³ [kg] of a sphere of `material` and radius `radius` R [m], from the mass
+/// coefficients c = (4/3)πρ [kg/m³] by material; the one expression for every particle mass.
+#[inline(always)]
+pub fn sphere_mass(mass_coefficient: &[f64], material: MaterialId, radius: f64) -> f64 {
+    mass_coefficient[material.0 as usize] * radius.powi(3)
 }
 
 impl Particles {
@@ -47,8 +55,8 @@ impl Particles {
             predictor_force: Vec::with_capacity(n),
             predictor_torque: Vec::with_capacity(n),
             radius: Vec::with_capacity(n),
-            inverse_mass: Vec::with_capacity(n),
             material: Vec::with_capacity(n),
+            mass_coefficient: Vec::new(),
         }
     }
 
@@ -72,9 +80,9 @@ impl Particles {
         material: MaterialId,
         materials: &MaterialTable,
     ) -> u32 {
-        let mass = materials.material(material).density * 4.0 / 3.0
-            * std::f64::consts::PI
-            * radius.powi(3);
+        if self.mass_coefficient.len() != materials.len() {
+            self.set_mass_coefficients(materials);
+        }
         let id = self.id.len() as u32;
         self.id.push(id);
         self.position.push(position);
@@ -85,15 +93,23 @@ impl Particles {
         self.predictor_force.push([0.0; 3]);
         self.predictor_torque.push([0.0; 3]);
         self.radius.push(radius);
-        self.inverse_mass.push(1.0 / mass);
         self.material.push(material);
         id
+    }
+
+    /// Takes the mass coefficients (4/3)πρ from the densities of `materials`.
+    pub fn set_mass_coefficients(&mut self, materials: &MaterialTable) {
+        self.mass_coefficient = (0..materials.len())
+            .map(|m| {
+                materials.material(MaterialId(m as u16)).density * 4.0 / 3.0 * std::f64::consts::PI
+            })
+            .collect();
     }
 
     /// Mass m [kg] of particle `i`.
     #[inline]
     pub fn mass(&self, i: usize) -> f64 {
-        1.0 / self.inverse_mass[i]
+        sphere_mass(&self.mass_coefficient, self.material[i], self.radius[i])
     }
 
     /// Moment of inertia of a solid sphere, (2/5) m R² [kg m²], of particle `i`.
@@ -135,7 +151,6 @@ impl Particles {
         self.predictor_force.swap(a, b);
         self.predictor_torque.swap(a, b);
         self.radius.swap(a, b);
-        self.inverse_mass.swap(a, b);
         self.material.swap(a, b);
     }
 
@@ -150,7 +165,6 @@ impl Particles {
         self.predictor_force.shrink_to_fit();
         self.predictor_torque.shrink_to_fit();
         self.radius.shrink_to_fit();
-        self.inverse_mass.shrink_to_fit();
         self.material.shrink_to_fit();
     }
 

@@ -97,9 +97,11 @@ impl Simulation {
         config: SimulationConfig,
         choice: ContactChoice,
         materials: MaterialTable,
-        particles: Particles,
+        mut particles: Particles,
         walls: WallSet,
     ) -> Result<Self, DemError> {
+        // the masses follow from the densities of the simulation's materials
+        particles.set_mass_coefficients(&materials);
         let parts = Parts {
             config,
             choice,
@@ -535,8 +537,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_speed,
             critical_dt,
         };
-        engine.rebuild();
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
+        engine.rebuild();
         let (list, p) = (&mut engine.list, &engine.particles);
         list.update_near(0.0, engine.reach, &p.position, &p.radius);
         engine.contacts(0.0, None)?;
@@ -570,9 +572,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     .collect()
             })
             .collect();
-        let new_index =
-            self.list
-                .rebuild(&mut self.particles, &self.shapes, &mut self.wall_candidates);
+        let new_index = self.list.rebuild(
+            &mut self.particles,
+            &self.shapes,
+            &mut self.wall_candidates,
+            self.reach,
+        );
         self.wall_travel = 0.0;
         let skin = self.list.skin;
         for ((wall, cand), carried) in self
@@ -774,20 +779,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             slab_start,
             row_start,
             partner,
-            near_end,
-            near_only,
+            history_start,
             history,
             reference_position,
             ..
         } = list;
-        let scan_end = NeighborList::<LawHistory<T, R>>::scan_end(*near_only, near_end, row_start);
         let slab: Vec<usize> = slab_start.iter().map(|&s| s as usize).collect();
-        let hist_cuts: Vec<usize> = slab.iter().map(|&s| row_start[s] as usize).collect();
+        let hist_cuts: Vec<usize> = slab.iter().map(|&s| history_start[s] as usize).collect();
         let kernel = PairContext {
             law,
             pairs,
             row_start,
-            scan_end,
+            history_start,
             partner,
             dt,
             dt_history,
@@ -1005,7 +1008,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         let old = *slots;
                         let mut taken = [false; MAX_MESH_CONTACTS];
                         *slots = Default::default();
-                        let m_i = 1.0 / p.inverse_mass[i];
+                        let m_i = p.mass(i);
                         let c = &coeffs[p.material[i].0 as usize];
                         for (k, contact) in contacts.iter().take(MAX_MESH_CONTACTS).enumerate() {
                             // continue the history of the previous contact with a close normal
@@ -1137,7 +1140,7 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
             }
             let ci = -(r - 0.5 * overlap) * n;
             let vw = shape.velocity_at(&(x + ci));
-            let m = 1.0 / p.inverse_mass[i];
+            let m = p.mass(i);
             let kin = Kinematics {
                 overlap,
                 normal: n,

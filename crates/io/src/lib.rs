@@ -4,7 +4,8 @@
 //! [`vtk`] writes ParaView files (`.vtp`, `.vtu`, `.pvd`), [`csv`] time series, tables and
 //! particle beds, [`stl`] triangle meshes, [`json`] summaries; all writers go through
 //! [`atomic::write_atomic`], so no partially written output is ever visible. When to write
-//! (the output schedule) is the caller's choice.
+//! (the output schedule) is the caller's choice. [`memory`] sets the process's allocator
+//! policy for large arrays.
 //!
 //! ```
 //! use tephra_io::prelude::*;
@@ -27,6 +28,7 @@ pub mod atomic;
 pub mod csv;
 mod error;
 pub mod json;
+pub mod memory;
 mod num;
 pub mod stl;
 #[cfg(test)]
