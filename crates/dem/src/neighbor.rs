@@ -517,21 +517,6 @@ impl<H: ContactHistory> NeighborList<H> {
             (position[i] - position[j]).norm_squared() < cut * cut
                 || (h < history_start[i + 1] as usize && !history[h].is_empty())
         };
-        let mut new_start = vec![0u32; n + 1];
-        new_start[1..]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, count)| {
-                let row = &self.partner[row_start[i] as usize..row_start[i + 1] as usize];
-                let in_near = row
-                    .iter()
-                    .enumerate()
-                    .filter(|&(q, &j)| near(i, j as usize, q));
-                *count = in_near.count() as u32;
-            });
-        for i in 0..n {
-            new_start[i + 1] += new_start[i];
-        }
         let rows = row_tasks(n);
         let pair_cuts: Vec<usize> = rows
             .iter()
@@ -543,19 +528,22 @@ impl<H: ContactHistory> NeighborList<H> {
             .map(|r| history_start[r.start] as usize)
             .chain([history.len()])
             .collect();
+        // each row in its tiers, with its near tier's length in `new_start` and, for now, each
+        // history's place within its row's near tier as its destination
+        let mut new_start = vec![0u32; n + 1];
         let mut destination = vec![NONE; history.len()];
-        let new_start_ref = &new_start;
         split_mut(&mut self.partner, &pair_cuts)
             .into_par_iter()
             .zip(split_mut(&mut destination, &history_cuts))
+            .zip(new_start[1..].par_chunks_mut(ROWS_PER_TASK))
             .zip(rows)
-            .for_each(|((partner, destination), rows)| {
+            .for_each(|(((partner, destination), near_lens), rows)| {
                 let (base, history_base) = (
                     row_start[rows.start] as usize,
                     history_start[rows.start] as usize,
                 );
                 let (mut to_near, mut rest) = (Vec::new(), Vec::new());
-                for i in rows {
+                for (i, near_len) in rows.zip(near_lens) {
                     let (a, b) = (
                         row_start[i] as usize - base,
                         row_start[i + 1] as usize - base,
@@ -575,18 +563,25 @@ impl<H: ContactHistory> NeighborList<H> {
                     // which the stable sort merges
                     to_near.sort_by_key(|e| e.0);
                     rest.sort();
-                    let near_len = to_near.len();
+                    *near_len = to_near.len() as u32;
                     for (q, (j, h)) in to_near.drain(..).enumerate() {
                         row[q] = j;
                         if h != NONE {
-                            destination[h as usize - history_base] = new_start_ref[i] + q as u32;
+                            destination[h as usize - history_base] = q as u32;
                         }
                     }
-                    for (slot, j) in row[near_len..].iter_mut().zip(rest.drain(..)) {
+                    for (slot, j) in row[*near_len as usize..].iter_mut().zip(rest.drain(..)) {
                         *slot = j;
                     }
                 }
             });
+        for i in 0..n {
+            new_start[i + 1] += new_start[i];
+            let held = history_start[i] as usize..history_start[i + 1] as usize;
+            for d in destination[held].iter_mut().filter(|d| **d != NONE) {
+                *d += new_start[i];
+            }
+        }
         relocate(&mut self.history, &mut destination, new_start[n] as usize);
         self.history_start = new_start;
         self.near_only = true;

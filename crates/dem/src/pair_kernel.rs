@@ -10,9 +10,11 @@
 //! 3. resolve the contact law and scatter the forces and torques, in list order.
 use crate::contact::{
     CohesionModel, ContactEnergy, ContactHistory, ContactLaw, Kinematics, LawHistory, NormalModel,
-    PairTable, RollingModel, TangentialModel, Trial,
+    PairCoefficients, PairTable, RollingModel, TangentialModel, Trial,
 };
 use crate::integrator::{Accumulators, ParticleView};
+use crate::materials::MaterialId;
+use crate::particles::cube;
 use crate::simulation::{Blowup, OVERLAP_LIMIT};
 use nalgebra::Vector3;
 
@@ -32,11 +34,13 @@ struct Batch<Roots> {
     separation: [V3; BATCH],
     /// |x_i − x_j|² [m²].
     dist2: [f64; BATCH],
-    /// r_i, r_j [m], m_i + m_j [kg], m_i m_j [kg²] and the pair's Y* [Pa].
+    /// r_i, r_j [m], the mass coefficients (4/3)πρ of i and j [kg/m³] (not written for a
+    /// uniform material; stage 2 forms the masses, over all lanes at once) and the pair's Y*
+    /// [Pa].
     r_i: [f64; BATCH],
     r_j: [f64; BATCH],
-    mass_sum: [f64; BATCH],
-    mass_product: [f64; BATCH],
+    mass_coefficient_i: [f64; BATCH],
+    mass_coefficient_j: [f64; BATCH],
     youngs_eff: [f64; BATCH],
     /// Stage 2: overlap δ [m], 1/|x_i − x_j| [1/m], R* [m], m* [kg] and the roots.
     overlap: [f64; BATCH],
@@ -55,6 +59,51 @@ struct SlabOutput<'a, H> {
     acc: Accumulators<'a>,
     energy: ContactEnergy,
     blowup: Option<Blowup>,
+}
+
+/// The material data the kernel reads for a pair: with `UNIFORM`, those of the one material
+/// of every particle, looked up once per slab; else each particle's.
+struct PairMaterials<'a, const UNIFORM: bool> {
+    pairs: &'a PairTable,
+    /// Mass coefficient (4/3)πρ by material [kg/m³].
+    mass_coefficient: &'a [f64],
+    material: &'a [MaterialId],
+    uniform_pair: &'a PairCoefficients,
+    uniform_mass_coefficient: f64,
+}
+
+impl<'a, const UNIFORM: bool> PairMaterials<'a, UNIFORM> {
+    /// The material data of `pairs` and of the particles `p`, with `uniform` the material of
+    /// every particle if `UNIFORM`.
+    fn new(pairs: &'a PairTable, p: &ParticleView<'a>, uniform: u16) -> Self {
+        PairMaterials {
+            pairs,
+            mass_coefficient: p.mass_coefficient,
+            material: p.material,
+            uniform_pair: pairs.get(uniform, uniform),
+            uniform_mass_coefficient: p.mass_coefficient[uniform as usize],
+        }
+    }
+
+    /// Mass coefficient of particle `k` [kg/m³].
+    #[inline(always)]
+    fn mass_coefficient(&self, k: usize) -> f64 {
+        if UNIFORM {
+            self.uniform_mass_coefficient
+        } else {
+            self.mass_coefficient[self.material[k].0 as usize]
+        }
+    }
+
+    /// Coefficients of the pair (i, j).
+    #[inline(always)]
+    fn pair(&self, i: usize, j: usize) -> &PairCoefficients {
+        if UNIFORM {
+            self.uniform_pair
+        } else {
+            self.pairs.get(self.material[i].0, self.material[j].0)
+        }
+    }
 }
 
 /// Everything a slab needs that is shared by all slabs of a step.
@@ -76,6 +125,9 @@ pub(crate) struct PairContext<'a, N, T, C, R> {
     pub dt_history: f64,
     /// Largest distance a contact can close within half a step [m].
     pub reach: f64,
+    /// The material of every particle, if they share one (the kernel then looks up no
+    /// material of a pair).
+    pub uniform_material: Option<u16>,
 }
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
@@ -97,6 +149,32 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         history: &mut [LawHistory<T, R>],
         acc: Accumulators<'_>,
     ) -> (ContactEnergy, Option<Blowup>) {
+        if rows.is_empty() {
+            // no particle, and perhaps no material to look up
+            return (ContactEnergy::default(), None);
+        }
+        match self.uniform_material {
+            Some(m) => {
+                let materials = PairMaterials::<true>::new(self.pairs, p, m);
+                self.slab_with(p, rows, history, acc, &materials)
+            }
+            None => {
+                let materials = PairMaterials::<false>::new(self.pairs, p, 0);
+                self.slab_with(p, rows, history, acc, &materials)
+            }
+        }
+    }
+
+    /// [`PairContext::slab`], with the particles' `materials`.
+    #[inline(always)]
+    fn slab_with<const UNIFORM: bool>(
+        &self,
+        p: &ParticleView,
+        rows: std::ops::Range<usize>,
+        history: &mut [LawHistory<T, R>],
+        acc: Accumulators<'_>,
+        materials: &PairMaterials<'_, UNIFORM>,
+    ) -> (ContactEnergy, Option<Blowup>) {
         let p = &p.cut();
         let n = p.position.len();
         let hist_base = self.history_start[rows.start] as usize;
@@ -111,8 +189,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             dist2: [0.0; BATCH],
             r_i: [0.0; BATCH],
             r_j: [0.0; BATCH],
-            mass_sum: [0.0; BATCH],
-            mass_product: [0.0; BATCH],
+            mass_coefficient_i: [0.0; BATCH],
+            mass_coefficient_j: [0.0; BATCH],
             youngs_eff: [0.0; BATCH],
             overlap: [0.0; BATCH],
             inverse_distance: [0.0; BATCH],
@@ -134,7 +212,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         };
         for gi in rows {
             let i = gi - off;
-            let (xi, ri, mass_i, mi) = (p.position[i], p.radius[i], p.mass(i), p.material[i].0);
+            let (xi, ri, ci) = (p.position[i], p.radius[i], materials.mass_coefficient(i));
             let slots = self.history_start[gi] as usize..self.history_start[gi + 1] as usize;
             let first = self.row_start[gi] as usize;
             for (kp, h) in (first..).zip(slots) {
@@ -155,17 +233,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 batch.dist2[l] = dist2;
                 batch.r_i[l] = ri;
                 batch.r_j[l] = rj;
-                let mass_j = p.mass(j);
-                batch.mass_sum[l] = mass_i + mass_j;
-                batch.mass_product[l] = mass_i * mass_j;
-                batch.youngs_eff[l] = self.pairs.get(mi, p.material[j].0).youngs_eff;
+                if !UNIFORM {
+                    batch.mass_coefficient_i[l] = ci;
+                    batch.mass_coefficient_j[l] = materials.mass_coefficient(j);
+                }
+                batch.youngs_eff[l] = materials.pair(i, j).youngs_eff;
                 batch.len += keep as usize;
                 if batch.len == BATCH {
-                    self.flush(&mut batch, p, &mut out);
+                    self.flush(&mut batch, p, &mut out, materials);
                 }
             }
         }
-        self.flush(&mut batch, p, &mut out);
+        self.flush(&mut batch, p, &mut out, materials);
         (out.energy, out.blowup)
     }
 
@@ -198,19 +277,29 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         }
     }
 
-    /// Stages 2 and 3 on the gathered pairs; empties the batch.
+    /// Stages 2 and 3 on the gathered pairs, with the particles' `materials`; empties the
+    /// batch.
     #[inline(always)]
-    fn flush(
+    fn flush<const UNIFORM: bool>(
         &self,
         b: &mut Batch<N::Roots>,
         p: &ParticleView,
         sink: &mut SlabOutput<'_, LawHistory<T, R>>,
+        materials: &PairMaterials<'_, UNIFORM>,
     ) {
         let n = b.len;
         // all lanes, so that the loop has a fixed length and vectorises (lanes past `n` hold
         // stale but finite data, or zeros)
         for l in 0..BATCH {
-            let (ri, rj, sum_m) = (b.r_i[l], b.r_j[l], b.mass_sum[l]);
+            let (ri, rj) = (b.r_i[l], b.r_j[l]);
+            let (ci, cj) = if UNIFORM {
+                let c = materials.uniform_mass_coefficient;
+                (c, c)
+            } else {
+                (b.mass_coefficient_i[l], b.mass_coefficient_j[l])
+            };
+            let (mi, mj) = (ci * cube(ri), cj * cube(rj));
+            let sum_m = mi + mj;
             let sum_r = ri + rj;
             let dist = b.dist2[l].sqrt();
             // one division for 1/|d|, R* = r_i r_j/(r_i + r_j) and m* = m_i m_j/(m_i + m_j):
@@ -219,7 +308,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             b.overlap[l] = sum_r - dist;
             b.inverse_distance[l] = inv * (sum_r * sum_m);
             b.r_eff[l] = ri * rj * (inv * (dist * sum_m));
-            b.m_eff[l] = b.mass_product[l] * (inv * (dist * sum_r));
+            b.m_eff[l] = mi * mj * (inv * (dist * sum_r));
             b.roots[l] =
                 self.law
                     .normal
@@ -241,7 +330,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             let kin = Self::kinematics(b, p, l);
             let (ri, rj, overlap, normal) = (kin.r_i, p.radius[j], kin.overlap, kin.normal);
             let (li, lj) = lever_arms(ri, rj, overlap);
-            let c = self.pairs.get(p.material[i].0, p.material[j].0);
+            let c = materials.pair(i, j);
             let h = &mut sink.history[b.slot[l] as usize];
             let Some(out) = self.law.resolve_trial(
                 c,

@@ -38,7 +38,13 @@ pub struct Particles {
 /// coefficients c = (4/3)πρ [kg/m³] by material; the one expression for every particle mass.
 #[inline(always)]
 pub fn sphere_mass(mass_coefficient: &[f64], material: MaterialId, radius: f64) -> f64 {
-    mass_coefficient[material.0 as usize] * radius.powi(3)
+    mass_coefficient[material.0 as usize] * cube(radius)
+}
+
+/// x³, as (x x) x.
+#[inline(always)]
+pub fn cube(x: f64) -> f64 {
+    x * x * x
 }
 
 impl Particles {

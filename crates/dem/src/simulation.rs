@@ -277,6 +277,8 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     walls: WallSet,
     shapes: Vec<WallShape>,
     list: NeighborList<LawHistory<T, R>>,
+    /// The material of every particle, if they share one.
+    uniform_material: Option<u16>,
     wall_candidates: Vec<WallCandidates<LawHistory<T, R>>>,
     /// Smoothed time of each task of the two pair colours [s] (see [`map_balanced`]).
     colour_cost: [Vec<f64>; 2],
@@ -512,6 +514,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             materials,
             max_radius: r_max,
             wall_coeffs,
+            uniform_material: uniform_material(&particles),
             particles,
             walls,
             shapes,
@@ -768,6 +771,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         law: &'a ContactLaw<N, T, C, R>,
         pairs: &'a PairTable,
         list: &'a mut NeighborList<LawHistory<T, R>>,
+        uniform_material: Option<u16>,
         (dt, dt_history, reach): (f64, f64, f64),
     ) -> (
         PairContext<'a, N, T, C, R>,
@@ -795,6 +799,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             dt,
             dt_history,
             reach,
+            uniform_material,
         };
         (
             kernel,
@@ -814,12 +819,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             pairs,
             particles: p,
             list,
+            uniform_material,
             colour_cost,
             ledger_forces,
             ..
         } = self;
         let (kernel, slab, hist_slabs, reference_position) =
-            Self::pair_context(law, pairs, list, (dt, dt_history, reach));
+            Self::pair_context(law, pairs, list, *uniform_material, (dt, dt_history, reach));
         let ns = slab.len() - 1;
         let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
         cuts.push(slab[ns]);
@@ -869,6 +875,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             pairs,
             particles: p,
             list,
+            uniform_material,
             walls,
             wall_coeffs,
             wall_candidates,
@@ -877,7 +884,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             ..
         } = self;
         let (kernel, slab, hist_slabs, reference_position) =
-            Self::pair_context(law, pairs, list, (dt, dt_history, reach));
+            Self::pair_context(law, pairs, list, *uniform_material, (dt, dt_history, reach));
         let ns = slab.len() - 1;
         // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
         let mut cuts: Vec<usize> = vec![0];
@@ -1113,6 +1120,12 @@ fn split_candidates<'a, H>(
         }
     }
     per_range
+}
+
+/// The material of every particle of `p`, if they share one.
+fn uniform_material(p: &Particles) -> Option<u16> {
+    let first = p.material.first()?.0;
+    p.material.iter().all(|m| m.0 == first).then_some(first)
 }
 
 /// The contacts of the plane and cylinder walls with their `candidates` in one particle
@@ -1449,6 +1462,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             self.particles.force[k] = self.gravity * self.particles.mass(k);
         }
         if !templates.is_empty() {
+            self.uniform_material = uniform_material(&self.particles);
             self.critical_dt = self.critical_dt.min(
                 templates
                     .iter()
