@@ -197,8 +197,9 @@ impl<H: ContactHistory> NeighborList<H> {
     /// and the distance a contact can close within half a step, `reach` [m]. A pair of the
     /// rest was at least r_i + r_j + `near_skin` apart at the split and has closed by at most
     /// twice the displacement; once that could bring it within reach, the rows are split anew
-    /// from the `position`s and `radius`es [m] if the tiers would last
-    /// ([`NeighborList::tiers_last`]), else scanned whole.
+    /// from the `position`s and `radius`es [m] if the tiers would last (a reach below a
+    /// sixteenth of the near skin, so that at least seven steps pass before a pair of the rest
+    /// can come within reach), else scanned whole.
     pub fn update_near(
         &mut self,
         displacement: f64,
@@ -248,8 +249,8 @@ impl<H: ContactHistory> NeighborList<H> {
 
     /// Sorts the particles by cell, rebuilds the half list and the wall candidates, and
     /// carries every non-default history over to the new lists. The rows are split into near
-    /// tiers at once if they would last with this `reach` [m]
-    /// ([`NeighborList::tiers_last`]), else scanned whole. Returns the index after the sort of
+    /// tiers at once if they would last with this `reach` [m] (see
+    /// [`NeighborList::update_near`]), else scanned whole. Returns the index after the sort of
     /// every index before it (for other per-particle state to follow the particles).
     pub fn rebuild(
         &mut self,
