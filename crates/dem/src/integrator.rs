@@ -4,7 +4,7 @@
 //! data are still in cache.
 use crate::contact::{ContactEnergy, LedgerParts};
 use crate::materials::MaterialId;
-use crate::particles::{sphere_mass, Particles};
+use crate::particles::{particle_mass, Particles};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -48,7 +48,7 @@ impl<'a> ParticleView<'a> {
     /// Mass [kg] of particle `k` of the view.
     #[inline(always)]
     pub fn mass(&self, k: usize) -> f64 {
-        sphere_mass(self.mass_coefficient, self.material[k], self.radius[k])
+        particle_mass(self.mass_coefficient, self.material[k], self.radius[k])
     }
 
     /// The particles `range` of a view of all particles (offset 0).
@@ -324,7 +324,7 @@ impl<'a> ParticleRange<'a> {
         let larger = |a: f64, b: f64| if b > a { b } else { a };
         for k in 0..self.position.len() {
             let r = self.radius[k];
-            let mass = sphere_mass(self.mass_coefficient, self.material[k], r);
+            let mass = particle_mass(self.mass_coefficient, self.material[k], r);
             // one division gives 1/m and the angular factor 1/I = 2.5/(m r²) of a solid sphere
             let inv = 1.0 / (mass * r * r);
             let im = inv * r * r;

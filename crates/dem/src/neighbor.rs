@@ -40,6 +40,22 @@ fn row_tasks(rows: usize) -> Vec<std::ops::Range<usize>> {
         .collect()
 }
 
+/// Whether two spheres of radii `r_i`, `r_j` [m] at squared centre distance `d2` [m²] are
+/// closer than r_i + r_j + `margin` [m]; the one test of the list's cuts.
+#[inline]
+fn closer_than(d2: f64, r_i: f64, r_j: f64, margin: f64) -> bool {
+    let cut = r_i + r_j + margin;
+    d2 < cut * cut
+}
+
+/// The pair (i < j) after a rebuild's sort of the pair of particles `a`, `b` before it, from
+/// the index after the sort of every index before it.
+#[inline]
+fn sorted_pair(new_index: &[u32], a: usize, b: usize) -> (usize, usize) {
+    let (a, b) = (new_index[a], new_index[b]);
+    (a.min(b) as usize, a.max(b) as usize)
+}
+
 /// Half neighbour list in compressed rows, with one history slot per scanned pair.
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList<H> {
@@ -353,11 +369,10 @@ impl<H: ContactHistory> NeighborList<H> {
                 .into_par_iter()
                 .flat_map_iter(|rows| {
                     held(rows).filter_map(move |(old_i, h)| {
-                        let (a, b) = (new_index[old_i], new_index[old_partner[h] as usize]);
-                        let (i, j) = (a.min(b), a.max(b));
-                        let cut = rad[i as usize] + rad[j as usize] + near_skin;
-                        let d2 = (pos[i as usize] - pos[j as usize]).norm_squared();
-                        (d2 >= cut * cut).then_some((i, j))
+                        let (i, j) = sorted_pair(new_index, old_i, old_partner[h] as usize);
+                        let d2 = (pos[i] - pos[j]).norm_squared();
+                        (!closer_than(d2, rad[i], rad[j], near_skin))
+                            .then_some((i as u32, j as u32))
                     })
                 })
                 .collect()
@@ -367,9 +382,8 @@ impl<H: ContactHistory> NeighborList<H> {
         held_apart.sort_unstable();
         // whether pair (i, j) at squared distance `d2` belongs to the near tier
         let near = |i: usize, j: usize, d2: f64| {
-            let cut = rad[i] + rad[j] + near_skin;
             !split
-                || d2 < cut * cut
+                || closer_than(d2, rad[i], rad[j], near_skin)
                 || (!held_apart.is_empty()
                     && held_apart.binary_search(&(i as u32, j as u32)).is_ok())
         };
@@ -381,9 +395,8 @@ impl<H: ContactHistory> NeighborList<H> {
                     cell_start[cells.end] as usize,
                 );
                 for j in a.max(i + 1)..b {
-                    let reach = rad[i] + rad[j] + skin;
                     let d2 = (pos[i] - pos[j]).norm_squared();
-                    if d2 < reach * reach {
+                    if closer_than(d2, rad[i], rad[j], skin) {
                         visit(j, d2);
                     }
                 }
@@ -463,8 +476,8 @@ impl<H: ContactHistory> NeighborList<H> {
                     destination[ended - base..h - base].fill(NONE);
                     ended = h + 1;
                     let slot = &mut destination[h - base];
-                    let (a, b) = (new_index[old_i], new_index[*slot as usize]);
-                    let (i, j) = (a.min(b) as usize, a.max(b));
+                    let (i, j) = sorted_pair(&new_index, old_i, *slot as usize);
+                    let j = j as u32;
                     // a history lies in the near tier (the whole row, without a split)
                     let (first, h0) = (row_start[i] as usize, history_start[i]);
                     let tier = &partner[first..first + (history_start[i + 1] - h0) as usize];
@@ -511,13 +524,6 @@ impl<H: ContactHistory> NeighborList<H> {
         let near_skin = self.near_skin;
         let (row_start, history_start, history) =
             (&self.row_start, &self.history_start, &self.history);
-        // whether the pair with partner j in slot q of row i belongs to the near tier
-        let near = |i: usize, j: usize, q: usize| {
-            let cut = radius[i] + radius[j] + near_skin;
-            let h = history_start[i] as usize + q;
-            (position[i] - position[j]).norm_squared() < cut * cut
-                || (h < history_start[i + 1] as usize && !history[h].is_empty())
-        };
         let rows = row_tasks(n);
         let pair_cuts: Vec<usize> = rows
             .iter()
@@ -551,10 +557,12 @@ impl<H: ContactHistory> NeighborList<H> {
                     );
                     let (h0, h1) = (history_start[i] as usize, history_start[i + 1] as usize);
                     let row = &mut partner[a..b];
+                    // the near tier: the pairs within the near cut or holding a history
                     for (q, &j) in row.iter().enumerate() {
-                        if near(i, j as usize, q) {
-                            let h = h0 + q;
-                            let held = h < h1 && !history[h].is_empty();
+                        let h = h0 + q;
+                        let held = h < h1 && !history[h].is_empty();
+                        let d2 = (position[i] - position[j as usize]).norm_squared();
+                        if held || closer_than(d2, radius[i], radius[j as usize], near_skin) {
                             to_near.push((j, if held { h as u32 } else { NONE }));
                         } else {
                             rest.push(j);
@@ -657,6 +665,26 @@ mod tests {
         }
     }
 
+    /// Pushes a sphere at a uniformly random place in the cube [0, `side`]³ with a radius
+    /// uniform in [`r_min`, `r_min` + `r_span`) [m], drawing x, y, z and then the radius from
+    /// `uniform`.
+    fn push_random(
+        p: &mut Particles,
+        uniform: &mut dyn FnMut() -> f64,
+        side: f64,
+        (r_min, r_span): (f64, f64),
+        mat: &MaterialTable,
+    ) {
+        let x = Vector3::new(side * uniform(), side * uniform(), side * uniform());
+        p.push(
+            x,
+            Vector3::zeros(),
+            r_min + r_span * uniform(),
+            MaterialId(0),
+            mat,
+        );
+    }
+
     /// A pair's ids, smaller first.
     fn key(p: &Particles, i: usize, j: usize) -> (u32, u32) {
         let (a, b) = (p.id[i], p.id[j]);
@@ -697,14 +725,7 @@ mod tests {
         let mut p = Particles::default();
         let add = |p: &mut Particles, count: usize, uniform: &mut dyn FnMut() -> f64| {
             for _ in 0..count {
-                let x = Vector3::new(12.0 * uniform(), 12.0 * uniform(), 12.0 * uniform());
-                p.push(
-                    x,
-                    Vector3::zeros(),
-                    0.5 + 0.5 * uniform(),
-                    MaterialId(0),
-                    &mat,
-                );
+                push_random(p, uniform, 12.0, (0.5, 0.5), &mat);
             }
         };
         add(&mut p, 400, &mut uniform);
@@ -809,14 +830,7 @@ mod tests {
         let mut p = Particles::default();
         let mut velocity = Vec::new();
         for _ in 0..500 {
-            let x = Vector3::new(8.0 * uniform(), 8.0 * uniform(), 8.0 * uniform());
-            p.push(
-                x,
-                Vector3::zeros(),
-                0.4 + 0.2 * uniform(),
-                MaterialId(0),
-                &mat,
-            );
+            push_random(&mut p, &mut uniform, 8.0, (0.4, 0.2), &mat);
             let v = Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
             velocity.push(v / v.norm());
         }

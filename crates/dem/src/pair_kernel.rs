@@ -14,7 +14,7 @@ use crate::contact::{
 };
 use crate::integrator::{Accumulators, ParticleView};
 use crate::materials::MaterialId;
-use crate::particles::cube;
+use crate::particles::sphere_mass;
 use crate::simulation::{Blowup, OVERLAP_LIMIT};
 use nalgebra::Vector3;
 
@@ -298,7 +298,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             } else {
                 (b.mass_coefficient_i[l], b.mass_coefficient_j[l])
             };
-            let (mi, mj) = (ci * cube(ri), cj * cube(rj));
+            let (mi, mj) = (sphere_mass(ci, ri), sphere_mass(cj, rj));
             let sum_m = mi + mj;
             let sum_r = ri + rj;
             let dist = b.dist2[l].sqrt();

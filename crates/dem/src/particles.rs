@@ -30,21 +30,22 @@ pub struct Particles {
     /// Material of the particle.
     pub material: Vec<MaterialId>,
     /// Mass per cubed radius, (4/3)πρ, of each material of the table the particles were
-    /// pushed with [kg/m³]: the masses follow from the radii (see [`sphere_mass`]).
+    /// pushed with [kg/m³]: the masses follow from the radii (see [`particle_mass`]).
     pub mass_coefficient: Vec<f64>,
 }
 
-/// Mass m = c R³ [kg] of a sphere of `material` and radius `radius` R [m], from the mass
-/// coefficients c = (4/3)πρ [kg/m³] by material; the one expression for every particle mass.
+/// Mass m = c R³ [kg] of a sphere of radius `radius` R [m] and mass coefficient
+/// `coefficient` c = (4/3)πρ [kg/m³]; the one expression for every particle mass.
 #[inline(always)]
-pub fn sphere_mass(mass_coefficient: &[f64], material: MaterialId, radius: f64) -> f64 {
-    mass_coefficient[material.0 as usize] * cube(radius)
+pub fn sphere_mass(coefficient: f64, radius: f64) -> f64 {
+    coefficient * (radius * radius * radius)
 }
 
-/// x³, as (x x) x.
+/// Mass [kg] of a sphere of `material` and radius `radius` [m], from the mass coefficients
+/// (4/3)πρ by material [kg/m³].
 #[inline(always)]
-pub fn cube(x: f64) -> f64 {
-    x * x * x
+pub fn particle_mass(mass_coefficient: &[f64], material: MaterialId, radius: f64) -> f64 {
+    sphere_mass(mass_coefficient[material.0 as usize], radius)
 }
 
 impl Particles {
@@ -115,7 +116,7 @@ impl Particles {
     /// Mass m [kg] of particle `i`.
     #[inline]
     pub fn mass(&self, i: usize) -> f64 {
-        sphere_mass(&self.mass_coefficient, self.material[i], self.radius[i])
+        particle_mass(&self.mass_coefficient, self.material[i], self.radius[i])
     }
 
     /// Moment of inertia of a solid sphere, (2/5) m R² [kg m²], of particle `i`.

@@ -541,9 +541,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             critical_dt,
         };
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
+        // the rebuild splits the rows into near tiers if they would last at this reach
         engine.rebuild();
-        let (list, p) = (&mut engine.list, &engine.particles);
-        list.update_near(0.0, engine.reach, &p.position, &p.radius);
         engine.contacts(0.0, None)?;
         for k in 0..n {
             let weight = engine.gravity * engine.particles.mass(k);
