@@ -14,6 +14,7 @@
 use crate::error::DemError;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::TriangleMesh;
+use crate::particles::{self, mass_coefficient};
 use crate::walls::WallShape;
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -54,8 +55,12 @@ fn sphere_volume(radius: f64) -> f64 {
     4.0 / 3.0 * PI * radius.powi(3)
 }
 
+/// Mass [kg] of a sphere of radius `radius` [m] and `material`: the mass it has as a particle.
 fn sphere_mass(radius: f64, material: MaterialId, materials: &MaterialTable) -> f64 {
-    materials.material(material).density * sphere_volume(radius)
+    particles::sphere_mass(
+        mass_coefficient(materials.material(material).density),
+        radius,
+    )
 }
 
 /// A particle to be added: centre [m], velocity [m/s], radius [m] and material.

@@ -34,6 +34,12 @@ pub struct Particles {
     pub mass_coefficient: Vec<f64>,
 }
 
+/// Mass coefficient c = (4/3)πρ [kg/m³] of a material of density `density` ρ [kg/m³]: a sphere
+/// of radius R has the mass c R³ ([`sphere_mass`]).
+pub fn mass_coefficient(density: f64) -> f64 {
+    density * 4.0 / 3.0 * std::f64::consts::PI
+}
+
 /// Mass m = c R³ [kg] of a sphere of radius `radius` R [m] and mass coefficient
 /// `coefficient` c = (4/3)πρ [kg/m³]; the one expression for every particle mass.
 #[inline(always)]
@@ -107,9 +113,7 @@ impl Particles {
     /// Takes the mass coefficients (4/3)πρ from the densities of `materials`.
     pub fn set_mass_coefficients(&mut self, materials: &MaterialTable) {
         self.mass_coefficient = (0..materials.len())
-            .map(|m| {
-                materials.material(MaterialId(m as u16)).density * 4.0 / 3.0 * std::f64::consts::PI
-            })
+            .map(|m| mass_coefficient(materials.material(MaterialId(m as u16)).density))
             .collect();
     }
 
