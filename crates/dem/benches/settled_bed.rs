@@ -3,10 +3,14 @@
 //! history, five plane walls, Δt = 3.5e-5 s, skin 0.8 mm, 200 warm-up and 5000 timed steps, no
 //! output. Prints particle-steps per second and bytes per particle from peak RSS.
 //!
-//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps] [plane|mesh] [ledger]`
+//! `cargo bench -p tephra-dem --bench settled_bed -- [N10k|N50k] [threads] [steps] [options]`
 //!
-//! `mesh` replaces the floor plane by a triangle-mesh floor of 2 × 71² = 10 082 triangles
-//! covering the same square, to measure the cost of a mesh wall against a plane wall.
+//! Options, in any order: `mesh` replaces the floor plane by a triangle-mesh floor of
+//! 2 × 71² = 10 082 triangles covering the same square, to measure the cost of a mesh wall
+//! against a plane wall; `ledger` books the energy ledger; `two_materials` gives every other
+//! particle a second material of the same properties, so that the pair kernel looks up the
+//! pair table and the masses per pair (the path of every scene with several particle
+//! materials) on the same physics.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -72,8 +76,9 @@ fn main() {
     let tag = args.first().map_or("N10k", String::as_str).to_string();
     let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let steps: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5000);
-    let mesh_floor = args.get(3).is_some_and(|s| s == "mesh");
-    let ledger = args.get(4).is_some_and(|s| s == "ledger");
+    let option = |name: &str| args.iter().skip(3).any(|a| a == name);
+    let (mesh_floor, ledger, two_materials) =
+        (option("mesh"), option("ledger"), option("two_materials"));
     let l = match tag.as_str() {
         "N10k" => 0.1,
         "N50k" => 0.225,
@@ -84,12 +89,21 @@ fn main() {
     let file = dir.join(format!("bed_{tag}.csv.gz"));
     let rss_before = status_kib("VmHWM:");
     let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));
-    let mut mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
-    mat.set_pair(MaterialId(0), MaterialId(0), PairProperties::new(0.5, 0.5))
-        .unwrap();
+    let materials = 1 + two_materials as u16;
+    let mut mat = MaterialTable::new(vec![
+        Material::new(1e7, 0.3, 2500.0).unwrap();
+        materials as usize
+    ]);
+    for a in 0..materials {
+        for b in a..materials {
+            mat.set_pair(MaterialId(a), MaterialId(b), PairProperties::new(0.5, 0.5))
+                .unwrap();
+        }
+    }
     let mut particles = Particles::with_capacity(table.radius.len());
-    for (x, &r) in table.position.iter().zip(&table.radius) {
-        particles.push(Vector3::from(*x), Vector3::zeros(), r, MaterialId(0), &mat);
+    for (k, (x, &r)) in table.position.iter().zip(&table.radius).enumerate() {
+        let material = MaterialId(k as u16 % materials);
+        particles.push(Vector3::from(*x), Vector3::zeros(), r, material, &mat);
     }
     drop(table);
     let mut walls = WallSet::default();
@@ -169,7 +183,7 @@ fn main() {
         let heap_peak = HEAP_PEAK.load(Ordering::Relaxed) as f64 / n as f64;
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
         println!(
-            "bed {tag} floor {} ledger {ledger} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
+            "bed {tag} floor {} ledger {ledger} materials {materials} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
              pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_KiB {peak} (before load {rss_before}; at the end anonymous {} file {}) bytes/particle (peak - before load) {:.0} (peak/N) {:.0} heap bytes/particle: live {heap_live:.0}, peak over the timed steps {heap_peak:.0}",
             if mesh_floor { "mesh" } else { "plane" },
             n as f64 * steps as f64 / secs,
