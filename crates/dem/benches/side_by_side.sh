@@ -11,8 +11,9 @@
 # the pair's sum does not depend on it.
 #
 # usage (from the repository root): crates/dem/benches/side_by_side.sh
-#   environment: BEDS (default "N10k N50k"), R (default 3); needs `liggghts` (apt-get install
-#   liggghts) and builds the bench binary first.
+#   environment: BEDS (default "N10k N50k"), R (default 3), STEPS (timed steps, default 5000,
+#   the benchmark's); needs `liggghts` (apt-get install liggghts) and builds the bench binary
+#   first. Ends with a summary table.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
 # the bench executable as cargo reports it (an integration test of the same name also builds
@@ -22,6 +23,8 @@ bin=$(cargo bench --manifest-path "$root/Cargo.toml" -p tephra-dem --bench settl
   sed 's/.*"executable":"\([^"]*\)".*/\1/' | tail -1)
 echo "bench binary: $bin"
 liggghts=$root/../shared/bench/liggghts/bed/run_liggghts.sh
+steps=${STEPS:-5000}
+export NTIME=$steps
 
 # the outputs of two runs of the command at once, pinned to cores 0 and 1, on one line
 pair() {
@@ -34,17 +37,63 @@ pair() {
   rm -f "$a"
 }
 
+# every rate as "code bed kind repeat rate" (kind: 1, 2 or pair), for the summary
+rates=$(mktemp)
+trap 'rm -f "$rates"' EXIT
+record() { echo "$1 $2 $3 $4 $5" >> "$rates"; }
+# the particle-steps per second in a run's output (tephra's line, LIGGGHTS' table row)
+tephra_rate() { grep -o 'particle_steps_per_s [0-9.e+]*' | cut -d' ' -f2; }
+liggghts_rate() { tail -1 | awk '{print $6}'; }
+
 for bed in ${BEDS:-N10k N50k}; do
   for r in $(seq "${R:-3}"); do
     echo "== $bed rep $r load $(cut -d' ' -f1-3 /proc/loadavg)"
-    "$bin" "$bed" 1 5000
-    "$liggghts" "$bed" 1 | tail -1
-    # the particle-steps per second of each run (tephra's line, LIGGGHTS' table row)
-    t=$(pair sh -c "\"$bin\" $bed 1 5000 | grep -o 'particle_steps_per_s [0-9.e+]*' | cut -d' ' -f2")
-    echo "tephra pair $bed: $t sum $(echo "$t" | awk '{printf "%.3e", $1 + $2}')"
-    l=$(pair sh -c "\"$liggghts\" $bed 1 | tail -1 | awk '{print \$6}'")
-    echo "LIGGGHTS pair $bed: $l sum $(echo "$l" | awk '{printf "%.3e", $1 + $2}')"
-    "$bin" "$bed" 2 5000
-    "$liggghts" "$bed" 2 | tail -1
+    for np in 1 pair 2; do
+      if [ "$np" = pair ]; then
+        t=$(pair sh -c "\"$bin\" $bed 1 $steps | grep -o 'particle_steps_per_s [0-9.e+]*' | cut -d' ' -f2")
+        l=$(pair sh -c "\"$liggghts\" $bed 1 | tail -1 | awk '{print \$6}'")
+        t=$(echo "$t" | awk '{printf "%.4e", $1 + $2}')
+        l=$(echo "$l" | awk '{printf "%.4e", $1 + $2}')
+        echo "pair sums $bed: tephra $t LIGGGHTS $l"
+      else
+        out=$("$bin" "$bed" "$np" "$steps")
+        echo "$out"
+        t=$(echo "$out" | tephra_rate)
+        out=$("$liggghts" "$bed" "$np" | tail -1)
+        echo "$out"
+        l=$(echo "$out" | liggghts_rate)
+      fi
+      record tephra "$bed" "$np" "$r" "$t"
+      record LIGGGHTS "$bed" "$np" "$r" "$l"
+    done
   done
 done
+
+# best of the repeats, the ratio tephra / LIGGGHTS, the self-scaling (best over best) and, per
+# repeat, the two-thread rate over the pair's sum
+echo
+echo "bed   threads  tephra      LIGGGHTS    ratio  self-scaling tephra / LIGGGHTS  2 threads / pair per repeat (tephra; LIGGGHTS)"
+awk '
+  { rate[$1, $2, $3, $4] = $5; if ($5 > best[$1, $2, $3]) best[$1, $2, $3] = $5
+    beds[$2] = 1; if ($4 > reps) reps = $4 }
+  END {
+    for (bed in beds) {
+      for (np = 1; np <= 2; np++) {
+        line = sprintf("%-5s %7d  %.3e  %.3e  %5.2f", bed, np, best["tephra", bed, np],
+                       best["LIGGGHTS", bed, np], best["tephra", bed, np] / best["LIGGGHTS", bed, np])
+        if (np == 2) {
+          line = line sprintf("  %5.2f / %5.2f", best["tephra", bed, 2] / best["tephra", bed, 1],
+                              best["LIGGGHTS", bed, 2] / best["LIGGGHTS", bed, 1])
+          eff = " "
+          for (code = 0; code < 2; code++) {
+            c = code ? "LIGGGHTS" : "tephra"
+            for (r = 1; r <= reps; r++)
+              eff = eff sprintf(" %.2f", rate[c, bed, 2, r] / rate[c, bed, "pair", r])
+            if (!code) eff = eff ";"
+          }
+          line = line "                   " eff
+        }
+        print line
+      }
+    }
+  }' "$rates"
