@@ -89,20 +89,20 @@ fn main() {
     let file = dir.join(format!("bed_{tag}.csv.gz"));
     let rss_before = status_kib("VmHWM:");
     let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));
-    let materials = 1 + two_materials as u16;
+    let material_count = 1 + two_materials as u16;
     let mut mat = MaterialTable::new(vec![
         Material::new(1e7, 0.3, 2500.0).unwrap();
-        materials as usize
+        material_count as usize
     ]);
-    for a in 0..materials {
-        for b in a..materials {
+    for a in 0..material_count {
+        for b in a..material_count {
             mat.set_pair(MaterialId(a), MaterialId(b), PairProperties::new(0.5, 0.5))
                 .unwrap();
         }
     }
     let mut particles = Particles::with_capacity(table.radius.len());
     for (k, (x, &r)) in table.position.iter().zip(&table.radius).enumerate() {
-        let material = MaterialId(k as u16 % materials);
+        let material = MaterialId(k as u16 % material_count);
         particles.push(Vector3::from(*x), Vector3::zeros(), r, material, &mat);
     }
     drop(table);
@@ -183,7 +183,7 @@ fn main() {
         let heap_peak = HEAP_PEAK.load(Ordering::Relaxed) as f64 / n as f64;
         let zmax = sim.particles().position.iter().map(|x| x.z).fold(f64::MIN, f64::max);
         println!(
-            "bed {tag} floor {} ledger {ledger} materials {materials} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
+            "bed {tag} floor {} ledger {ledger} materials {material_count} threads {threads} particles {n} steps {steps} loop_s {secs:.3} particle_steps_per_s {:.3e} \
              pairs/particle {:.2} rebuilds {} KE {:.3e} -> {:.3e} J zmax {zmax:.7} peak_rss_KiB {peak} (before load {rss_before}; at the end anonymous {} file {}) bytes/particle (peak - before load) {:.0} (peak/N) {:.0} heap bytes/particle: live {heap_live:.0}, peak over the timed steps {heap_peak:.0}",
             if mesh_floor { "mesh" } else { "plane" },
             n as f64 * steps as f64 / secs,

@@ -41,19 +41,22 @@ pair() {
 rates=$(mktemp)
 trap 'rm -f "$rates"' EXIT
 record() { echo "$1 $2 $3 $4 $5" >> "$rates"; }
-# the particle-steps per second in a run's output (tephra's line, LIGGGHTS' table row)
+# the particle-steps per second in a run's output (tephra's line, LIGGGHTS' table row), and
+# the sum of the two rates of a pair
 tephra_rate() { grep -o 'particle_steps_per_s [0-9.e+]*' | cut -d' ' -f2; }
 liggghts_rate() { tail -1 | awk '{print $6}'; }
+sum_of_two() { awk '{printf "%.4e", $1 + $2}'; }
+# the pair's commands run in their own shells
+export -f tephra_rate liggghts_rate
 
-for bed in ${BEDS:-N10k N50k}; do
+beds=${BEDS:-N10k N50k}
+for bed in $beds; do
   for r in $(seq "${R:-3}"); do
     echo "== $bed rep $r load $(cut -d' ' -f1-3 /proc/loadavg)"
     for np in 1 pair 2; do
       if [ "$np" = pair ]; then
-        t=$(pair sh -c "\"$bin\" $bed 1 $steps | grep -o 'particle_steps_per_s [0-9.e+]*' | cut -d' ' -f2")
-        l=$(pair sh -c "\"$liggghts\" $bed 1 | tail -1 | awk '{print \$6}'")
-        t=$(echo "$t" | awk '{printf "%.4e", $1 + $2}')
-        l=$(echo "$l" | awk '{printf "%.4e", $1 + $2}')
+        t=$(pair bash -c '"$0" "$1" 1 "$2" | tephra_rate' "$bin" "$bed" "$steps" | sum_of_two)
+        l=$(pair bash -c '"$0" "$1" 1 | liggghts_rate' "$liggghts" "$bed" | sum_of_two)
         echo "pair sums $bed: tephra $t LIGGGHTS $l"
       else
         out=$("$bin" "$bed" "$np" "$steps")
@@ -73,11 +76,14 @@ done
 # repeat, the two-thread rate over the pair's sum
 echo
 echo "bed   threads  tephra      LIGGGHTS    ratio  self-scaling tephra / LIGGGHTS  2 threads / pair per repeat (tephra; LIGGGHTS)"
-awk '
+awk -v beds="$beds" '
   { rate[$1, $2, $3, $4] = $5; if ($5 > best[$1, $2, $3]) best[$1, $2, $3] = $5
-    beds[$2] = 1; if ($4 > reps) reps = $4 }
+    if ($4 > reps) reps = $4 }
   END {
-    for (bed in beds) {
+    # in the order the beds ran
+    nb = split(beds, bed_list, " ")
+    for (b = 1; b <= nb; b++) {
+      bed = bed_list[b]
       for (np = 1; np <= 2; np++) {
         line = sprintf("%-5s %7d  %.3e  %.3e  %5.2f", bed, np, best["tephra", bed, np],
                        best["LIGGGHTS", bed, np], best["tephra", bed, np] / best["LIGGGHTS", bed, np])
