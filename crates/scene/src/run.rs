@@ -5,6 +5,7 @@ use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 use tephra_dem::insertion::{Boundaries, Stream};
+use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
 use tephra_dem::walls::WallShape;
 use tephra_io::prelude::*;
@@ -480,9 +481,9 @@ fn run_in_pool<F: FnMut(Progress)>(
                 inserted_energy += kept
                     .iter()
                     .map(|t| {
-                        let m = scene.materials.material(t.material).density * 4.0 / 3.0
-                            * std::f64::consts::PI
-                            * t.radius.powi(3);
+                        let density = scene.materials.material(t.material).density;
+                        // the particle's own mass, as the simulation forms it
+                        let m = sphere_mass(mass_coefficient(density), t.radius);
                         0.5 * m * t.velocity.norm_squared() - m * g.dot(&t.position)
                     })
                     .sum::<f64>();

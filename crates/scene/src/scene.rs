@@ -12,6 +12,7 @@ use tephra_dem::insertion::{
     Boundaries, FractionBasis, InsertionFace, InsertionRegion, Pack, PackTarget, SizeClass,
     SizeDistribution, StreamRate, StreamSpec,
 };
+use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
 use tephra_dem::walls::{Wall, WallShape};
 
@@ -1252,7 +1253,10 @@ fn bounds(scene: &Scene) -> TimeStep {
         .fold(0.0, f64::max);
     let max_speed = 2.0 * v0 + (2.0 * g.norm() * height).sqrt();
     let mass = |r: f64, m: usize| {
-        table.material(MaterialId(m as u16)).density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+        sphere_mass(
+            mass_coefficient(table.material(MaterialId(m as u16)).density),
+            r,
+        )
     };
     let hertz_time = (max_speed > 0.0).then(|| {
         let mut t = f64::INFINITY;
