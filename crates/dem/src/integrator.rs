@@ -7,6 +7,9 @@ use crate::materials::MaterialId;
 use crate::particles::{particle_mass, Particles};
 use nalgebra::Vector3;
 
+mod lease;
+pub(crate) use lease::SlabLeases;
+
 type V3 = Vector3<f64>;
 
 /// Read access to the particles `offset..offset + len` (indexed by `index − offset`).
@@ -49,20 +52,6 @@ impl<'a> ParticleView<'a> {
     #[inline(always)]
     pub fn mass(&self, k: usize) -> f64 {
         particle_mass(self.mass_coefficient, self.material[k], self.radius[k])
-    }
-
-    /// The particles `range` of a view of all particles (offset 0).
-    pub fn range(&self, range: std::ops::Range<usize>) -> Self {
-        debug_assert_eq!(self.offset, 0);
-        ParticleView {
-            offset: range.start,
-            position: &self.position[range.clone()],
-            velocity: &self.velocity[range.clone()],
-            angular_velocity: &self.angular_velocity[range.clone()],
-            radius: &self.radius[range.clone()],
-            material: &self.material[range],
-            mass_coefficient: self.mass_coefficient,
-        }
     }
 }
 
@@ -129,25 +118,6 @@ pub(crate) struct Accumulators<'a> {
     pub torque: &'a mut [V3],
     /// Ledger forces of each particle (empty without the ledger).
     pub ledger: &'a mut [LedgerForces],
-}
-
-impl<'a> Accumulators<'a> {
-    /// Splits at the interior `cuts` (the accumulators cover `cuts[0]..cuts[last]`).
-    pub fn split(self, cuts: &[usize]) -> Vec<Accumulators<'a>> {
-        let force = split_mut(self.force, cuts);
-        let torque = split_mut(self.torque, cuts);
-        let ledger = split_optional(self.ledger, cuts);
-        force
-            .into_iter()
-            .zip(torque)
-            .zip(ledger)
-            .map(|((force, torque), ledger)| Accumulators {
-                force,
-                torque,
-                ledger,
-            })
-            .collect()
-    }
 }
 
 /// What [`ParticleRange::integrate`] found on a range.

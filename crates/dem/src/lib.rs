@@ -18,7 +18,7 @@
 //! let mut sim = Simulation::build(config, ContactChoice::default(), materials, particles, WallSet::default()).unwrap();
 //! sim.run_steps(100).unwrap();
 //! ```
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 
 pub mod contact;
 pub mod diagnostics;

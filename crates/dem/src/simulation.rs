@@ -10,11 +10,13 @@
 //! torque arrays be the accumulators of the evaluation: 24 bytes per particle less than a
 //! double-precision copy of both beside two accumulators.
 //!
-//! Scheduling: the even slabs' pairs run in parallel; mesh contacts follow; then each odd
-//! slab's task computes its pairs, the plane and cylinder wall contacts of the particles it
-//! completed, and integrates them (`integrator.rs`), the correction of this step fused with
-//! the drift of the next. Each colour runs as one contiguous run of slabs per thread, the
-//! runs of about equal work, so that a step has two fork–joins and little idle time.
+//! Scheduling: each even slab's task computes its pairs; each odd slab's task computes its
+//! pairs, the plane and cylinder wall contacts of the particles it completed, and integrates
+//! them (`integrator.rs`), the correction of this step fused with the drift of the next. Each
+//! colour runs as one contiguous run of slabs per thread, the runs of about equal work. An odd
+//! slab's task starts as soon as the two even slabs' tasks beside it are done, so that a step
+//! has one fork–join and a thread that has finished its even slabs goes on without waiting
+//! for the others; with mesh walls, whose contacts run between the colours, a step has two.
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactForce, ContactHistory,
     ContactLaw, Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger, MindlinHistory,
@@ -24,7 +26,7 @@ use crate::contact::{
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
 use crate::insertion::Template;
-use crate::integrator::{split_mut, LedgerForces, ParticleRange, RangeOutcome, Update};
+use crate::integrator::{split_mut, LedgerForces, ParticleRange, RangeOutcome, SlabLeases, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
 use crate::neighbor::{NeighborList, WallCandidates};
@@ -33,7 +35,7 @@ use crate::particles::Particles;
 use crate::walls::{Wall, WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 type V3 = Vector3<f64>;
@@ -280,7 +282,8 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     /// The material of every particle, if they share one.
     uniform_material: Option<u16>,
     wall_candidates: Vec<WallCandidates<LawHistory<T, R>>>,
-    /// Smoothed time of each task of the two pair colours [s] (see [`map_balanced`]).
+    /// Smoothed time of each task [s] (see [`map_balanced`]): of both pair colours in one
+    /// region, or with mesh walls of the first and of the second colour.
     colour_cost: [Vec<f64>; 2],
     /// Per particle, with the energy ledger: the non-conservative contact forces of the
     /// evaluation (empty without the ledger).
@@ -320,6 +323,38 @@ struct WallPartial {
     energy: ContactEnergy,
     work: f64,
     blowup: Option<Blowup>,
+}
+
+/// Which pair colours a region of [`EngineImpl::pair_colours`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Colours {
+    First,
+    Second,
+    Both,
+}
+
+/// A pair task: its index in its colour and the histories of its slab, and for the second
+/// colour the wall candidates of its particles.
+enum PairTask<'a, H> {
+    First(usize, &'a mut [H]),
+    Second(usize, &'a mut [H], Vec<RangeCandidates<'a, H>>),
+}
+
+/// What a pair task gave: its pairs' energies [J] and first blow-up, and for the second
+/// colour its wall contacts and the outcome of its update.
+enum TaskOutput {
+    First((ContactEnergy, Option<Blowup>)),
+    Second((ContactEnergy, Option<Blowup>), WallPartial, RangeOutcome),
+}
+
+/// What the pair colours of an evaluation gave: the energies [J] and first blow-up of each
+/// colour, the wall contacts of every second-colour task and the outcome of their update.
+#[derive(Default)]
+struct ColourResults {
+    first: (ContactEnergy, Option<Blowup>),
+    second: (ContactEnergy, Option<Blowup>),
+    walls: Vec<WallPartial>,
+    outcome: RangeOutcome,
 }
 
 /// Most contacts one particle can have with one mesh in a step (a sphere in a corner of three
@@ -692,17 +727,25 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         dt_history: f64,
         update: Option<Update>,
     ) -> Result<(f64, f64), DemError> {
-        let (energy, blowup) = self.first_colour(dt_history);
-        let (mesh_energy, mesh_blowup) = self.mesh_forces(dt_history);
-        if let Some(b) = blowup.or(mesh_blowup) {
-            return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
-        }
-        let (second, second_blowup, walls, outcome) = self.second_colour(dt_history, update);
-        let (wall_energy, wall_blowup) = self.commit_walls(&walls, dt_history);
-        let second_blowup = second_blowup.or(wall_blowup);
+        // mesh contacts run between the colours; without meshes the colours share a region
+        let (pairs, (mesh_energy, _)) = if self.walls.meshes.is_empty() {
+            let pairs = self.pair_colours(dt_history, update, Colours::Both);
+            (pairs, Default::default())
+        } else {
+            let first = self.pair_colours(dt_history, None, Colours::First).first;
+            let mesh = self.mesh_forces(dt_history);
+            if let Some(b) = first.1.or(mesh.1) {
+                return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
+            }
+            let second = self.pair_colours(dt_history, update, Colours::Second);
+            (ColourResults { first, ..second }, mesh)
+        };
+        let (wall_energy, wall_blowup) = self.commit_walls(&pairs.walls, dt_history);
+        let blowup = pairs.first.1.or(pairs.second.1).or(wall_blowup);
+        let outcome = pairs.outcome;
         let energy = {
-            let mut e = energy;
-            e += second;
+            let mut e = pairs.first.0;
+            e += pairs.second.0;
             e += mesh_energy;
             e += wall_energy;
             e += outcome.work;
@@ -712,7 +755,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         self.dissipated_damping += energy.damping;
         self.dissipated_friction += energy.friction;
         self.cohesion_potential += energy.cohesion;
-        if let Some(b) = second_blowup {
+        if let Some(b) = blowup {
             return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
         }
         if let Some(i) = outcome.unstable {
@@ -808,65 +851,18 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         )
     }
 
-    /// The pairs of the even slabs into the accumulators (slab k writes particles of slabs
-    /// k and k + 1).
-    fn first_colour(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
-        let dt = self.dt;
-        let reach = self.reach;
-        let EngineImpl {
-            law,
-            pairs,
-            particles: p,
-            list,
-            uniform_material,
-            colour_cost,
-            ledger_forces,
-            ..
-        } = self;
-        let (kernel, slab, hist_slabs, reference_position) =
-            Self::pair_context(law, pairs, list, *uniform_material, (dt, dt_history, reach));
-        let ns = slab.len() - 1;
-        let mut cuts: Vec<usize> = (0..ns).step_by(2).map(|k| slab[k]).collect();
-        cuts.push(slab[ns]);
-        let mut whole = ParticleRange::all(p, reference_position, ledger_forces);
-        let (all, acc) = whole.view_and_accumulators();
-        let tasks: Vec<_> = hist_slabs
-            .into_iter()
-            .step_by(2)
-            .zip(acc.split(&cuts))
-            .zip(cuts.windows(2))
-            .enumerate()
-            .collect();
-        // first estimate of the work: the slab's listed pairs
-        let estimate = |m: usize| kernel.pairs_of(slab[2 * m]..slab[2 * m + 1]) as f64;
-        let results = map_balanced(
-            tasks,
-            &mut colour_cost[0],
-            estimate,
-            |(m, ((hist, acc), w))| {
-                let k = 2 * m;
-                let view = all.range(w[0]..w[1]);
-                kernel.slab(&view, slab[k]..slab[k + 1], hist, acc)
-            },
-        );
-        sum_results(&results)
-    }
-
-    /// The pairs of the odd slabs, each slab task then evaluating the plane and cylinder
-    /// wall contacts of the particles whose pair forces it completed (odd slab k finishes
-    /// slabs k and k + 1; slab 0 has its own task) and, with an `update`, integrating them.
-    /// Returns energies, the first blow-up, the wall partials of every task and the outcome
-    /// of the update.
-    fn second_colour(
+    /// The pair tasks of the `colours` of this evaluation. A first-colour task (even slab k)
+    /// writes the particles of slabs k and k + 1. A second-colour task (odd slab k; slab 0
+    /// has a task without pairs) writes slabs k and k + 1, then evaluates the plane and
+    /// cylinder wall contacts of the particles whose pair forces it completed and, with an
+    /// `update`, integrates them. With both colours in one region, a second-colour task starts
+    /// as soon as the two first-colour tasks that share its slabs are done.
+    fn pair_colours(
         &mut self,
         dt_history: f64,
         update: Option<Update>,
-    ) -> (
-        ContactEnergy,
-        Option<Blowup>,
-        Vec<WallPartial>,
-        RangeOutcome,
-    ) {
+        colours: Colours,
+    ) -> ColourResults {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
@@ -885,61 +881,116 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let (kernel, slab, hist_slabs, reference_position) =
             Self::pair_context(law, pairs, list, *uniform_material, (dt, dt_history, reach));
         let ns = slab.len() - 1;
-        // task 0: slab 0 (no pairs of its own here); task m ≥ 1: odd slab 2m − 1
-        let mut cuts: Vec<usize> = vec![0];
-        cuts.extend((1..ns).step_by(2).map(|k| slab[k]));
-        cuts.push(slab[ns]);
-        let rows_of = |m: usize| {
-            if m == 0 {
-                0..0
-            } else {
-                slab[2 * m - 1]..slab[2 * m]
-            }
+        let first_slabs = |a: usize| 2 * a..(2 * a + 2).min(ns);
+        let second_slabs = |m: usize| match m {
+            0 => 0..1,
+            _ => 2 * m - 1..(2 * m + 1).min(ns),
         };
+        let second_rows = |m: usize| match m {
+            0 => 0..0,
+            _ => slab[2 * m - 1]..slab[2 * m],
+        };
+        let (n_first, n_second) = (ns.div_ceil(2), 1 + ns / 2);
+        let cuts: Vec<usize> = (0..n_second)
+            .map(|m| slab[second_slabs(m).start])
+            .chain([slab[ns]])
+            .collect();
         let wall_ranges = split_candidates(wall_candidates, &cuts);
-        // first estimate of the work: listed pairs, particles and wall candidates (each about
-        // one pair's cost)
+        // first estimate of the work: listed pairs, and for the second colour particles and
+        // wall candidates (each about one pair's cost)
         let candidates: Vec<usize> = wall_ranges
             .iter()
             .map(|w| w.iter().map(|c| c.0.len()).sum())
             .collect();
-        let estimate = |m: usize| {
-            (kernel.pairs_of(rows_of(m)) + (cuts[m + 1] - cuts[m]) + candidates[m]) as f64
-        };
-        let ranges = ParticleRange::split(p, reference_position, ledger_forces, &cuts);
-        let mut hists: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
-        hists.extend(hist_slabs.into_iter().skip(1).step_by(2));
-        let tasks: Vec<_> = ranges
+        let first_estimate = |a: usize| kernel.pairs_of(slab[2 * a]..slab[2 * a + 1]);
+        let second_estimate =
+            |m: usize| kernel.pairs_of(second_rows(m)) + (cuts[m + 1] - cuts[m]) + candidates[m];
+        // the slabs' histories alternate between the colours, slab 0 the first colour's
+        let mut first_tasks = Vec::with_capacity(n_first);
+        let mut second_hist: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
+        for (k, hist) in hist_slabs.into_iter().enumerate() {
+            if k % 2 == 0 {
+                first_tasks.push(PairTask::First(k / 2, hist));
+            } else {
+                second_hist.push(hist);
+            }
+        }
+        let mut second_tasks: Vec<_> = second_hist
             .into_iter()
-            .zip(hists)
             .zip(wall_ranges)
             .enumerate()
+            .map(|(m, (hist, candidates))| PairTask::Second(m, hist, candidates))
             .collect();
+        // index of the first second-colour task among the tasks
+        let (tasks, colour_len, cost, second_from) = match colours {
+            Colours::First => (first_tasks, vec![n_first], &mut colour_cost[0], usize::MAX),
+            Colours::Second => (second_tasks, vec![n_second], &mut colour_cost[1], 0),
+            Colours::Both => {
+                first_tasks.append(&mut second_tasks);
+                let len = vec![n_first, n_second];
+                (first_tasks, len, &mut colour_cost[0], n_first)
+            }
+        };
+        let estimate = |k: usize| match k.checked_sub(second_from) {
+            Some(m) => second_estimate(m) as f64,
+            None => first_estimate(k) as f64,
+        };
+        // second-colour task m completes slabs 2m − 1 and 2m: it waits for first-colour
+        // tasks m − 1 and m
+        let waits_for = |k: usize| match k.checked_sub(second_from) {
+            Some(m) if colours == Colours::Both => m.max(1) - 1..(m + 1).min(n_first),
+            _ => 0..0,
+        };
+        let leases = SlabLeases::new(
+            ParticleRange::all(p, reference_position, ledger_forces),
+            &slab,
+        );
         let walls = &walls.walls;
         let wall_coeffs = &wall_coeffs[..];
         let params = (dt, dt_history, reach);
         let results = map_balanced(
             tasks,
-            &mut colour_cost[1],
+            &colour_len,
+            waits_for,
+            cost,
             estimate,
-            |(m, ((mut range, hist), candidates))| {
-                let (view, acc) = range.view_and_accumulators();
-                let (energy, blowup) = kernel.slab(&view, rows_of(m), hist, acc);
-                let walls = wall_range(law, walls, wall_coeffs, candidates, &mut range, params);
-                let outcome = match &update {
-                    Some(u) => range.integrate(u),
-                    None => RangeOutcome::default(),
-                };
-                ((energy, blowup), walls, outcome)
+            |task| match task {
+                PairTask::First(a, hist) => {
+                    let mut lease = leases.lease(first_slabs(a));
+                    let mut range = lease.range();
+                    let (view, acc) = range.view_and_accumulators();
+                    let rows = slab[2 * a]..slab[2 * a + 1];
+                    TaskOutput::First(kernel.slab(&view, rows, hist, acc))
+                }
+                PairTask::Second(m, hist, candidates) => {
+                    let mut lease = leases.lease(second_slabs(m));
+                    let mut range = lease.range();
+                    let (view, acc) = range.view_and_accumulators();
+                    let pairs = kernel.slab(&view, second_rows(m), hist, acc);
+                    let walls = wall_range(law, walls, wall_coeffs, candidates, &mut range, params);
+                    let outcome = match &update {
+                        Some(u) => range.integrate(u),
+                        None => RangeOutcome::default(),
+                    };
+                    TaskOutput::Second(pairs, walls, outcome)
+                }
             },
         );
-        let (energy, blowup) = sum_results(&results.iter().map(|r| r.0).collect::<Vec<_>>());
-        let outcome = results
-            .iter()
-            .map(|r| r.2)
-            .fold(RangeOutcome::default(), RangeOutcome::merge);
-        let walls = results.into_iter().map(|r| r.1).collect();
-        (energy, blowup, walls, outcome)
+        let mut out = ColourResults::default();
+        let (mut first, mut second) = (Vec::new(), Vec::new());
+        for r in results {
+            match r {
+                TaskOutput::First(pairs) => first.push(pairs),
+                TaskOutput::Second(pairs, walls, outcome) => {
+                    second.push(pairs);
+                    out.walls.push(walls);
+                    out.outcome = out.outcome.merge(outcome);
+                }
+            }
+        }
+        out.first = sum_results(&first);
+        out.second = sum_results(&second);
+        out
     }
 
     /// Books the wall forces of this evaluation, summed over the ranges in order, into the
@@ -1203,53 +1254,52 @@ const SERIAL_BELOW: f64 = 50e-6;
 /// others of a region before it yields its core.
 const SPIN_LIMIT: u32 = 100_000;
 
-/// Claims one unclaimed item of a run, whose range `[front, back)` is packed in `run` as
-/// `front << 32 | back`: from the front for the run's own thread, from the back for a thread
-/// that has finished its own run. `None`: nothing left.
-fn claim(run: &AtomicU64, from_front: bool) -> Option<usize> {
-    let mut packed = run.load(Ordering::Acquire);
-    loop {
-        let (front, back) = (packed >> 32, packed & 0xffff_ffff);
-        if front >= back {
-            return None;
-        }
-        let (next, item) = if from_front {
-            (((front + 1) << 32) | back, front)
+/// One thread's contiguous run of the items of one colour; the thread takes them from its end
+/// (the back if `backward`), others from the far end.
+struct Run {
+    items: std::ops::Range<usize>,
+    backward: bool,
+}
+
+impl Run {
+    /// The run's `j`-th item from its owner's end (`far`: from the far end).
+    fn item(&self, j: usize, far: bool) -> usize {
+        if self.backward != far {
+            self.items.end - 1 - j
         } else {
-            ((front << 32) | (back - 1), back - 1)
-        };
-        match run.compare_exchange_weak(packed, next, Ordering::AcqRel, Ordering::Acquire) {
-            Ok(_) => return Some(item as usize),
-            Err(now) => packed = now,
+            self.items.start + j
         }
     }
 }
 
-/// Items of a run not yet claimed.
-fn unclaimed(run: &AtomicU64) -> u64 {
-    let packed = run.load(Ordering::Acquire);
-    (packed & 0xffff_ffff).saturating_sub(packed >> 32)
-}
-
-/// Maps `f` over `items` on the thread pool and returns the results in item order. Each
-/// thread starts on a contiguous run of the items, cut at equal shares of `cost`, the smoothed
-/// measured time of each item in earlier calls [s] (reset to `estimate` when the item count
-/// changes); a thread that has finished its run takes items from the back of the run with the
-/// most left, so that a mispredicted run costs at most about one item of idling. Runs of
-/// measured work, rather than one stolen task per item, keep the threads from idling at the
-/// join and from falling asleep before the next region: slabs are few and their costs differ.
-/// Which thread runs an item never changes a result.
+/// Maps `f` over `items` on the thread pool and returns the results in item order.
+///
+/// The items come in colours of `colour_len` items each, in order; item k may start only
+/// once the items `waits_for(k)` of earlier colours are done (the items of a colour must not
+/// wait for each other). Each thread starts on a contiguous run of every colour, cut at equal
+/// shares of `cost`, the smoothed measured time of each item in earlier calls [s] (reset to
+/// `estimate` when the item count changes). A thread takes the first ready item of its own
+/// run of the earliest colour with one left, else one from the far end of another thread's
+/// run; so a mispredicted run costs at most about one item of idling, and a thread that has
+/// finished the first colour goes on with the second where its items are ready, rather than
+/// waiting for the other threads. Runs of measured work, rather than one stolen task per item,
+/// keep the threads from idling at the join and from falling asleep before the next region:
+/// slabs are few and their costs differ. Which thread runs an item never changes a result.
 fn map_balanced<I: Send, O: Send>(
     items: Vec<I>,
+    colour_len: &[usize],
+    waits_for: impl Fn(usize) -> std::ops::Range<usize>,
     cost: &mut Vec<f64>,
     estimate: impl Fn(usize) -> f64,
     f: impl Fn(I) -> O + Sync,
 ) -> Vec<O> {
+    let n = items.len();
+    debug_assert_eq!(colour_len.iter().sum::<usize>(), n);
     let threads = rayon::current_num_threads();
     if threads == 1 {
         return items.into_iter().map(f).collect();
     }
-    let fresh = cost.len() != items.len();
+    let fresh = cost.len() != n;
     if !fresh && cost.iter().sum::<f64>() < SERIAL_BELOW {
         // timed, so that the region goes parallel again once its work has grown
         return items
@@ -1263,50 +1313,94 @@ fn map_balanced<I: Send, O: Send>(
             .collect();
     }
     if fresh {
-        *cost = (0..items.len()).map(estimate).collect();
+        *cost = (0..n).map(estimate).collect();
     }
-    let total: f64 = cost.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-    // the run holding each item's midpoint in the cumulative cost (non-decreasing in the item)
-    let mut counts = vec![0u64; threads];
-    let mut before = 0.0;
-    for &c in cost.iter() {
-        let run = ((before + 0.5 * c) / total * threads as f64) as usize;
-        counts[run.min(threads - 1)] += 1;
-        before += c;
-    }
-    let mut start = 0u64;
-    let runs: Vec<AtomicU64> = counts
-        .iter()
-        .map(|&count| {
-            let run = AtomicU64::new((start << 32) | (start + count));
-            start += count;
-            run
-        })
-        .collect();
-    let slots: Vec<Mutex<Option<I>>> = items.into_iter().map(|i| Mutex::new(Some(i))).collect();
-    let run_item = |k: usize, out: &mut Vec<(usize, O, f64)>| {
-        let item = slots[k].lock().unwrap_or_else(|e| e.into_inner()).take();
-        if let Some(item) = item {
-            let (result, seconds) = timed(&f, item);
-            out.push((k, result, seconds));
+    // runs by colour, then thread: the first colour's runs start at the threads' common
+    // boundaries (whose tasks the next colour's items across them wait for), the next
+    // colour's at the far ends, where the first colour ended
+    let mut runs = Vec::with_capacity(colour_len.len() * threads);
+    let mut first = 0;
+    for (c, &len) in colour_len.iter().enumerate() {
+        let colour = &cost[first..first + len];
+        let total: f64 = colour.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        // the run holding each item's midpoint in the cumulative cost (non-decreasing)
+        let mut counts = vec![0usize; threads];
+        let mut before = 0.0;
+        for &c in colour {
+            let run = ((before + 0.5 * c) / total * threads as f64) as usize;
+            counts[run.min(threads - 1)] += 1;
+            before += c;
         }
+        let backward_run = if c % 2 == 0 { 0 } else { threads - 1 };
+        for (t, count) in counts.into_iter().enumerate() {
+            runs.push(Run {
+                items: first..first + count,
+                backward: t == backward_run,
+            });
+            first += count;
+        }
+    }
+    // the later-colour items each item unblocks, in one flat array
+    let waiting: Vec<AtomicUsize> = (0..n)
+        .map(|k| AtomicUsize::new(waits_for(k).len()))
+        .collect();
+    let mut unblocks_start = vec![0usize; n + 1];
+    for k in 0..n {
+        for a in waits_for(k) {
+            unblocks_start[a + 1] += 1;
+        }
+    }
+    for k in 0..n {
+        unblocks_start[k + 1] += unblocks_start[k];
+    }
+    let mut unblocks = vec![0usize; unblocks_start[n]];
+    let mut next = unblocks_start.clone();
+    for k in 0..n {
+        for a in waits_for(k) {
+            unblocks[next[a]] = k;
+            next[a] += 1;
+        }
+    }
+    let claimed: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+    let claimed_count = AtomicUsize::new(0);
+    // the first ready item of `run` from one end that this thread wins
+    let claim_in = |run: &Run, far: bool| {
+        (0..run.items.len()).map(|j| run.item(j, far)).find(|&k| {
+            !claimed[k].load(Ordering::Relaxed)
+                && waiting[k].load(Ordering::Acquire) == 0
+                && !claimed[k].swap(true, Ordering::AcqRel)
+        })
     };
+    let claim = |t: usize| {
+        let k = runs.chunks(threads).find_map(|colour| {
+            claim_in(&colour[t], false)
+                .or_else(|| (1..threads).find_map(|r| claim_in(&colour[(t + r) % threads], true)))
+        })?;
+        claimed_count.fetch_add(1, Ordering::AcqRel);
+        Some(k)
+    };
+    let slots: Vec<Mutex<Option<I>>> = items.into_iter().map(|i| Mutex::new(Some(i))).collect();
     let (started, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let mut timed: Vec<(usize, O, f64)> = (0..threads)
         .into_par_iter()
         .map(|t| {
             started.fetch_add(1, Ordering::AcqRel);
             let mut out = Vec::new();
-            while let Some(k) = claim(&runs[t], true) {
-                run_item(k, &mut out);
-            }
-            while let Some((_, r)) = (0..threads)
-                .map(|r| (unclaimed(&runs[r]), r))
-                .filter(|&(left, _)| left > 0)
-                .max()
-            {
-                if let Some(k) = claim(&runs[r], false) {
-                    run_item(k, &mut out);
+            loop {
+                if let Some(k) = claim(t) {
+                    let item = slots[k].lock().unwrap_or_else(|e| e.into_inner()).take();
+                    if let Some(item) = item {
+                        let (result, seconds) = timed(&f, item);
+                        out.push((k, result, seconds));
+                    }
+                    for &later in &unblocks[unblocks_start[k]..unblocks_start[k + 1]] {
+                        waiting[later].fetch_sub(1, Ordering::AcqRel);
+                    }
+                } else if claimed_count.load(Ordering::Acquire) == n {
+                    break;
+                } else {
+                    // the items left wait for items under way
+                    std::hint::spin_loop();
                 }
             }
             finished.fetch_add(1, Ordering::AcqRel);
@@ -1480,12 +1574,19 @@ mod tests {
 
     /// Whatever the thread count, however uneven the items and however wrong the first
     /// estimate (the second one puts almost all work on the first item, so that the first run
-    /// holds it alone and its thread then takes the others from the back of the next run), the
-    /// results come back in item order, every item once, and the cost vector holds one measured
-    /// time per item [s].
+    /// holds it alone and its thread then takes the others from the far end of the next run),
+    /// the results come back in item order, every item once, every item of the second colour
+    /// starts after the items it waits for have finished, and the cost vector holds one
+    /// measured time per item [s].
     #[test]
-    fn balanced_map_keeps_item_order() {
+    fn balanced_map_keeps_item_order_and_waits() {
+        use std::sync::atomic::{AtomicBool, Ordering};
         let estimates: [fn(usize) -> f64; 2] = [|k| (k * k) as f64, |k| ((17 - k) as f64).powi(8)];
+        // the pair colours' pattern: item 9 + m waits for items m − 1 and m of the first nine
+        let waits_for = |k: usize| match k.checked_sub(9) {
+            Some(m) => m.max(1) - 1..(m + 1).min(9),
+            None => 0..0,
+        };
         for (threads, estimate) in [1, 2, 3]
             .into_iter()
             .flat_map(|t| estimates.map(|e| (t, e)))
@@ -1497,14 +1598,17 @@ mod tests {
             let mut cost = Vec::new();
             for round in 0..3 {
                 let items: Vec<usize> = (0..17).collect();
+                let done: Vec<AtomicBool> = (0..17).map(|_| AtomicBool::new(false)).collect();
                 let out = pool.install(|| {
-                    map_balanced(items, &mut cost, estimate, |k| {
-                        // uneven work: the last items cost the most
+                    map_balanced(items, &[9, 8], waits_for, &mut cost, estimate, |k| {
+                        let ready = waits_for(k).all(|a| done[a].load(Ordering::Acquire));
+                        // uneven work: the last items of each colour cost the most
                         let mut x = 0u64;
-                        for i in 0..(k as u64 * 2_000) {
+                        for i in 0..((k % 9) as u64 * 4_000) {
                             x = x.wrapping_mul(31).wrapping_add(i);
                         }
-                        (k, std::hint::black_box(x) | 1)
+                        done[k].store(true, Ordering::Release);
+                        (k, ready, std::hint::black_box(x) | 1)
                     })
                 });
                 let order: Vec<usize> = out.iter().map(|o| o.0).collect();
@@ -1513,9 +1617,10 @@ mod tests {
                     (0..17).collect::<Vec<_>>(),
                     "threads {threads} round {round}"
                 );
+                assert!(out.iter().all(|o| o.1), "threads {threads} round {round}");
                 if threads > 1 {
                     assert_eq!(cost.len(), 17);
-                    // measured seconds (far below 1) replace the estimates k² after one call
+                    // measured seconds (far below 1) replace the estimates after one call
                     assert!(cost.iter().all(|&c| (0.0..1.0).contains(&c)), "{cost:?}");
                 }
             }
