@@ -895,7 +895,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .map(|m| slab[second_slabs(m).start])
             .chain([slab[ns]])
             .collect();
-        let wall_ranges = split_candidates(wall_candidates, &cuts);
+        // only the second colour evaluates walls: a first-colour region (mesh scenes) skips
+        // the split, which the second-colour region does again
+        let wall_ranges = match colours {
+            Colours::First => (0..n_second).map(|_| Vec::new()).collect(),
+            _ => split_candidates(wall_candidates, &cuts),
+        };
         // first estimate of the work: listed pairs, and for the second colour particles and
         // wall candidates (each about one pair's cost)
         let candidates: Vec<usize> = wall_ranges
@@ -977,19 +982,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             },
         );
         let mut out = ColourResults::default();
-        let (mut first, mut second) = (Vec::new(), Vec::new());
         for r in results {
             match r {
-                TaskOutput::First(pairs) => first.push(pairs),
+                TaskOutput::First(pairs) => add_result(&mut out.first, pairs),
                 TaskOutput::Second(pairs, walls, outcome) => {
-                    second.push(pairs);
+                    add_result(&mut out.second, pairs);
                     out.walls.push(walls);
                     out.outcome = out.outcome.merge(outcome);
                 }
             }
         }
-        out.first = sum_results(&first);
-        out.second = sum_results(&second);
         out
     }
 
@@ -1453,15 +1455,11 @@ fn smoothed(cost: f64, seconds: f64, fresh: bool) -> f64 {
     }
 }
 
-/// Sums the energies of slab results and keeps the first blow-up.
-fn sum_results(results: &[(ContactEnergy, Option<Blowup>)]) -> (ContactEnergy, Option<Blowup>) {
-    let mut energy = ContactEnergy::default();
-    let mut blowup = None;
-    for (e, b) in results {
-        energy += *e;
-        blowup = blowup.or(*b);
-    }
-    (energy, blowup)
+/// Adds a slab's energies to `sum` and keeps its first blow-up if `sum` has none (slabs added
+/// in order).
+fn add_result(sum: &mut (ContactEnergy, Option<Blowup>), (e, b): (ContactEnergy, Option<Blowup>)) {
+    sum.0 += e;
+    sum.1 = sum.1.or(b);
 }
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engine
