@@ -24,8 +24,9 @@ use crate::walls::WallShape;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-/// Rows per task of the rebuild's parallel passes.
-const ROWS_PER_TASK: usize = 1024;
+/// Rows per task of the rebuild's and the split's parallel passes (fewer in the unit tests,
+/// so that their lists span several tasks).
+const ROWS_PER_TASK: usize = if cfg!(test) { 64 } else { 1024 };
 
 /// Width of the near tier as a fraction of the skin: the narrower, the fewer pairs the force
 /// loop reads while it lasts, and the sooner the particles' motion ends it (at a displacement of
@@ -521,6 +522,10 @@ impl<H: ContactHistory> NeighborList<H> {
     /// (none of the rest holds a history) and puts the near tiers in use.
     fn split_near(&mut self, position: &[Vector3<f64>], radius: &[f64]) {
         let n = self.row_start.len() - 1;
+        debug_assert!(
+            n <= HELD as usize,
+            "particle indices must leave the mark bit free"
+        );
         let near_skin = self.near_skin;
         let (row_start, history_start, history) =
             (&self.row_start, &self.history_start, &self.history);
@@ -530,25 +535,15 @@ impl<H: ContactHistory> NeighborList<H> {
             .map(|r| row_start[r.start] as usize)
             .chain([self.partner.len()])
             .collect();
-        let history_cuts: Vec<usize> = rows
-            .iter()
-            .map(|r| history_start[r.start] as usize)
-            .chain([history.len()])
-            .collect();
-        // each row in its tiers, with its near tier's length in `new_start` and, for now, each
-        // history's place within its row's near tier as its destination
+        // each row in its tiers, the pairs holding a history marked, with its near tier's
+        // length in `new_start`
         let mut new_start = vec![0u32; n + 1];
-        let mut destination = vec![NONE; history.len()];
         split_mut(&mut self.partner, &pair_cuts)
             .into_par_iter()
-            .zip(split_mut(&mut destination, &history_cuts))
             .zip(new_start[1..].par_chunks_mut(ROWS_PER_TASK))
-            .zip(rows)
-            .for_each(|(((partner, destination), near_lens), rows)| {
-                let (base, history_base) = (
-                    row_start[rows.start] as usize,
-                    history_start[rows.start] as usize,
-                );
+            .zip(rows.clone())
+            .for_each(|((partner, near_lens), rows)| {
+                let base = row_start[rows.start] as usize;
                 let (mut to_near, mut rest) = (Vec::new(), Vec::new());
                 for (i, near_len) in rows.zip(near_lens) {
                     let (a, b) = (
@@ -563,37 +558,126 @@ impl<H: ContactHistory> NeighborList<H> {
                         let held = h < h1 && !history[h].is_empty();
                         let d2 = (position[i] - position[j as usize]).norm_squared();
                         if held || closer_than(d2, radius[i], radius[j as usize], near_skin) {
-                            to_near.push((j, if held { h as u32 } else { NONE }));
+                            to_near.push(if held { j | HELD } else { j });
                         } else {
                             rest.push(j);
                         }
                     }
                     // each is made of at most two ascending runs, the tiers of the last split,
                     // which the stable sort merges
-                    to_near.sort_by_key(|e| e.0);
+                    to_near.sort_by_key(|&j| j & !HELD);
                     rest.sort();
                     *near_len = to_near.len() as u32;
-                    for (q, (j, h)) in to_near.drain(..).enumerate() {
-                        row[q] = j;
-                        if h != NONE {
-                            destination[h as usize - history_base] = q as u32;
-                        }
-                    }
-                    for (slot, j) in row[*near_len as usize..].iter_mut().zip(rest.drain(..)) {
-                        *slot = j;
-                    }
+                    row[..to_near.len()].copy_from_slice(&to_near);
+                    row[to_near.len()..].copy_from_slice(&rest);
+                    to_near.clear();
+                    rest.clear();
                 }
             });
         for i in 0..n {
             new_start[i + 1] += new_start[i];
-            let held = history_start[i] as usize..history_start[i + 1] as usize;
-            for d in destination[held].iter_mut().filter(|d| **d != NONE) {
-                *d += new_start[i];
-            }
         }
-        relocate(&mut self.history, &mut destination, new_start[n] as usize);
+        self.move_held_histories(&new_start, rows, &pair_cuts);
         self.history_start = new_start;
         self.near_only = true;
+    }
+
+    /// Moves the histories to the near tiers that [`NeighborList::split_near`] has ordered,
+    /// laid out by `new_start`, and clears its marks; `rows` are its tasks' rows and
+    /// `pair_cuts` the first pair of each (then the number of pairs). A history keeps its place
+    /// in the order of the slots, as its pair keeps its place among the marked pairs: the k-th
+    /// history that is not the default goes to the k-th marked pair. In place, a task per range
+    /// of rows: each first keeps aside its histories that lie outside its new slots, where
+    /// other tasks write, then sweeps its new slots, keeping in a queue each history not yet
+    /// moved whose slot it is about to write (as many as its largest shift to higher slots).
+    fn move_held_histories(
+        &mut self,
+        new_start: &[u32],
+        rows: Vec<std::ops::Range<usize>>,
+        pair_cuts: &[usize],
+    ) {
+        let n = new_start.len() - 1;
+        let (old_len, new_len) = (self.history.len(), new_start[n] as usize);
+        let cuts = |start: &[u32], len| -> Vec<usize> {
+            rows.iter()
+                .map(|r| start[r.start] as usize)
+                .chain([len])
+                .collect()
+        };
+        let (old_cuts, new_cuts) = (cuts(&self.history_start, old_len), cuts(new_start, new_len));
+        // each task's old slots that it writes itself
+        let kept = |c: usize| {
+            let new = new_cuts[c]..new_cuts[c + 1];
+            old_cuts[c].clamp(new.start, new.end)..old_cuts[c + 1].clamp(new.start, new.end)
+        };
+        let history = &mut self.history;
+        // an exact growth: a doubling one would leave spare capacity for good
+        history.reserve_exact(new_len.saturating_sub(old_len));
+        history.resize(old_len.max(new_len), H::default());
+        let held =
+            |slots: &[H]| -> Vec<H> { slots.iter().filter(|h| !h.is_empty()).copied().collect() };
+        let aside: Vec<(Vec<H>, Vec<H>)> = (0..rows.len())
+            .into_par_iter()
+            .map(|c| {
+                let (old, kept) = (old_cuts[c]..old_cuts[c + 1], kept(c));
+                let (below, above) = (
+                    kept.start.clamp(old.start, old.end),
+                    kept.end.clamp(old.start, old.end),
+                );
+                (
+                    held(&history[old.start..below]),
+                    held(&history[above..old.end]),
+                )
+            })
+            .collect();
+        let row_start = &self.row_start;
+        split_mut(history, &new_cuts)
+            .into_par_iter()
+            .zip(split_mut(&mut self.partner, pair_cuts))
+            .zip(aside)
+            .zip(rows)
+            .enumerate()
+            .for_each(|(c, (((out, partner), (below, above)), rows))| {
+                let (base, pair_base) = (new_cuts[c], pair_cuts[c]);
+                let kept = kept(c);
+                let kept = kept.start - base..kept.end - base;
+                let (mut below, mut above) = (below.into_iter(), above.into_iter());
+                let mut waiting = std::collections::VecDeque::new();
+                // the first kept slot not yet read
+                let mut unread = kept.start;
+                for i in rows {
+                    let tier = new_start[i] as usize - base..new_start[i + 1] as usize - base;
+                    let first = row_start[i] as usize - pair_base;
+                    for (d, j) in tier.clone().zip(&mut partner[first..first + tier.len()]) {
+                        let moving = if *j & HELD != 0 {
+                            *j &= !HELD;
+                            below
+                                .next()
+                                .or_else(|| waiting.pop_front())
+                                .or_else(|| {
+                                    let next = (unread..kept.end).find(|&s| !out[s].is_empty());
+                                    unread = next.map_or(kept.end, |s| s + 1);
+                                    next.map(|s| out[s])
+                                })
+                                .or_else(|| above.next())
+                                .expect("a history for every marked pair")
+                        } else {
+                            H::default()
+                        };
+                        if kept.contains(&d) && unread <= d {
+                            if !out[d].is_empty() {
+                                waiting.push_back(out[d]);
+                            }
+                            unread = d + 1;
+                        }
+                        out[d] = moving;
+                    }
+                }
+                debug_assert!(waiting.is_empty() && below.next().is_none());
+                debug_assert!(above.next().is_none());
+            });
+        history.truncate(new_len);
+        history.shrink_to_fit();
     }
 
     /// Leaves the near tiers: every row is scanned whole, with one history slot per pair.
@@ -611,6 +695,11 @@ impl<H: ContactHistory> NeighborList<H> {
 
 /// Marks a slot without a destination.
 const NONE: u32 = u32::MAX;
+
+/// Marks, in the partner slot of a near-tier pair, a pair holding a history, from
+/// [`NeighborList::split_near`]'s ordering of the rows until its histories have moved (particle
+/// indices stay below it).
+const HELD: u32 = 1 << 31;
 
 /// Moves every history to its `destination` slot (a slot receives at most one history; one
 /// without a destination, [`NONE`], ends) and makes `history` `len` slots long, every slot
@@ -823,6 +912,94 @@ mod tests {
     /// force loop keeps it: at every step the scanned part of the rows holds every pair within
     /// reach and every history, each tier ascends in j, and the steps exercise the near tiers,
     /// their splits, the whole rows and the rebuilds.
+    /// One row of a layout for [`NeighborList::move_held_histories`].
+    struct Tiers {
+        /// Length of the old near tier.
+        old: usize,
+        /// Slots of the old near tier that hold a history, ascending.
+        held: Vec<usize>,
+        /// Length of the new near tier.
+        new: usize,
+        /// Pairs of the new near tier that are marked, as many, ascending.
+        marked: Vec<usize>,
+    }
+
+    /// `k` of the numbers `0..len`, drawn at random, ascending.
+    fn subset(uniform: &mut impl FnMut() -> f64, len: usize, k: usize) -> Vec<usize> {
+        let mut all: Vec<usize> = (0..len).collect();
+        for a in 0..k {
+            let b = a + (uniform() * (len - a) as f64) as usize;
+            all.swap(a, b);
+        }
+        all.truncate(k);
+        all.sort();
+        all
+    }
+
+    /// Moves the histories of the layout `rows` and checks that, row by row, the k-th history
+    /// lands on the k-th marked pair, every other slot holds the default and no mark is left.
+    fn check_moves(rows: &[Tiers]) {
+        let mut list = NeighborList::<[f64; 2]>::new(1.0);
+        let (mut row_start, mut new_start) = (vec![0u32], vec![0u32]);
+        list.history_start = vec![0];
+        let mut expected = Vec::new();
+        for (i, row) in rows.iter().enumerate() {
+            let first = list.partner.len();
+            let len = row.old.max(row.new) + i % 3;
+            list.partner.extend((i + 1..i + 1 + len).map(|j| j as u32));
+            let (mut old, mut new) = (vec![[0.0; 2]; row.old], vec![[0.0; 2]; row.new]);
+            for (k, (&h, &m)) in row.held.iter().zip(&row.marked).enumerate() {
+                let history = [i as f64 + 1.0, k as f64 + 1.0];
+                (old[h], new[m]) = (history, history);
+                list.partner[first + m] |= HELD;
+            }
+            list.history.extend(old);
+            expected.extend(new);
+            row_start.push(list.partner.len() as u32);
+            list.history_start.push(list.history.len() as u32);
+            new_start.push(expected.len() as u32);
+        }
+        let unmarked: Vec<u32> = list.partner.iter().map(|j| j & !HELD).collect();
+        let tasks = row_tasks(rows.len());
+        let pair_cuts: Vec<usize> = tasks
+            .iter()
+            .map(|r| row_start[r.start] as usize)
+            .chain([list.partner.len()])
+            .collect();
+        list.row_start = row_start;
+        list.move_held_histories(&new_start, tasks, &pair_cuts);
+        assert_eq!(list.history, expected);
+        assert_eq!(list.partner, unmarked);
+    }
+
+    #[test]
+    fn moved_histories_keep_their_pairs() {
+        let mut uniform = uniform_numbers(99);
+        // random tiers; then rows at the start that grow or shrink by more slots than a task
+        // holds, so that every task's new slots lie beyond its old ones
+        for layout in 0..3 {
+            let rows: Vec<Tiers> = (0..300)
+                .map(|i| {
+                    let (old, new) = match layout {
+                        0 => ((uniform() * 6.0) as usize, (uniform() * 6.0) as usize),
+                        1 if i < 20 => (1, 40),
+                        2 if i < 20 => (40, 1),
+                        _ => (3, 3),
+                    };
+                    let k = (uniform() * (old.min(new) + 1) as f64) as usize;
+                    Tiers {
+                        old,
+                        held: subset(&mut uniform, old, k),
+                        new,
+                        marked: subset(&mut uniform, new, k),
+                    }
+                })
+                .collect();
+            assert!(row_tasks(rows.len()).len() > 3);
+            check_moves(&rows);
+        }
+    }
+
     #[test]
     fn near_tiers_hold_every_pair_within_reach() {
         let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);
