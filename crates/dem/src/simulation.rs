@@ -333,18 +333,21 @@ enum Colours {
     Both,
 }
 
-/// A pair task: its index in its colour and the histories of its slab, and for the second
-/// colour the wall candidates of its particles.
+/// A task of a pair-colour region: a pair task, with its index in its colour and the
+/// histories of its slab, and for the second colour the wall candidates of its particles; or
+/// the update of one slab once its forces are complete.
 enum PairTask<'a, H> {
     First(usize, &'a mut [H]),
     Second(usize, &'a mut [H], Vec<RangeCandidates<'a, H>>),
+    Update(usize),
 }
 
-/// What a pair task gave: its pairs' energies [J] and first blow-up, and for the second
-/// colour its wall contacts and the outcome of its update.
+/// What a task gave: a pair task its pairs' energies [J] and first blow-up, and for the
+/// second colour its wall contacts; an update task the outcome of its update.
 enum TaskOutput {
     First((ContactEnergy, Option<Blowup>)),
-    Second((ContactEnergy, Option<Blowup>), WallPartial, RangeOutcome),
+    Second((ContactEnergy, Option<Blowup>), WallPartial),
+    Update(RangeOutcome),
 }
 
 /// What the pair colours of an evaluation gave: the energies [J] and first blow-up of each
@@ -854,9 +857,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// The pair tasks of the `colours` of this evaluation. A first-colour task (even slab k)
     /// writes the particles of slabs k and k + 1. A second-colour task (odd slab k; slab 0
     /// has a task without pairs) writes slabs k and k + 1, then evaluates the plane and
-    /// cylinder wall contacts of the particles whose pair forces it completed and, with an
-    /// `update`, integrates them. With both colours in one region, a second-colour task starts
-    /// as soon as the two first-colour tasks that share its slabs are done.
+    /// cylinder wall contacts of the particles whose pair forces it completed. With an
+    /// `update`, a task per slab then integrates it. With both colours in one region, a
+    /// second-colour task starts as soon as the two first-colour tasks that share its slabs
+    /// are done.
     fn pair_colours(
         &mut self,
         dt_history: f64,
@@ -908,8 +912,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .map(|w| w.iter().map(|c| c.0.len()).sum())
             .collect();
         let first_estimate = |a: usize| kernel.pairs_of(slab[2 * a]..slab[2 * a + 1]);
-        let second_estimate =
-            |m: usize| kernel.pairs_of(second_rows(m)) + (cuts[m + 1] - cuts[m]) + candidates[m];
+        let second_estimate = |m: usize| kernel.pairs_of(second_rows(m)) + candidates[m];
         // the slabs' histories alternate between the colours, slab 0 the first colour's
         let mut first_tasks = Vec::with_capacity(n_first);
         let mut second_hist: Vec<&mut [LawHistory<T, R>]> = vec![&mut []];
@@ -927,7 +930,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .map(|(m, (hist, candidates))| PairTask::Second(m, hist, candidates))
             .collect();
         // index of the first second-colour task among the tasks
-        let (tasks, colour_len, cost, second_from) = match colours {
+        let (mut tasks, mut colour_len, cost, second_from) = match colours {
             Colours::First => (first_tasks, vec![n_first], &mut colour_cost[0], usize::MAX),
             Colours::Second => (second_tasks, vec![n_second], &mut colour_cost[1], 0),
             Colours::Both => {
@@ -936,14 +939,26 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 (first_tasks, len, &mut colour_cost[0], n_first)
             }
         };
-        let estimate = |k: usize| match k.checked_sub(second_from) {
-            Some(m) => second_estimate(m) as f64,
-            None => first_estimate(k) as f64,
+        // with an update, a last colour updates each slab once the second-colour task that
+        // completes it is done: small tasks that fill the threads' idle time at the region's end
+        let update_from = tasks.len();
+        if update.is_some() && colours != Colours::First {
+            tasks.extend((0..ns).map(PairTask::Update));
+            colour_len.push(ns);
+        }
+        let estimate = |k: usize| match (k.checked_sub(update_from), k.checked_sub(second_from)) {
+            (Some(s), _) => (slab[s + 1] - slab[s]) as f64,
+            (_, Some(m)) => second_estimate(m) as f64,
+            _ => first_estimate(k) as f64,
         };
         // second-colour task m completes slabs 2m − 1 and 2m: it waits for first-colour
-        // tasks m − 1 and m
-        let waits_for = |k: usize| match k.checked_sub(second_from) {
-            Some(m) if colours == Colours::Both => m.max(1) - 1..(m + 1).min(n_first),
+        // tasks m − 1 and m, and the updates of its slabs wait for it
+        let waits_for = |k: usize| match (k.checked_sub(update_from), k.checked_sub(second_from)) {
+            (Some(s), _) => {
+                let m = second_from + s.div_ceil(2);
+                m..m + 1
+            }
+            (_, Some(m)) if colours == Colours::Both => m.max(1) - 1..(m + 1).min(n_first),
             _ => 0..0,
         };
         let leases = SlabLeases::new(
@@ -973,11 +988,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     let (view, acc) = range.view_and_accumulators();
                     let pairs = kernel.slab(&view, second_rows(m), hist, acc);
                     let walls = wall_range(law, walls, wall_coeffs, candidates, &mut range, params);
-                    let outcome = match &update {
-                        Some(u) => range.integrate(u),
-                        None => RangeOutcome::default(),
-                    };
-                    TaskOutput::Second(pairs, walls, outcome)
+                    TaskOutput::Second(pairs, walls)
+                }
+                PairTask::Update(s) => {
+                    let u = update.as_ref().expect("update tasks come with an update");
+                    TaskOutput::Update(leases.lease(s..s + 1).range().integrate(u))
                 }
             },
         );
@@ -985,11 +1000,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         for r in results {
             match r {
                 TaskOutput::First(pairs) => add_result(&mut out.first, pairs),
-                TaskOutput::Second(pairs, walls, outcome) => {
+                TaskOutput::Second(pairs, walls) => {
                     add_result(&mut out.second, pairs);
                     out.walls.push(walls);
-                    out.outcome = out.outcome.merge(outcome);
                 }
+                TaskOutput::Update(outcome) => out.outcome = out.outcome.merge(outcome),
             }
         }
         out
@@ -1286,7 +1301,11 @@ impl Run {
 /// finished the first colour goes on with the second where its items are ready, rather than
 /// waiting for the other threads. Runs of measured work, rather than one stolen task per item,
 /// keep the threads from idling at the join and from falling asleep before the next region:
-/// slabs are few and their costs differ. Which thread runs an item never changes a result.
+/// slabs are few and their costs differ. An item of the last colour runs right after the item
+/// that readies it, on the same thread (its data still in cache), until at most one item of
+/// the earlier colours per thread is left unclaimed: from then on the last colour's items,
+/// small ones, wait to fill the threads' idle time at the region's end. Which thread runs an
+/// item never changes a result.
 fn map_balanced<I: Send, O: Send>(
     items: Vec<I>,
     colour_len: &[usize],
@@ -1297,22 +1316,19 @@ fn map_balanced<I: Send, O: Send>(
 ) -> Vec<O> {
     let n = items.len();
     debug_assert_eq!(colour_len.iter().sum::<usize>(), n);
+    let deps = Dependencies::new(colour_len, waits_for);
     let threads = rayon::current_num_threads();
     if threads == 1 {
-        return items.into_iter().map(f).collect();
+        return in_order(items, &deps, |_, item| f(item));
     }
     let fresh = cost.len() != n;
     if !fresh && cost.iter().sum::<f64>() < SERIAL_BELOW {
         // timed, so that the region goes parallel again once its work has grown
-        return items
-            .into_iter()
-            .zip(cost.iter_mut())
-            .map(|(item, c)| {
-                let (out, seconds) = timed(&f, item);
-                *c = smoothed(*c, seconds, false);
-                out
-            })
-            .collect();
+        return in_order(items, &deps, |k, item| {
+            let (out, seconds) = timed(&f, item);
+            cost[k] = smoothed(cost[k], seconds, false);
+            out
+        });
     }
     if fresh {
         *cost = (0..n).map(estimate).collect();
@@ -1342,29 +1358,14 @@ fn map_balanced<I: Send, O: Send>(
             first += count;
         }
     }
-    // the later-colour items each item unblocks, in one flat array
-    let waiting: Vec<AtomicUsize> = (0..n)
-        .map(|k| AtomicUsize::new(waits_for(k).len()))
-        .collect();
-    let mut unblocks_start = vec![0usize; n + 1];
-    for k in 0..n {
-        for a in waits_for(k) {
-            unblocks_start[a + 1] += 1;
-        }
-    }
-    for k in 0..n {
-        unblocks_start[k + 1] += unblocks_start[k];
-    }
-    let mut unblocks = vec![0usize; unblocks_start[n]];
-    let mut next = unblocks_start.clone();
-    for k in 0..n {
-        for a in waits_for(k) {
-            unblocks[next[a]] = k;
-            next[a] += 1;
-        }
-    }
+    let Dependencies {
+        waiting, last_from, ..
+    } = &deps;
+    let last_from = *last_from;
     let claimed: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
     let claimed_count = AtomicUsize::new(0);
+    // how many items before the last colour are still unclaimed
+    let unclaimed_earlier = AtomicUsize::new(last_from);
     // the first ready item of `run` from one end that this thread wins
     let claim_in = |run: &Run, far: bool| {
         (0..run.items.len()).map(|j| run.item(j, far)).find(|&k| {
@@ -1379,6 +1380,9 @@ fn map_balanced<I: Send, O: Send>(
                 .or_else(|| (1..threads).find_map(|r| claim_in(&colour[(t + r) % threads], true)))
         })?;
         claimed_count.fetch_add(1, Ordering::AcqRel);
+        if k < last_from {
+            unclaimed_earlier.fetch_sub(1, Ordering::AcqRel);
+        }
         Some(k)
     };
     let slots: Vec<Mutex<Option<I>>> = items.into_iter().map(|i| Mutex::new(Some(i))).collect();
@@ -1388,15 +1392,26 @@ fn map_balanced<I: Send, O: Send>(
         .map(|t| {
             started.fetch_add(1, Ordering::AcqRel);
             let mut out = Vec::new();
+            let mut follow_ups = Vec::new();
             loop {
-                if let Some(k) = claim(t) {
+                if let Some(k) = follow_ups.pop().or_else(|| claim(t)) {
                     let item = slots[k].lock().unwrap_or_else(|e| e.into_inner()).take();
                     if let Some(item) = item {
                         let (result, seconds) = timed(&f, item);
                         out.push((k, result, seconds));
                     }
-                    for &later in &unblocks[unblocks_start[k]..unblocks_start[k + 1]] {
-                        waiting[later].fetch_sub(1, Ordering::AcqRel);
+                    // the last colour's items this one readies, while they are not needed to
+                    // fill the region's end, follow it on this thread, whose cache holds their
+                    // data
+                    let follow = unclaimed_earlier.load(Ordering::Acquire) > threads;
+                    for later in deps.ready_after(k) {
+                        if follow
+                            && later >= last_from
+                            && !claimed[later].swap(true, Ordering::AcqRel)
+                        {
+                            claimed_count.fetch_add(1, Ordering::AcqRel);
+                            follow_ups.push(later);
+                        }
                     }
                 } else if claimed_count.load(Ordering::Acquire) == n {
                     break;
@@ -1434,6 +1449,80 @@ fn map_balanced<I: Send, O: Send>(
             *c = smoothed(*c, seconds, fresh);
             out
         })
+        .collect()
+}
+
+/// Which items of a [`map_balanced`] region wait for which.
+struct Dependencies {
+    /// Items each item still waits for.
+    waiting: Vec<AtomicUsize>,
+    /// Item k unblocks the items `unblocks[unblocks_start[k]..unblocks_start[k + 1]]`.
+    unblocks_start: Vec<usize>,
+    unblocks: Vec<usize>,
+    /// The first item of the last colour.
+    last_from: usize,
+}
+
+impl Dependencies {
+    /// The dependencies of items in colours of `colour_len` items, item k waiting for the
+    /// items `waits_for(k)`.
+    fn new(colour_len: &[usize], waits_for: impl Fn(usize) -> std::ops::Range<usize>) -> Self {
+        let n: usize = colour_len.iter().sum();
+        let waiting = (0..n)
+            .map(|k| AtomicUsize::new(waits_for(k).len()))
+            .collect();
+        let mut unblocks_start = vec![0usize; n + 1];
+        for k in 0..n {
+            for a in waits_for(k) {
+                unblocks_start[a + 1] += 1;
+            }
+        }
+        for k in 0..n {
+            unblocks_start[k + 1] += unblocks_start[k];
+        }
+        let mut unblocks = vec![0usize; unblocks_start[n]];
+        let mut next = unblocks_start.clone();
+        for k in 0..n {
+            for a in waits_for(k) {
+                unblocks[next[a]] = k;
+                next[a] += 1;
+            }
+        }
+        Dependencies {
+            waiting,
+            unblocks_start,
+            unblocks,
+            last_from: n - colour_len.last().copied().unwrap_or(0),
+        }
+    }
+
+    /// Marks item `k` done and returns the items that this makes ready.
+    fn ready_after(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
+        self.unblocks[self.unblocks_start[k]..self.unblocks_start[k + 1]]
+            .iter()
+            .copied()
+            .filter(|&later| self.waiting[later].fetch_sub(1, Ordering::AcqRel) == 1)
+    }
+}
+
+/// Maps `g(k, item)` over the `items` on this thread and returns the results in item order.
+/// The items run in order, except that each item of the last colour runs as soon as it is
+/// ready, right after the item that readied it, whose data are still in cache.
+fn in_order<I, O>(items: Vec<I>, deps: &Dependencies, mut g: impl FnMut(usize, I) -> O) -> Vec<O> {
+    let mut slots: Vec<Option<I>> = items.into_iter().map(Some).collect();
+    let mut out: Vec<Option<O>> = slots.iter().map(|_| None).collect();
+    let mut next = Vec::new();
+    for k in 0..slots.len() {
+        next.push(k);
+        while let Some(k) = next.pop() {
+            if let Some(item) = slots[k].take() {
+                out[k] = Some(g(k, item));
+                next.extend(deps.ready_after(k).filter(|&later| later >= deps.last_from));
+            }
+        }
+    }
+    out.into_iter()
+        .map(|o| o.expect("every item runs once"))
         .collect()
 }
 
@@ -1573,17 +1662,19 @@ mod tests {
     /// Whatever the thread count, however uneven the items and however wrong the first
     /// estimate (the second one puts almost all work on the first item, so that the first run
     /// holds it alone and its thread then takes the others from the far end of the next run),
-    /// the results come back in item order, every item once, every item of the second colour
+    /// the results come back in item order, every item once, every item of the later colours
     /// starts after the items it waits for have finished, and the cost vector holds one
     /// measured time per item [s].
     #[test]
     fn balanced_map_keeps_item_order_and_waits() {
         use std::sync::atomic::{AtomicBool, Ordering};
-        let estimates: [fn(usize) -> f64; 2] = [|k| (k * k) as f64, |k| ((17 - k) as f64).powi(8)];
-        // the pair colours' pattern: item 9 + m waits for items m − 1 and m of the first nine
-        let waits_for = |k: usize| match k.checked_sub(9) {
-            Some(m) => m.max(1) - 1..(m + 1).min(9),
-            None => 0..0,
+        let estimates: [fn(usize) -> f64; 2] = [|k| (k * k) as f64, |k| ((32 - k) as f64).powi(8)];
+        // the pair colours' pattern: item 9 + m waits for items m − 1 and m of the first nine,
+        // and update 17 + s for the second-colour item that completes slab s
+        let waits_for = |k: usize| match (k.checked_sub(17), k.checked_sub(9)) {
+            (Some(s), _) => 9 + s.div_ceil(2)..10 + s.div_ceil(2),
+            (_, Some(m)) => m.max(1) - 1..(m + 1).min(9),
+            _ => 0..0,
         };
         for (threads, estimate) in [1, 2, 3]
             .into_iter()
@@ -1595,10 +1686,10 @@ mod tests {
                 .unwrap();
             let mut cost = Vec::new();
             for round in 0..3 {
-                let items: Vec<usize> = (0..17).collect();
-                let done: Vec<AtomicBool> = (0..17).map(|_| AtomicBool::new(false)).collect();
+                let items: Vec<usize> = (0..32).collect();
+                let done: Vec<AtomicBool> = (0..32).map(|_| AtomicBool::new(false)).collect();
                 let out = pool.install(|| {
-                    map_balanced(items, &[9, 8], waits_for, &mut cost, estimate, |k| {
+                    map_balanced(items, &[9, 8, 15], waits_for, &mut cost, estimate, |k| {
                         let ready = waits_for(k).all(|a| done[a].load(Ordering::Acquire));
                         // uneven work: the last items of each colour cost the most
                         let mut x = 0u64;
@@ -1612,12 +1703,12 @@ mod tests {
                 let order: Vec<usize> = out.iter().map(|o| o.0).collect();
                 assert_eq!(
                     order,
-                    (0..17).collect::<Vec<_>>(),
+                    (0..32).collect::<Vec<_>>(),
                     "threads {threads} round {round}"
                 );
                 assert!(out.iter().all(|o| o.1), "threads {threads} round {round}");
                 if threads > 1 {
-                    assert_eq!(cost.len(), 17);
+                    assert_eq!(cost.len(), 32);
                     // measured seconds (far below 1) replace the estimates after one call
                     assert!(cost.iter().all(|&c| (0.0..1.0).contains(&c)), "{cost:?}");
                 }
