@@ -41,6 +41,15 @@ fn row_tasks(rows: usize) -> Vec<std::ops::Range<usize>> {
         .collect()
 }
 
+/// The first slot of each task's `rows` in a layout whose row i starts at slot `start[i]`,
+/// then the end of the last row: the cuts that split the layout's array between the tasks.
+fn task_cuts(rows: &[std::ops::Range<usize>], start: &[u32]) -> Vec<usize> {
+    rows.iter()
+        .map(|r| start[r.start] as usize)
+        .chain([start.last().map_or(0, |&end| end as usize)])
+        .collect()
+}
+
 /// Whether two spheres of radii `r_i`, `r_j` [m] at squared centre distance `d2` [m²] are
 /// closer than r_i + r_j + `margin` [m]; the one test of the list's cuts.
 #[inline]
@@ -424,11 +433,7 @@ impl<H: ContactHistory> NeighborList<H> {
             self.history_start[i + 1] += self.history_start[i];
         }
         let rows = row_tasks(n);
-        let cuts: Vec<usize> = rows
-            .iter()
-            .map(|r| self.row_start[r.start] as usize)
-            .chain([self.row_start[n] as usize])
-            .collect();
+        let cuts = task_cuts(&rows, &self.row_start);
         self.partner = vec![0; cuts[rows.len()]];
         let (row_start, history_start) = (&self.row_start, &self.history_start);
         split_mut(&mut self.partner, &cuts)
@@ -457,11 +462,7 @@ impl<H: ContactHistory> NeighborList<H> {
         self.near_only = split;
 
         // each history's destination, written over the old partner of its pair
-        let old_cuts: Vec<usize> = row_tasks(old_rows)
-            .iter()
-            .map(|r| old_history_start[r.start] as usize)
-            .chain([old_partner.len()])
-            .collect();
+        let old_cuts = task_cuts(&row_tasks(old_rows), &old_history_start);
         let (row_start, partner, history_start) =
             (&self.row_start, &self.partner, &self.history_start);
         let held = |rows| self.held_histories(&old_history_start, rows);
@@ -530,11 +531,7 @@ impl<H: ContactHistory> NeighborList<H> {
         let (row_start, history_start, history) =
             (&self.row_start, &self.history_start, &self.history);
         let rows = row_tasks(n);
-        let pair_cuts: Vec<usize> = rows
-            .iter()
-            .map(|r| row_start[r.start] as usize)
-            .chain([self.partner.len()])
-            .collect();
+        let pair_cuts = task_cuts(&rows, row_start);
         // each row in its tiers, the pairs holding a history marked, with its near tier's
         // length in `new_start`
         let mut new_start = vec![0u32; n + 1];
@@ -584,7 +581,7 @@ impl<H: ContactHistory> NeighborList<H> {
 
     /// Moves the histories to the near tiers that [`NeighborList::split_near`] has ordered,
     /// laid out by `new_start`, and clears its marks; `rows` are its tasks' rows and
-    /// `pair_cuts` the first pair of each (then the number of pairs). A history keeps its place
+    /// `pair_cuts` their [`task_cuts`] in the partners. A history keeps its place
     /// in the order of the slots, as its pair keeps its place among the marked pairs: the k-th
     /// history that is not the default goes to the k-th marked pair. In place, a task per range
     /// of rows: each first keeps aside its histories that lie outside its new slots, where
@@ -596,15 +593,12 @@ impl<H: ContactHistory> NeighborList<H> {
         rows: Vec<std::ops::Range<usize>>,
         pair_cuts: &[usize],
     ) {
-        let n = new_start.len() - 1;
-        let (old_len, new_len) = (self.history.len(), new_start[n] as usize);
-        let cuts = |start: &[u32], len| -> Vec<usize> {
-            rows.iter()
-                .map(|r| start[r.start] as usize)
-                .chain([len])
-                .collect()
-        };
-        let (old_cuts, new_cuts) = (cuts(&self.history_start, old_len), cuts(new_start, new_len));
+        let (old_len, new_len) = (self.history.len(), new_start[new_start.len() - 1] as usize);
+        let (old_cuts, new_cuts) = (
+            task_cuts(&rows, &self.history_start),
+            task_cuts(&rows, new_start),
+        );
+        debug_assert_eq!(old_cuts.last(), Some(&old_len));
         // each task's old slots that it writes itself
         let kept = |c: usize| {
             let new = new_cuts[c]..new_cuts[c + 1];
@@ -907,11 +901,6 @@ mod tests {
         );
     }
 
-    /// Particles drifting at steady speeds, slower and then faster than the near tiers allow
-    /// (a sixteenth of the near skin per step), with a history on every touching pair as the
-    /// force loop keeps it: at every step the scanned part of the rows holds every pair within
-    /// reach and every history, each tier ascends in j, and the steps exercise the near tiers,
-    /// their splits, the whole rows and the rebuilds.
     /// One row of a layout for [`NeighborList::move_held_histories`].
     struct Tiers {
         /// Length of the old near tier.
@@ -961,11 +950,7 @@ mod tests {
         }
         let unmarked: Vec<u32> = list.partner.iter().map(|j| j & !HELD).collect();
         let tasks = row_tasks(rows.len());
-        let pair_cuts: Vec<usize> = tasks
-            .iter()
-            .map(|r| row_start[r.start] as usize)
-            .chain([list.partner.len()])
-            .collect();
+        let pair_cuts = task_cuts(&tasks, &row_start);
         list.row_start = row_start;
         list.move_held_histories(&new_start, tasks, &pair_cuts);
         assert_eq!(list.history, expected);
@@ -1000,6 +985,11 @@ mod tests {
         }
     }
 
+    /// Particles drifting at steady speeds, slower and then faster than the near tiers allow
+    /// (a sixteenth of the near skin per step), with a history on every touching pair as the
+    /// force loop keeps it: at every step the scanned part of the rows holds every pair within
+    /// reach and every history, each tier ascends in j, and the steps exercise the near tiers,
+    /// their splits, the whole rows and the rebuilds.
     #[test]
     fn near_tiers_hold_every_pair_within_reach() {
         let mat = MaterialTable::new(vec![Material::new(1e7, 0.3, 2500.0).unwrap()]);

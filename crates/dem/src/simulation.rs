@@ -905,8 +905,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             Colours::First => (0..n_second).map(|_| Vec::new()).collect(),
             _ => split_candidates(wall_candidates, &cuts),
         };
-        // first estimate of the work: listed pairs, and for the second colour particles and
-        // wall candidates (each about one pair's cost)
+        // first estimate of the work: listed pairs, for the second colour also wall
+        // candidates, and for an update particles (each about one pair's cost)
         let candidates: Vec<usize> = wall_ranges
             .iter()
             .map(|w| w.iter().map(|c| c.0.len()).sum())
@@ -1358,10 +1358,7 @@ fn map_balanced<I: Send, O: Send>(
             first += count;
         }
     }
-    let Dependencies {
-        waiting, last_from, ..
-    } = &deps;
-    let last_from = *last_from;
+    let (waiting, last_from) = (&deps.waiting, deps.last_from);
     let claimed: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
     let claimed_count = AtomicUsize::new(0);
     // how many items before the last colour are still unclaimed
