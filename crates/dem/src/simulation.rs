@@ -1384,7 +1384,9 @@ fn map_balanced<I: Send, O: Send>(
     };
     let slots: Vec<Mutex<Option<I>>> = items.into_iter().map(|i| Mutex::new(Some(i))).collect();
     let (started, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let mut timed: Vec<(usize, O, f64)> = (0..threads)
+    // one list per thread, merged here: a parallel flatten would split the lists into jobs of
+    // their own, whose joins cost more than the merge
+    let per_thread: Vec<Vec<(usize, O, f64)>> = (0..threads)
         .into_par_iter()
         .map(|t| {
             started.fetch_add(1, Ordering::AcqRel);
@@ -1436,17 +1438,13 @@ fn map_balanced<I: Send, O: Send>(
             }
             out
         })
-        .flatten()
         .collect();
-    timed.sort_unstable_by_key(|r| r.0);
-    timed
-        .into_iter()
-        .zip(cost.iter_mut())
-        .map(|((_, out, seconds), c)| {
-            *c = smoothed(*c, seconds, fresh);
-            out
-        })
-        .collect()
+    let mut results: Vec<Option<O>> = (0..n).map(|_| None).collect();
+    for (k, out, seconds) in per_thread.into_iter().flatten() {
+        cost[k] = smoothed(cost[k], seconds, fresh);
+        results[k] = Some(out);
+    }
+    every_item(results)
 }
 
 /// Which items of a [`map_balanced`] region wait for which.
@@ -1518,7 +1516,13 @@ fn in_order<I, O>(items: Vec<I>, deps: &Dependencies, mut g: impl FnMut(usize, I
             }
         }
     }
-    out.into_iter()
+    every_item(out)
+}
+
+/// The results of a region, in item order, every item having run once.
+fn every_item<O>(results: Vec<Option<O>>) -> Vec<O> {
+    results
+        .into_iter()
         .map(|o| o.expect("every item runs once"))
         .collect()
 }
