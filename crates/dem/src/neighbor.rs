@@ -523,10 +523,7 @@ impl<H: ContactHistory> NeighborList<H> {
     /// (none of the rest holds a history) and puts the near tiers in use.
     fn split_near(&mut self, position: &[Vector3<f64>], radius: &[f64]) {
         let n = self.row_start.len() - 1;
-        debug_assert!(
-            n <= HELD as usize,
-            "particle indices must leave the mark bit free"
-        );
+        debug_assert!(n <= MAX_PARTICLES, "checked where particles are added");
         let near_skin = self.near_skin;
         let (row_start, history_start, history) =
             (&self.row_start, &self.history_start, &self.history);
@@ -694,6 +691,9 @@ const NONE: u32 = u32::MAX;
 /// [`NeighborList::split_near`]'s ordering of the rows until its histories have moved (particle
 /// indices stay below it).
 const HELD: u32 = 1 << 31;
+
+/// The most particles a list can hold: their indices must leave [`HELD`]'s bit free.
+pub const MAX_PARTICLES: usize = HELD as usize;
 
 /// Moves every history to its `destination` slot (a slot receives at most one history; one
 /// without a destination, [`NONE`], ends) and makes `history` `len` slots long, every slot

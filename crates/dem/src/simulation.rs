@@ -421,6 +421,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         } = parts;
         let choice = &choice;
         particles.shrink_to_fit();
+        within_particle_limit(particles.len())?;
         let dt = config.time_step;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(DemError::InvalidParameter(format!(
@@ -1189,6 +1190,18 @@ fn split_candidates<'a, H>(
     per_range
 }
 
+/// An error if `count` particles exceed what the neighbour list can index
+/// ([`crate::neighbor::MAX_PARTICLES`]).
+fn within_particle_limit(count: usize) -> Result<(), DemError> {
+    if count > crate::neighbor::MAX_PARTICLES {
+        return Err(DemError::InvalidParameter(format!(
+            "{count} particles: the neighbour list indexes at most {}",
+            crate::neighbor::MAX_PARTICLES
+        )));
+    }
+    Ok(())
+}
+
 /// The material of every particle of `p`, if they share one.
 fn uniform_material(p: &Particles) -> Option<u16> {
     let first = p.material.first()?.0;
@@ -1623,6 +1636,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
+        within_particle_limit(self.particles.len() + templates.len())?;
         for t in templates {
             let m = t.material;
             if m.0 as usize >= self.materials.len() || !(t.radius.is_finite() && t.radius > 0.0) {
@@ -1658,7 +1672,20 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
 #[cfg(test)]
 mod tests {
-    use super::map_balanced;
+    use super::{map_balanced, within_particle_limit};
+    use crate::neighbor::MAX_PARTICLES;
+
+    /// The neighbour list marks pairs with the top bit of a `u32` partner index, so a scene of
+    /// more than 2³¹ particles is refused with its count rather than corrupting the list.
+    #[test]
+    fn particle_count_beyond_the_index_is_an_error() {
+        assert_eq!(MAX_PARTICLES, 1 << 31);
+        assert!(within_particle_limit(MAX_PARTICLES).is_ok());
+        let message = within_particle_limit(MAX_PARTICLES + 1)
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("2147483649 particles"), "{message}");
+    }
 
     /// Whatever the thread count, however uneven the items and however wrong the first
     /// estimate (the second one puts almost all work on the first item, so that the first run
