@@ -692,7 +692,8 @@ const NONE: u32 = u32::MAX;
 /// indices stay below it).
 const HELD: u32 = 1 << 31;
 
-/// The most particles a list can hold: their indices must leave [`HELD`]'s bit free.
+/// The most particles a list can hold (2³¹): the top bit of a `u32` partner index marks a pair
+/// during a near-tier split.
 pub const MAX_PARTICLES: usize = HELD as usize;
 
 /// Moves every history to its `destination` slot (a slot receives at most one history; one
