@@ -1416,11 +1416,8 @@ fn map_balanced<I: Send, O: Send>(
                     // fill the region's end, follow it on this thread, whose cache holds their
                     // data
                     let follow = unclaimed_earlier.load(Ordering::Acquire) > threads;
-                    for later in deps.ready_after(k) {
-                        if follow
-                            && later >= last_from
-                            && !claimed[later].swap(true, Ordering::AcqRel)
-                        {
+                    for later in deps.last_ready_after(k) {
+                        if follow && !claimed[later].swap(true, Ordering::AcqRel) {
                             claimed_count.fetch_add(1, Ordering::AcqRel);
                             follow_ups.push(later);
                         }
@@ -1504,12 +1501,16 @@ impl Dependencies {
         }
     }
 
-    /// Marks item `k` done and returns the items that this makes ready.
-    fn ready_after(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
+    /// Marks item `k` done and returns the items of the last colour that this makes ready
+    /// (the earlier colours' items are taken in run order once ready).
+    fn last_ready_after(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
         self.unblocks[self.unblocks_start[k]..self.unblocks_start[k + 1]]
             .iter()
             .copied()
-            .filter(|&later| self.waiting[later].fetch_sub(1, Ordering::AcqRel) == 1)
+            .filter(|&later| {
+                // every dependant counts the item done, whatever its colour
+                self.waiting[later].fetch_sub(1, Ordering::AcqRel) == 1 && later >= self.last_from
+            })
     }
 }
 
@@ -1525,7 +1526,7 @@ fn in_order<I, O>(items: Vec<I>, deps: &Dependencies, mut g: impl FnMut(usize, I
         while let Some(k) = next.pop() {
             if let Some(item) = slots[k].take() {
                 out[k] = Some(g(k, item));
-                next.extend(deps.ready_after(k).filter(|&later| later >= deps.last_from));
+                next.extend(deps.last_ready_after(k));
             }
         }
     }
