@@ -73,10 +73,20 @@ for bed in $beds; do
 done
 
 # best of the repeats, the ratio tephra / LIGGGHTS, the self-scaling (best over best) and, per
-# repeat, the two-thread rate over the pair's sum
+# repeat, the two-thread rate over the pair's sum, with its median (the code's own parallel
+# loss, whichever core the single-thread runs landed on)
 echo
-echo "bed   threads  tephra      LIGGGHTS    ratio  self-scaling tephra / LIGGGHTS  2 threads / pair per repeat (tephra; LIGGGHTS)"
+echo "bed   threads  tephra      LIGGGHTS    ratio  self-scaling tephra / LIGGGHTS  2 threads / pair per repeat (tephra; LIGGGHTS), medians"
 awk -v beds="$beds" '
+  # the median of v[1..n]
+  function median(v, n,    i, j, x) {
+    for (i = 2; i <= n; i++) {
+      x = v[i]
+      for (j = i - 1; j >= 1 && v[j] > x; j--) v[j + 1] = v[j]
+      v[j + 1] = x
+    }
+    return n % 2 ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
+  }
   { rate[$1, $2, $3, $4] = $5; if ($5 > best[$1, $2, $3]) best[$1, $2, $3] = $5
     if ($4 > reps) reps = $4 }
   END {
@@ -91,13 +101,17 @@ awk -v beds="$beds" '
           line = line sprintf("  %5.2f / %5.2f", best["tephra", bed, 2] / best["tephra", bed, 1],
                               best["LIGGGHTS", bed, 2] / best["LIGGGHTS", bed, 1])
           eff = " "
+          medians = ""
           for (code = 0; code < 2; code++) {
             c = code ? "LIGGGHTS" : "tephra"
-            for (r = 1; r <= reps; r++)
-              eff = eff sprintf(" %.2f", rate[c, bed, 2, r] / rate[c, bed, "pair", r])
+            for (r = 1; r <= reps; r++) {
+              v[r] = rate[c, bed, 2, r] / rate[c, bed, "pair", r]
+              eff = eff sprintf(" %.2f", v[r])
+            }
+            medians = medians sprintf(code ? " / %.2f" : "; medians %.2f", median(v, reps))
             if (!code) eff = eff ";"
           }
-          line = line "                   " eff
+          line = line "                   " eff medians
         }
         print line
       }
