@@ -4,7 +4,7 @@
 //! `a_{n+1} = M_L⁻¹ (f_{n+1} − K u_{n+1} − C v_{n+½})` with `C = α M_L + β K` (damping
 //! lagged by half a step). Stable for `Δt < 2/ω_max` when undamped.
 
-use super::{queue_forces, take_queue, RayleighDamping, TimeIntegrator};
+use super::{RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -48,32 +48,23 @@ pub fn critical_time_step(model: &FemModel) -> f64 {
 /// Explicit central-difference integrator state.
 #[derive(Debug, Clone)]
 pub struct CentralDifference {
-    dt: f64,
-    time: f64,
+    state: StepState,
     damping: RayleighDamping,
     u: Vec<f64>,
     v_half: Vec<f64>,
     a: Vec<f64>,
-    u_full: Vec<f64>,
-    v_full: Vec<f64>,
-    queue: Vec<f64>,
 }
 
 impl CentralDifference {
     /// Starts at rest with step `dt` \[s\] (choose `dt` below [`critical_time_step`]).
     pub fn new(model: &FemModel, dt: f64, damping: RayleighDamping) -> Self {
         let n = model.dofs().n_free();
-        let nd = model.dofs().n_dofs();
         Self {
-            dt,
-            time: 0.0,
+            state: StepState::at_rest(model, dt),
             damping,
             u: vec![0.0; n],
             v_half: vec![0.0; n],
             a: vec![0.0; n],
-            u_full: model.expand_displacement(&vec![0.0; n]),
-            v_full: vec![0.0; nd],
-            queue: vec![0.0; nd],
         }
     }
 
@@ -103,18 +94,17 @@ impl CentralDifference {
         self.v_half = v
             .iter()
             .zip(&self.a)
-            .map(|(v, a)| v - 0.5 * self.dt * a)
+            .map(|(v, a)| v - 0.5 * self.state.dt * a)
             .collect();
-        self.u_full = model.expand_displacement(&self.u);
-        self.v_full = dofs.expand_with(&v, |_| 0.0);
+        self.state.set(model, &self.u, &v);
     }
 }
 
 impl TimeIntegrator for CentralDifference {
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()> {
-        let dt = self.dt;
+        let dt = self.state.dt;
         let m = model.lumped_mass();
-        for (i, q) in take_queue(model, &mut self.queue).into_iter().enumerate() {
+        for (i, q) in self.state.take_queue(model).into_iter().enumerate() {
             self.a[i] += q / m[i];
         }
         for i in 0..self.u.len() {
@@ -122,58 +112,33 @@ impl TimeIntegrator for CentralDifference {
             self.u[i] += dt * self.v_half[i];
         }
         self.a = self.acceleration(model, model.effective_load(f), &self.v_half);
-        self.time += dt;
         let v: Vec<f64> = self
             .v_half
             .iter()
             .zip(&self.a)
             .map(|(v, a)| v + 0.5 * dt * a)
             .collect();
-        model.dofs().scatter_into(&self.u, &mut self.u_full);
-        model.dofs().scatter_into(&v, &mut self.v_full);
+        self.state.advance(model, &self.u, &v);
         Ok(())
     }
 
-    fn time(&self) -> f64 {
-        self.time
+    fn state(&self) -> &StepState {
+        &self.state
     }
 
-    fn dt(&self) -> f64 {
-        self.dt
-    }
-
-    fn displacement(&self) -> &[f64] {
-        &self.u_full
-    }
-
-    fn velocity(&self) -> &[f64] {
-        &self.v_full
-    }
-
-    fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]) {
-        queue_forces(&mut self.queue, nodes, forces);
+    fn state_mut(&mut self) -> &mut StepState {
+        &mut self.state
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::tip_loaded_cantilever;
     use super::*;
-    use crate::prelude::*;
 
     #[test]
     fn queued_forces_act_without_lag() {
-        let mesh = box_mesh(ElementKind::Tet4, [1.0, 0.2, 0.1], [5, 1, 1]).unwrap();
-        let mut bc = Constraints::new();
-        bc.fix(mesh.node_set("x_min").unwrap(), [true; 3]);
-        let tip = mesh.node_set("x_max").unwrap().to_vec();
-        let model = FemModel::try_new(
-            mesh,
-            ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap(),
-            &bc,
-        )
-        .unwrap();
-        let mut f = vec![0.0; model.dofs().n_dofs()];
-        add_nodal_force(&mut f, &tip, [0.0, 0.0, -1.0]);
+        let (model, tip, f) = tip_loaded_cantilever();
         let zero = vec![0.0; f.len()];
         let dt = 0.5 * critical_time_step(&model);
         // the load given to step n enters a_n; a force queued after step n-1 must act the same

@@ -78,23 +78,94 @@ pub struct RayleighDamping {
     pub beta: f64,
 }
 
+/// The time, step and full-DOF state every time integrator keeps, and its queue of nodal
+/// forces: what the DEM coupling reads and writes.
+#[derive(Debug, Clone)]
+pub struct StepState {
+    /// Time step \[s\].
+    dt: f64,
+    /// Current time \[s\].
+    time: f64,
+    /// Full displacement vector, prescribed values included \[m\].
+    u_full: Vec<f64>,
+    /// Full velocity vector, zero at constrained DOFs \[m/s\].
+    v_full: Vec<f64>,
+    /// Nodal forces queued for the next step, full DOFs \[N\].
+    queue: Vec<f64>,
+}
+
+impl StepState {
+    /// At rest at t = 0 (prescribed displacements applied) with step `dt` \[s\].
+    fn at_rest(model: &FemModel, dt: f64) -> Self {
+        let nd = model.dofs().n_dofs();
+        Self {
+            dt,
+            time: 0.0,
+            u_full: model.expand_displacement(&vec![0.0; model.dofs().n_free()]),
+            v_full: vec![0.0; nd],
+            queue: vec![0.0; nd],
+        }
+    }
+
+    /// Sets the full vectors from the free-DOF displacement `u` \[m\] and velocity `v` \[m/s\].
+    fn set(&mut self, model: &FemModel, u: &[f64], v: &[f64]) {
+        self.u_full = model.expand_displacement(u);
+        self.v_full = model.dofs().expand_with(v, |_| 0.0);
+    }
+
+    /// Ends a step: advances the time by Δt and writes the free-DOF displacement `u` \[m\]
+    /// and velocity `v` \[m/s\] into the full vectors.
+    fn advance(&mut self, model: &FemModel, u: &[f64], v: &[f64]) {
+        self.time += self.dt;
+        model.dofs().scatter_into(u, &mut self.u_full);
+        model.dofs().scatter_into(v, &mut self.v_full);
+    }
+
+    /// The queued forces restricted to the free DOFs \[N\]; clears the queue.
+    fn take_queue(&mut self, model: &FemModel) -> Vec<f64> {
+        let r = model.dofs().restrict(&self.queue);
+        self.queue.fill(0.0);
+        r
+    }
+}
+
 /// A time integrator of the semi-discrete equations, also the DEM-coupling interface.
 pub trait TimeIntegrator {
     /// Advances one step with the external full-DOF load `f` \[N\] at the end of the step,
     /// consuming the forces queued with [`TimeIntegrator::apply_nodal_forces`].
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()>;
+    /// The time, step and full-DOF state.
+    fn state(&self) -> &StepState;
+    /// The same, to queue forces into.
+    fn state_mut(&mut self) -> &mut StepState;
+
     /// Current time \[s\].
-    fn time(&self) -> f64;
+    fn time(&self) -> f64 {
+        self.state().time
+    }
     /// Time step \[s\].
-    fn dt(&self) -> f64;
+    fn dt(&self) -> f64 {
+        self.state().dt
+    }
     /// Full displacement vector \[m\].
-    fn displacement(&self) -> &[f64];
+    fn displacement(&self) -> &[f64] {
+        &self.state().u_full
+    }
     /// Full velocity vector \[m/s\].
-    fn velocity(&self) -> &[f64];
+    fn velocity(&self) -> &[f64] {
+        &self.state().v_full
+    }
     /// Queues nodal forces \[N\] acting now (e.g. DEM contact forces at the current
     /// configuration). Central difference adds them to the current acceleration before its
     /// next step (no lag); Newmark adds them to the load at the end of its next step.
-    fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]);
+    fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]) {
+        let queue = &mut self.state_mut().queue;
+        for (&n, f) in nodes.iter().zip(forces) {
+            for d in 0..3 {
+                queue[3 * n + d] += f[d];
+            }
+        }
+    }
 
     /// Displacement \[m\] per node.
     fn nodal_displacements(&self) -> Vec<[f64; 3]> {
@@ -113,18 +184,26 @@ pub trait TimeIntegrator {
     }
 }
 
-/// Adds queued nodal forces to a full vector.
-fn queue_forces(queue: &mut [f64], nodes: &[usize], forces: &[[f64; 3]]) {
-    for (&n, f) in nodes.iter().zip(forces) {
-        for d in 0..3 {
-            queue[3 * n + d] += f[d];
-        }
-    }
-}
+#[cfg(test)]
+pub(crate) mod tests {
+    use crate::prelude::*;
 
-/// The queue restricted to the free DOFs; clears the queue.
-fn take_queue(model: &FemModel, queue: &mut [f64]) -> Vec<f64> {
-    let r = model.dofs().restrict(queue);
-    queue.fill(0.0);
-    r
+    /// A TET4 beam 1 × 0.2 × 0.1 m (5 × 1 × 1 divisions, E = 1 GPa, ν = 0.3, ρ = 1000),
+    /// clamped at `x_min`: the model, the `x_max` nodes and a full-DOF load of −1 N in z on
+    /// each of them.
+    pub(crate) fn tip_loaded_cantilever() -> (FemModel, Vec<usize>, Vec<f64>) {
+        let mesh = box_mesh(ElementKind::Tet4, [1.0, 0.2, 0.1], [5, 1, 1]).unwrap();
+        let mut bc = Constraints::new();
+        bc.fix(mesh.node_set("x_min").unwrap(), [true; 3]);
+        let tip = mesh.node_set("x_max").unwrap().to_vec();
+        let model = FemModel::try_new(
+            mesh,
+            ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap(),
+            &bc,
+        )
+        .unwrap();
+        let mut f = vec![0.0; model.dofs().n_dofs()];
+        add_nodal_force(&mut f, &tip, [0.0, 0.0, -1.0]);
+        (model, tip, f)
+    }
 }

@@ -2,7 +2,7 @@
 //! numerical damping. `K_eff = K + M/(βΔt²) + γ/(βΔt) C` is factorised once and reused;
 //! it is refactorised (same symbolic analysis) only when Δt changes.
 
-use super::{queue_forces, take_queue, Factorization, RayleighDamping, TimeIntegrator};
+use super::{Factorization, RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -12,16 +12,12 @@ const GAMMA: f64 = 0.5;
 /// Newmark average-acceleration integrator state.
 #[derive(Debug, Clone)]
 pub struct Newmark {
-    dt: f64,
-    time: f64,
+    state: StepState,
     damping: RayleighDamping,
     factor: Factorization,
     u: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
-    u_full: Vec<f64>,
-    v_full: Vec<f64>,
-    queue: Vec<f64>,
 }
 
 fn effective_values(model: &FemModel, dt: f64, damping: RayleighDamping) -> Vec<f64> {
@@ -41,18 +37,13 @@ impl Newmark {
     pub fn try_new(model: &FemModel, dt: f64, damping: RayleighDamping) -> Result<Self> {
         let n = model.dofs().n_free();
         let factor = model.factorize(&effective_values(model, dt, damping))?;
-        let nd = model.dofs().n_dofs();
         Ok(Self {
-            dt,
-            time: 0.0,
+            state: StepState::at_rest(model, dt),
             damping,
             factor,
             u: vec![0.0; n],
             v: vec![0.0; n],
             a: vec![0.0; n],
-            u_full: model.expand_displacement(&vec![0.0; n]),
-            v_full: vec![0.0; nd],
-            queue: vec![0.0; nd],
         })
     }
 
@@ -79,17 +70,16 @@ impl Newmark {
         }
         model.factorize(model.mass_values())?.solve_in_place(&mut r);
         self.a = r;
-        self.u_full = model.expand_displacement(&self.u);
-        self.v_full = dofs.expand_with(&self.v, |_| 0.0);
+        self.state.set(model, &self.u, &self.v);
         Ok(())
     }
 
     /// Changes the time step \[s\], refactorising `K_eff` if it differs.
     pub fn set_dt(&mut self, model: &FemModel, dt: f64) -> Result<()> {
-        if dt != self.dt {
+        if dt != self.state.dt {
             self.factor
                 .refactor(model.pattern(), &effective_values(model, dt, self.damping))?;
-            self.dt = dt;
+            self.state.dt = dt;
         }
         Ok(())
     }
@@ -97,7 +87,7 @@ impl Newmark {
 
 impl TimeIntegrator for Newmark {
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()> {
-        let dt = self.dt;
+        let dt = self.state.dt;
         let (a0, a1, a2) = (
             1.0 / (BETA * dt * dt),
             GAMMA / (BETA * dt),
@@ -110,7 +100,7 @@ impl TimeIntegrator for Newmark {
         );
         let mut rhs = model.effective_load(f);
         rhs.iter_mut()
-            .zip(take_queue(model, &mut self.queue))
+            .zip(self.state.take_queue(model))
             .for_each(|(r, q)| *r += q);
         let n = rhs.len();
         let (al, be) = (self.damping.alpha, self.damping.beta);
@@ -133,52 +123,27 @@ impl TimeIntegrator for Newmark {
             self.a[i] = a_new;
         }
         self.u = rhs;
-        self.time += dt;
-        model.dofs().scatter_into(&self.u, &mut self.u_full);
-        model.dofs().scatter_into(&self.v, &mut self.v_full);
+        self.state.advance(model, &self.u, &self.v);
         Ok(())
     }
 
-    fn time(&self) -> f64 {
-        self.time
+    fn state(&self) -> &StepState {
+        &self.state
     }
 
-    fn dt(&self) -> f64 {
-        self.dt
-    }
-
-    fn displacement(&self) -> &[f64] {
-        &self.u_full
-    }
-
-    fn velocity(&self) -> &[f64] {
-        &self.v_full
-    }
-
-    fn apply_nodal_forces(&mut self, nodes: &[usize], forces: &[[f64; 3]]) {
-        queue_forces(&mut self.queue, nodes, forces);
+    fn state_mut(&mut self) -> &mut StepState {
+        &mut self.state
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::tip_loaded_cantilever;
     use super::*;
-    use crate::prelude::*;
 
     #[test]
     fn changing_dt_refactorises() {
-        let mesh = box_mesh(ElementKind::Tet4, [1.0, 0.2, 0.1], [5, 1, 1]).unwrap();
-        let mut bc = Constraints::new();
-        bc.fix(mesh.node_set("x_min").unwrap(), [true; 3]);
-        let tip = mesh.node_set("x_max").unwrap().to_vec();
-        let model = FemModel::try_new(
-            mesh,
-            ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap(),
-            &bc,
-        )
-        .unwrap();
-        let mut f = vec![0.0; model.dofs().n_dofs()];
-        add_nodal_force(&mut f, &tip, [0.0, 0.0, -1.0]);
+        let (model, _, f) = tip_loaded_cantilever();
         let none = RayleighDamping::default();
         let mut fresh = Newmark::try_new(&model, 2e-4, none).unwrap();
         let mut changed = Newmark::try_new(&model, 1e-4, none).unwrap();
