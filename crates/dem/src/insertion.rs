@@ -1331,21 +1331,28 @@ mod tests {
         assert!(above > 0 && above < 300, "{above} of 300 above the mesh");
     }
 
-    #[test]
-    fn pack_reaches_volume_fraction_0_3() {
+    /// Packs 4 mm spheres at rest into an 8 cm cube, without walls, to `fraction`; returns the
+    /// report and the cube's volume [m³].
+    fn pack_cube_to(fraction: f64, seed: u64, max_attempts: usize) -> (InsertionReport, f64) {
         let region = cube(0.08);
         let pack = Pack {
             region,
-            target: PackTarget::VolumeFraction(0.3),
+            target: PackTarget::VolumeFraction(fraction),
             distribution: one_size(0.004),
             velocity: Vector3::zeros(),
-            seed: 1,
-            max_attempts: 20_000,
+            seed,
+            max_attempts,
         };
         let report = pack
             .generate(&[], &[], Boundaries::default(), &glass())
             .unwrap();
-        let phi = report.solid_volume / region.volume();
+        (report, region.volume())
+    }
+
+    #[test]
+    fn pack_reaches_volume_fraction_0_3() {
+        let (report, volume) = pack_cube_to(0.3, 1, 20_000);
+        let phi = report.solid_volume / volume;
         assert!(
             report.shortfall_reason.is_none(),
             "{:?}",
@@ -1356,24 +1363,13 @@ mod tests {
 
     #[test]
     fn pack_beyond_random_close_packing_reports_a_shortfall() {
-        let region = cube(0.08);
-        let pack = Pack {
-            region,
-            target: PackTarget::VolumeFraction(0.7),
-            distribution: one_size(0.004),
-            velocity: Vector3::zeros(),
-            seed: 2,
-            max_attempts: 5000,
-        };
-        let report = pack
-            .generate(&[], &[], Boundaries::default(), &glass())
-            .unwrap();
+        let (report, volume) = pack_cube_to(0.7, 2, 5000);
         let reason = report
             .shortfall_reason
             .expect("a shortfall must be reported");
         assert!(reason.contains("no free position"), "{reason}");
         assert!(report.requested > report.inserted);
-        assert!(report.solid_volume / region.volume() < 0.45);
+        assert!(report.solid_volume / volume < 0.45);
     }
 
     #[test]
