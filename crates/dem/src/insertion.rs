@@ -1443,11 +1443,8 @@ mod tests {
             }],
             by: FractionBasis::Mass,
         };
-        assert!(bad_sum
-            .validate(&materials)
-            .unwrap_err()
-            .to_string()
-            .contains("sum"));
+        let reason = |d: &SizeDistribution| d.validate(&materials).unwrap_err().to_string();
+        assert!(reason(&bad_sum).contains("sum"));
         let reversed = SizeDistribution::Uniform {
             min: 0.02,
             max: 0.01,
@@ -1461,11 +1458,7 @@ mod tests {
             max: 0.03,
             material: MaterialId(0),
         };
-        assert!(far_window
-            .validate(&materials)
-            .unwrap_err()
-            .to_string()
-            .contains("window"));
+        assert!(reason(&far_window).contains("window"));
         let unknown = SizeDistribution::Uniform {
             min: 0.01,
             max: 0.02,
