@@ -40,7 +40,7 @@ pub mod prelude {
     pub use crate::model::{FemModel, Probe};
     pub use crate::solver::{
         critical_time_step, solve_static, CentralDifference, Factorization, Newmark,
-        RayleighDamping, StaticSolver, StepState, TimeIntegrator,
+        RayleighDamping, StaticSolver, TimeIntegrator,
     };
     pub use crate::stress::{recover_stress, StressField};
     pub use crate::surface::BoundarySurface;

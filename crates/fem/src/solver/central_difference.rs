@@ -4,6 +4,7 @@
 //! `a_{n+1} = M_L⁻¹ (f_{n+1} − K u_{n+1} − C v_{n+½})` with `C = α M_L + β K` (damping
 //! lagged by half a step). Stable for `Δt < 2/ω_max` when undamped.
 
+use super::sealed::HasStepState;
 use super::{RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
@@ -121,7 +122,9 @@ impl TimeIntegrator for CentralDifference {
         self.state.advance(model, &self.u, &v);
         Ok(())
     }
+}
 
+impl HasStepState for CentralDifference {
     fn state(&self) -> &StepState {
         &self.state
     }

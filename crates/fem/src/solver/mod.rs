@@ -129,15 +129,23 @@ impl StepState {
     }
 }
 
-/// A time integrator of the semi-discrete equations, also the DEM-coupling interface.
-pub trait TimeIntegrator {
+mod sealed {
+    /// An integrator's [`super::StepState`], reached only inside the crate: a caller that
+    /// could replace it would change Δt behind Newmark's factorisation.
+    pub trait HasStepState {
+        /// The time, step and full-DOF state.
+        fn state(&self) -> &super::StepState;
+        /// The same, to queue forces into.
+        fn state_mut(&mut self) -> &mut super::StepState;
+    }
+}
+
+/// A time integrator of the semi-discrete equations, also the DEM-coupling interface
+/// (implemented by [`Newmark`] and [`CentralDifference`]; sealed).
+pub trait TimeIntegrator: sealed::HasStepState {
     /// Advances one step with the external full-DOF load `f` \[N\] at the end of the step,
     /// consuming the forces queued with [`TimeIntegrator::apply_nodal_forces`].
     fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()>;
-    /// The time, step and full-DOF state.
-    fn state(&self) -> &StepState;
-    /// The same, to queue forces into.
-    fn state_mut(&mut self) -> &mut StepState;
 
     /// Current time \[s\].
     fn time(&self) -> f64 {

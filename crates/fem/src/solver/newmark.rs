@@ -2,6 +2,7 @@
 //! numerical damping. `K_eff = K + M/(βΔt²) + γ/(βΔt) C` is factorised once and reused;
 //! it is refactorised (same symbolic analysis) only when Δt changes.
 
+use super::sealed::HasStepState;
 use super::{Factorization, RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
@@ -126,7 +127,9 @@ impl TimeIntegrator for Newmark {
         self.state.advance(model, &self.u, &self.v);
         Ok(())
     }
+}
 
+impl HasStepState for Newmark {
     fn state(&self) -> &StepState {
         &self.state
     }
