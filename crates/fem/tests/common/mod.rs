@@ -36,3 +36,59 @@ pub fn clamped_plate(kind: ElementKind, n: usize, nz: usize) -> (FemModel, Vec<f
 pub fn centre_deflection(model: &FemModel, u: &[f64]) -> f64 {
     -model.probe(u, [A / 2.0, A / 2.0, H / 2.0]).unwrap()[2]
 }
+
+/// Edge L \[m\] of the corner tetrahedron of [`single_dof_tet4`].
+pub const L_TET: f64 = 0.1;
+
+/// A single-DOF oscillator made of one TET4 and its stiffness and masses computed by hand.
+pub struct SingleDof {
+    /// The model: corners (0,0,0), (L,0,0), (0,L,0), (0,0,L), every DOF fixed except the x
+    /// displacement of node 1.
+    pub model: FemModel,
+    /// k = (λ + 2μ) V / L² = (λ + 2μ) L / 6 \[N/m\]: node 1's shape function is x/L, so a unit
+    /// x displacement gives the uniform strain εxx = 1/L.
+    pub k: f64,
+    /// Consistent mass ρV/10 \[kg\]: the TET4 mass matrix is ρV (1 + δ_ab) / 20.
+    pub m_consistent: f64,
+    /// Lumped (row-sum) mass ρV/4 \[kg\].
+    pub m_lumped: f64,
+}
+
+/// The plate's aluminium (E = 69 GPa, ν = 0.334, ρ = 2700 kg/m³) as a one-TET4, one-DOF
+/// oscillator; its k and masses are asserted against the hand values to 1e-14.
+pub fn single_dof_tet4() -> SingleDof {
+    let (e, nu, rho) = (69e9, 0.334, 2700.0);
+    let points = vec![
+        [0.0, 0.0, 0.0],
+        [L_TET, 0.0, 0.0],
+        [0.0, L_TET, 0.0],
+        [0.0, 0.0, L_TET],
+    ];
+    let mesh = TetMesh::try_new(ElementKind::Tet4, points, vec![0, 1, 2, 3]).unwrap();
+    let mut bc = Constraints::new();
+    bc.fix(&[0, 2, 3], [true; 3]).fix(&[1], [false, true, true]);
+    let model =
+        FemModel::try_new(mesh, ElasticMaterial::try_new(e, nu, rho).unwrap(), &bc).unwrap();
+    assert_eq!(model.dofs().n_free(), 1);
+    let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let mu = e / (2.0 * (1.0 + nu));
+    let volume = L_TET.powi(3) / 6.0;
+    let sdof = SingleDof {
+        k: (lambda + 2.0 * mu) * L_TET / 6.0,
+        m_consistent: rho * volume / 10.0,
+        m_lumped: rho * volume / 4.0,
+        model,
+    };
+    let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-14;
+    assert!(close(sdof.model.stiffness_values()[0], sdof.k));
+    assert!(close(sdof.model.mass_values()[0], sdof.m_consistent));
+    assert!(close(sdof.model.lumped_mass()[0], sdof.m_lumped));
+    sdof
+}
+
+/// Full displacement vector of [`single_dof_tet4`] with `u` \[m\] on its free DOF (node 1, x).
+pub fn single_dof_state(model: &FemModel, u: f64) -> Vec<f64> {
+    let mut full = vec![0.0; model.dofs().n_dofs()];
+    full[3] = u;
+    full
+}

@@ -1,0 +1,137 @@
+//! Newmark average acceleration (β = 1/4, γ = 1/2) against the closed form of Newmark's
+//! amplification on a single-DOF oscillator (one TET4 with one free DOF, k and m computed by
+//! hand in `common::single_dof_tet4`), at ωΔt = 1 where the scheme's errors are large:
+//! - undamped: u_n = u₀ cos(n ω̄Δt) with tan(ω̄Δt/2) = ωΔt/2 (period elongation 7.8 %,
+//!   amplitude exactly kept), over 100 steps to 1e-12 of u₀;
+//! - Rayleigh damped (α only, β only, ζ = 0.05): the closed form of the three-term
+//!   recurrence of Newmark's updates for general β, γ (spectral radius and phase of its
+//!   roots), to 1e-12 of u₀.
+//!
+//! The tolerance is round-off: the largest deviation measured is 6e-14 of u₀ (undamped,
+//! from the round-off of the phase nθ), and the margin is 20× that. β scaled by 0.95 moves the closed form by 0.5 of u₀ (asserted
+//! below to exceed 1e10 × the tolerance), so such a bug cannot pass. The API fixes β and γ,
+//! so only the average-acceleration member of the family is run through tephra.
+
+mod common;
+
+use common::*;
+use tephra_fem::prelude::*;
+
+/// ωΔt of every run.
+const OMEGA_DT: f64 = 1.0;
+/// Steps of every run (about 15 periods of the discrete solution).
+const STEPS: usize = 100;
+/// Initial displacement u₀ \[m\].
+const U0: f64 = 1e-6;
+/// Deviation from the closed form allowed, relative to u₀ (round-off: measured 6e-14).
+const TOL: f64 = 1e-12;
+
+/// Displacements u_n \[m\], n = 0..=STEPS, that Newmark (β, γ) gives for m ü + c u̇ + k u = 0
+/// from u₀ at rest, with step h \[s\] (m \[kg\], c \[N s/m\], k \[N/m\]). Eliminating v and a
+/// from u_{n+1} = u_n + h v_n + h²((½ − β) a_n + β a_{n+1}),
+/// v_{n+1} = v_n + h((1 − γ) a_n + γ a_{n+1}) and m a + c v + k u = 0 gives
+/// (m + γhc + βh²k) u_{n+1} + (−2m + (1 − 2γ)hc + (½ − 2β + γ)h²k) u_n
+/// + (m − (1 − γ)hc + (½ + β − γ)h²k) u_{n−1} = 0, whose roots ρ e^{±iθ} give
+/// u_n = ρⁿ (u₀ cos nθ + q sin nθ), with q from the first step.
+fn newmark_closed_form(beta: f64, gamma: f64, m: f64, c: f64, k: f64, h: f64) -> Vec<f64> {
+    let lead = m + gamma * h * c + beta * h * h * k;
+    let mid = -2.0 * m + (1.0 - 2.0 * gamma) * h * c + (0.5 - 2.0 * beta + gamma) * h * h * k;
+    let last = m - (1.0 - gamma) * h * c + (0.5 + beta - gamma) * h * h * k;
+    let (trace, det) = (-mid / lead, last / lead);
+    assert!(trace * trace < 4.0 * det, "the roots must be complex");
+    let rho = det.sqrt();
+    let theta = (trace / (2.0 * rho)).acos();
+    // first step from rest: a₀ = −k u₀/m, predictors, then equilibrium at t₁
+    let a0 = -k * U0 / m;
+    let (u_pred, v_pred) = (U0 + (0.5 - beta) * h * h * a0, (1.0 - gamma) * h * a0);
+    let u1 = u_pred - beta * h * h * (c * v_pred + k * u_pred) / lead;
+    let q = (u1 / rho - U0 * theta.cos()) / theta.sin();
+    (0..=STEPS)
+        .map(|n| {
+            let phase = n as f64 * theta;
+            rho.powi(n as i32) * (U0 * phase.cos() + q * phase.sin())
+        })
+        .collect()
+}
+
+/// tephra's Newmark displacements u_n \[m\], n = 0..=STEPS, of the single-DOF TET4 from u₀ at
+/// rest with step ωΔt = [`OMEGA_DT`], and the oscillator's ω \[rad/s\] and Δt \[s\].
+fn run(sdof: &SingleDof, damping: RayleighDamping) -> (Vec<f64>, f64, f64) {
+    let omega = (sdof.k / sdof.m_consistent).sqrt();
+    let dt = OMEGA_DT / omega;
+    let model = &sdof.model;
+    let zero = vec![0.0; model.dofs().n_dofs()];
+    let mut nm = Newmark::try_new(model, dt, damping).unwrap();
+    nm.set_initial_state(model, &single_dof_state(model, U0), &zero, &zero)
+        .unwrap();
+    let mut u = vec![U0];
+    for _ in 0..STEPS {
+        nm.step(model, &zero).unwrap();
+        u.push(nm.displacement()[3]);
+    }
+    (u, omega, dt)
+}
+
+/// Largest |a − b| relative to u₀.
+fn max_deviation(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / U0)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn average_acceleration_elongates_the_period_and_keeps_the_amplitude() {
+    let sdof = single_dof_tet4();
+    let (u, omega, dt) = run(&sdof, RayleighDamping::default());
+    // trapezoidal rule: tan(ω̄Δt/2) = ωΔt/2
+    let theta = 2.0 * (OMEGA_DT / 2.0).atan();
+    let textbook: Vec<f64> = (0..=STEPS).map(|n| U0 * (n as f64 * theta).cos()).collect();
+    let dev = max_deviation(&u, &textbook);
+    println!(
+        "ω = {omega:.1} rad/s, Δt = {dt:.3e} s, period elongation {:.3} %, max |u − u₀cos nω̄Δt| = {dev:.1e} u₀",
+        100.0 * (OMEGA_DT / theta - 1.0)
+    );
+    assert!(dev < TOL, "{dev}");
+
+    let (m, k) = (sdof.m_consistent, sdof.k);
+    let general = newmark_closed_form(0.25, 0.5, m, 0.0, k, dt);
+    assert!(max_deviation(&general, &textbook) < TOL);
+    // the check's power: β × 0.95 shifts the phase by 0.005 rad a step
+    let off = max_deviation(
+        &newmark_closed_form(0.95 * 0.25, 0.5, m, 0.0, k, dt),
+        &general,
+    );
+    println!("β × 0.95 would deviate by {off:.2} u₀");
+    assert!(off > 1e10 * TOL);
+}
+
+#[test]
+fn rayleigh_damped_response_matches_the_closed_form() {
+    let sdof = single_dof_tet4();
+    let (m, k) = (sdof.m_consistent, sdof.k);
+    let omega = (k / m).sqrt();
+    let zeta = 0.05;
+    // ζ = α/(2ω) + βω/2, from each term alone
+    for damping in [
+        RayleighDamping {
+            alpha: 2.0 * zeta * omega,
+            beta: 0.0,
+        },
+        RayleighDamping {
+            alpha: 0.0,
+            beta: 2.0 * zeta / omega,
+        },
+    ] {
+        let (u, _, dt) = run(&sdof, damping);
+        let c = damping.alpha * m + damping.beta * k;
+        let expect = newmark_closed_form(0.25, 0.5, m, c, k, dt);
+        let dev = max_deviation(&u, &expect);
+        println!(
+            "{damping:?}: u_{STEPS}/u₀ = {:.6} (closed form {:.6}), max deviation {dev:.1e} u₀",
+            u[STEPS] / U0,
+            expect[STEPS] / U0
+        );
+        assert!(dev < TOL, "{damping:?}: {dev}");
+    }
+}
