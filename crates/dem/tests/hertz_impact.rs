@@ -1,54 +1,41 @@
 //! Chung & Ooi (2011) tests 1 and 2 against the elastic Hertz solution (physics.md §7, §7b):
-//! peak force, maximum overlap and contact duration within 1 %.
+//! peak force, maximum overlap and contact duration
+//! - against the exact Hertz values computed from E, ν, ρ, R and v_0 (t_c = 2.943275 δ_max/v_0)
+//!   within 1e-6: at Δt = t_c/2000 tephra agrees to 2.0e-7 (δ_max, F_max) and 6.4e-8 (t_c),
+//!   measured with `-- --nocapture` (was 1 % against the published values);
+//! - against the published values within half a unit of their last printed digit, plus the
+//!   1e-6 of the integration;
+//! - the elastic rebound speed equals the impact speed within 3e-8 (measured 2.5e-9 at most;
+//!   e = 1 conserves energy to the integrator's O(Δt²) error, physics.md §7; was 1e-4).
 mod common;
 use common::*;
-use tephra_dem::contact::ContactChoice;
 use tephra_dem::prelude::*;
 
-struct Measured {
-    peak_force: f64,
-    max_overlap: f64,
-    contact_time: f64,
-    rebound: f64,
+/// Asserts one impact against the exact values and the published (δ_max [m], F_max [N],
+/// t_c [s]), each with half a unit of its last printed digit.
+fn check(label: &str, got: &Impact, exact: [f64; 3], published: [(f64, f64); 3], v0: f64) {
+    let measured = [got.max_overlap, got.peak_force, got.contact_time];
+    for (k, name) in ["δ_max", "F_max", "t_c"].iter().enumerate() {
+        let (value, half_unit) = published[k];
+        let against_published = (measured[k] / value - 1.0).abs();
+        let allowed = half_unit / value + 1e-6;
+        println!(
+            "{label} {name}: {:.6e}, exact {:+.1e}, published {value:e} {against_published:.1e} (allowed {allowed:.1e})",
+            measured[k], exact[k]
+        );
+        assert!(exact[k].abs() < 1e-6, "{label} {name}: {exact:?}");
+        assert!(
+            against_published < allowed,
+            "{label} {name}: {}",
+            measured[k]
+        );
+    }
+    let rebound = (got.rebound / v0 - 1.0).abs();
+    println!("{label} rebound: {rebound:.1e}");
+    assert!(rebound < 3e-8, "{label} rebound speed {}", got.rebound);
 }
 
-/// Runs until the contact has ended; overlap from `overlap(sim)`, force on particle 0.
-fn measure(mut sim: Simulation, overlap: impl Fn(&Simulation) -> f64, dt: f64) -> Measured {
-    let (mut peak_force, mut max_overlap) = (0.0f64, 0.0f64);
-    let (mut t_start, mut t_end) = (None, None);
-    let mut prev = overlap(&sim);
-    while t_end.is_none() {
-        sim.step().unwrap();
-        let d = overlap(&sim);
-        let t = sim.time();
-        if prev <= 0.0 && d > 0.0 {
-            t_start = Some(t - dt * d / (d - prev));
-        }
-        if prev > 0.0 && d <= 0.0 {
-            t_end = Some(t - dt * d / (d - prev));
-        }
-        prev = d;
-        let id0 = sim.particles().index_of_id()[0] as usize;
-        peak_force = peak_force.max(sim.particles().force[id0].norm());
-        max_overlap = max_overlap.max(d);
-    }
-    let id0 = sim.particles().index_of_id()[0] as usize;
-    Measured {
-        peak_force,
-        max_overlap,
-        contact_time: t_end.unwrap() - t_start.unwrap(),
-        rebound: sim.particles().velocity[id0].norm(),
-    }
-}
-
-fn elastic() -> ContactChoice {
-    ContactChoice {
-        tangential: TangentialChoice::None,
-        ..Default::default()
-    }
-}
-
-fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
+fn test1(label: &str, e_mod: f64, nu: f64, rho: f64, published: [(f64, f64); 3]) {
     let r = 0.01;
     let mat = single_material(e_mod, nu, rho, 1.0, 0.0);
     let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
@@ -77,7 +64,7 @@ fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
         max_radius: None,
     };
     let sim = Simulation::build(cfg, elastic(), mat, p, WallSet::default()).unwrap();
-    let got = measure(
+    let got = impact(
         sim,
         |s| {
             let p = s.particles();
@@ -85,60 +72,46 @@ fn test1(e_mod: f64, nu: f64, rho: f64, expected: (f64, f64, f64)) {
         },
         dt,
     );
-    let (f, d, t) = expected;
-    let rel = |a: f64, b: f64| (a - b).abs() / b;
-    println!(
-        "F {:.5e} vs {f:e}, δ {:.5e} vs {d:e}, t_c {:.5e} vs {t:e}",
-        got.peak_force, got.max_overlap, got.contact_time
-    );
-    assert!(
-        rel(got.peak_force, f) < 0.01,
-        "peak force {} vs {f}",
-        got.peak_force
-    );
-    assert!(
-        rel(got.max_overlap, d) < 0.01,
-        "max overlap {} vs {d}",
-        got.max_overlap
-    );
-    assert!(
-        rel(got.contact_time, t) < 0.01,
-        "contact time {} vs {t}",
-        got.contact_time
-    );
-    assert!(
-        rel(got.rebound, 10.0) < 1e-4,
-        "rebound speed {}",
-        got.rebound
-    );
+    let exact = hertz_errors(&got, y, r / 2.0, m / 2.0, 20.0);
+    check(label, &got, exact, published, 10.0);
 }
 
-/// Test 1, glass: 10.70 kN, 274.1 µm, 40.3 µs (physics.md §7b).
+/// Test 1, glass: 274.1 µm, 10.70 kN, 40.3 µs (physics.md §7b).
 #[test]
 fn chung_ooi_test1_glass() {
-    test1(48e9, 0.2, 2800.0, (10.70e3, 274.1e-6, 40.3e-6));
+    test1(
+        "glass",
+        48e9,
+        0.2,
+        2800.0,
+        [(274.1e-6, 0.05e-6), (10.70e3, 5.0), (40.3e-6, 0.05e-6)],
+    );
 }
 
-/// Test 1, limestone: 7.11 kN, 368 µm, 54.2 µs (physics.md §7b).
+/// Test 1, limestone: 368.3 µm, 7.11 kN, 54.2 µs (physics.md §7b).
 #[test]
 fn chung_ooi_test1_limestone() {
-    test1(20e9, 0.25, 2500.0, (7.11e3, 368.3e-6, 54.2e-6));
+    test1(
+        "limestone",
+        20e9,
+        0.25,
+        2500.0,
+        [(368.3e-6, 0.05e-6), (7.11e3, 5.0), (54.2e-6, 0.05e-6)],
+    );
 }
 
-/// Test 2: aluminium alloy sphere R = 0.1 m at 0.2 m/s on a rigid plane: 11.37 kN, 49.7 µm,
-/// 0.732 ms (physics.md §7b). The wall is rigid: no compliance term in Y*.
-#[test]
-fn chung_ooi_test2_rigid_plane() {
-    let r = 0.1;
-    let mat = single_material(70e9, 0.3, 2700.0, 1.0, 0.0);
-    let m = 2700.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-    let y = 70e9 / (1.0 - 0.09);
-    let (_, _, tc) = hertz_elastic(y, r, m, 0.2);
+/// Test 2: a sphere R = 0.1 m at 0.2 m/s on a rigid plane: the wall adds no compliance to Y*.
+fn test2(label: &str, e_mod: f64, nu: f64, rho: f64, published: [(f64, f64); 3]) {
+    let (r, v0) = (0.1, 0.2);
+    let mat = single_material(e_mod, nu, rho, 1.0, 0.0);
+    let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let y = e_mod / (1.0 - nu * nu);
+    let (_, _, tc) = hertz_elastic(y, r, m, v0);
     let dt = tc / 2000.0;
     let mut p = Particles::default();
     p.push(
         Vector3::new(0.0, 0.0, r + 1e-6),
-        Vector3::new(0.0, 0.0, -0.2),
+        Vector3::new(0.0, 0.0, -v0),
         r,
         MaterialId(0),
         &mat,
@@ -152,25 +125,31 @@ fn chung_ooi_test2_rigid_plane() {
         max_radius: None,
     };
     let sim = Simulation::build(cfg, elastic(), mat, p, walls).unwrap();
-    let got = measure(sim, |s| r - s.particles().position[0].z, dt);
-    let rel = |a: f64, b: f64| (a - b).abs() / b;
-    println!(
-        "F {:.5e}, δ {:.5e}, t_c {:.5e}",
-        got.peak_force, got.max_overlap, got.contact_time
+    let got = impact(sim, |s| r - s.particles().position[0].z, dt);
+    let exact = hertz_errors(&got, y, r, m, v0);
+    check(label, &got, exact, published, v0);
+}
+
+/// Test 2, aluminium alloy (70 GPa, 0.30, 2700): 49.7 µm, 11.37 kN, 0.732 ms (physics.md §7b).
+#[test]
+fn chung_ooi_test2_aluminium_alloy_on_rigid_plane() {
+    test2(
+        "aluminium alloy",
+        70e9,
+        0.3,
+        2700.0,
+        [(49.7e-6, 0.05e-6), (11.37e3, 5.0), (0.732e-3, 0.0005e-3)],
     );
-    assert!(
-        rel(got.peak_force, 11.37e3) < 0.01,
-        "peak force {}",
-        got.peak_force
-    );
-    assert!(
-        rel(got.max_overlap, 49.7e-6) < 0.01,
-        "max overlap {}",
-        got.max_overlap
-    );
-    assert!(
-        rel(got.contact_time, 0.732e-3) < 0.01,
-        "contact time {}",
-        got.contact_time
+}
+
+/// Test 2, magnesium alloy (40 GPa, 0.35, 1800): 52.1 µm, 7.23 kN, 0.767 ms (physics.md §7b).
+#[test]
+fn chung_ooi_test2_magnesium_alloy_on_rigid_plane() {
+    test2(
+        "magnesium alloy",
+        40e9,
+        0.35,
+        1800.0,
+        [(52.1e-6, 0.05e-6), (7.23e3, 5.0), (0.767e-3, 0.0005e-3)],
     );
 }

@@ -68,6 +68,72 @@ pub fn hertz_elastic(y: f64, r: f64, m: f64, v0: f64) -> (f64, f64, f64) {
     (d, f, t)
 }
 
+/// Contact duration of the elastic Hertz impact over δ_max / v_0 [-]: 2 ∫₀¹ (1 − x^{5/2})^{−1/2} dx
+/// = (4/5) B(2/5, 1/2) = 2.943275 (the 2.94 of physics.md §7; its 2.87 is this times
+/// (15/16)^{2/5} = 2.8683, rounded).
+pub const HERTZ_DURATION_FACTOR: f64 = 2.943275;
+
+/// What one impact gave: peak contact force on particle 0 [N], maximum overlap [m], contact
+/// duration [s] and the final speed of particle 0 [m/s].
+pub struct Impact {
+    pub peak_force: f64,
+    pub max_overlap: f64,
+    pub contact_time: f64,
+    pub rebound: f64,
+}
+
+/// Steps `sim` until the contact has opened again; the overlap from `overlap(sim)` [m], the
+/// force of particle 0 (no gravity: the contact force), the touch and release times
+/// interpolated linearly between steps of `dt` [s].
+pub fn impact(mut sim: Simulation, overlap: impl Fn(&Simulation) -> f64, dt: f64) -> Impact {
+    let (mut peak_force, mut max_overlap) = (0.0f64, 0.0f64);
+    let (mut t_start, mut t_end) = (None, None);
+    let mut prev = overlap(&sim);
+    while t_end.is_none() {
+        sim.step().unwrap();
+        let d = overlap(&sim);
+        let t = sim.time();
+        if prev <= 0.0 && d > 0.0 {
+            t_start = Some(t - dt * d / (d - prev));
+        }
+        if prev > 0.0 && d <= 0.0 {
+            t_end = Some(t - dt * d / (d - prev));
+        }
+        prev = d;
+        let id0 = sim.particles().index_of_id()[0] as usize;
+        peak_force = peak_force.max(sim.particles().force[id0].norm());
+        max_overlap = max_overlap.max(d);
+    }
+    let id0 = sim.particles().index_of_id()[0] as usize;
+    Impact {
+        peak_force,
+        max_overlap,
+        contact_time: t_end.unwrap() - t_start.unwrap(),
+        rebound: sim.particles().velocity[id0].norm(),
+    }
+}
+
+/// Relative errors of an impact's (δ_max, F_max, t_c) against the exact elastic Hertz values
+/// of physics.md §7 for Y* [Pa], R* [m], m* [kg] and approach speed `v0` [m/s] (t_c with
+/// [`HERTZ_DURATION_FACTOR`]).
+pub fn hertz_errors(got: &Impact, y: f64, r: f64, m: f64, v0: f64) -> [f64; 3] {
+    let (d, f, _) = hertz_elastic(y, r, m, v0);
+    let t = HERTZ_DURATION_FACTOR * d / v0;
+    [
+        got.max_overlap / d - 1.0,
+        got.peak_force / f - 1.0,
+        got.contact_time / t - 1.0,
+    ]
+}
+
+/// The elastic, frictionless contact law (Hertz, no tangential force) of the impact tests.
+pub fn elastic() -> tephra_dem::contact::ContactChoice {
+    tephra_dem::contact::ContactChoice {
+        tangential: TangentialChoice::None,
+        ..Default::default()
+    }
+}
+
 /// Simple deterministic pseudo-random numbers in [0, 1) (SplitMix64).
 pub struct Rng(pub u64);
 
