@@ -26,34 +26,6 @@ const U0: f64 = 1e-6;
 /// Deviation from the closed form allowed, relative to u₀ (round-off: measured 6e-14).
 const TOL: f64 = 1e-12;
 
-/// Displacements u_n \[m\], n = 0..=STEPS, that Newmark (β, γ) gives for m ü + c u̇ + k u = 0
-/// from u₀ at rest, with step h \[s\] (m \[kg\], c \[N s/m\], k \[N/m\]). Eliminating v and a
-/// from u_{n+1} = u_n + h v_n + h²((½ − β) a_n + β a_{n+1}),
-/// v_{n+1} = v_n + h((1 − γ) a_n + γ a_{n+1}) and m a + c v + k u = 0 gives
-/// (m + γhc + βh²k) u_{n+1} + (−2m + (1 − 2γ)hc + (½ − 2β + γ)h²k) u_n
-/// + (m − (1 − γ)hc + (½ + β − γ)h²k) u_{n−1} = 0, whose roots ρ e^{±iθ} give
-/// u_n = ρⁿ (u₀ cos nθ + q sin nθ), with q from the first step.
-fn newmark_closed_form(beta: f64, gamma: f64, m: f64, c: f64, k: f64, h: f64) -> Vec<f64> {
-    let lead = m + gamma * h * c + beta * h * h * k;
-    let mid = -2.0 * m + (1.0 - 2.0 * gamma) * h * c + (0.5 - 2.0 * beta + gamma) * h * h * k;
-    let last = m - (1.0 - gamma) * h * c + (0.5 + beta - gamma) * h * h * k;
-    let (trace, det) = (-mid / lead, last / lead);
-    assert!(trace * trace < 4.0 * det, "the roots must be complex");
-    let rho = det.sqrt();
-    let theta = (trace / (2.0 * rho)).acos();
-    // first step from rest: a₀ = −k u₀/m, predictors, then equilibrium at t₁
-    let a0 = -k * U0 / m;
-    let (u_pred, v_pred) = (U0 + (0.5 - beta) * h * h * a0, (1.0 - gamma) * h * a0);
-    let u1 = u_pred - beta * h * h * (c * v_pred + k * u_pred) / lead;
-    let q = (u1 / rho - U0 * theta.cos()) / theta.sin();
-    (0..=STEPS)
-        .map(|n| {
-            let phase = n as f64 * theta;
-            rho.powi(n as i32) * (U0 * phase.cos() + q * phase.sin())
-        })
-        .collect()
-}
-
 /// tephra's Newmark displacements u_n \[m\], n = 0..=STEPS, of the single-DOF TET4 from u₀ at
 /// rest with step ωΔt = [`OMEGA_DT`], and the oscillator's ω \[rad/s\] and Δt \[s\].
 fn run(sdof: &SingleDof, damping: RayleighDamping) -> (Vec<f64>, f64, f64) {
@@ -95,11 +67,11 @@ fn average_acceleration_elongates_the_period_and_keeps_the_amplitude() {
     assert!(dev < TOL, "{dev}");
 
     let (m, k) = (sdof.m_consistent, sdof.k);
-    let general = newmark_closed_form(0.25, 0.5, m, 0.0, k, dt);
+    let general = newmark_closed_form([0.25, 0.5], [m, 0.0, k], dt, U0, STEPS);
     assert!(max_deviation(&general, &textbook) < TOL);
     // the check's power: β × 0.95 shifts the phase by 0.005 rad a step
     let off = max_deviation(
-        &newmark_closed_form(0.95 * 0.25, 0.5, m, 0.0, k, dt),
+        &newmark_closed_form([0.95 * 0.25, 0.5], [m, 0.0, k], dt, U0, STEPS),
         &general,
     );
     println!("β × 0.95 would deviate by {off:.2} u₀");
@@ -125,7 +97,7 @@ fn rayleigh_damped_response_matches_the_closed_form() {
     ] {
         let (u, _, dt) = run(&sdof, damping);
         let c = damping.alpha * m + damping.beta * k;
-        let expect = newmark_closed_form(0.25, 0.5, m, c, k, dt);
+        let expect = newmark_closed_form([0.25, 0.5], [m, c, k], dt, U0, STEPS);
         let dev = max_deviation(&u, &expect);
         println!(
             "{damping:?}: u_{STEPS}/u₀ = {:.6} (closed form {:.6}), max deviation {dev:.1e} u₀",

@@ -1,15 +1,48 @@
-//! Patch test (physics.md §11 verification list): a linear displacement field imposed on
-//! the boundary of an irregular mesh (perturbed interior nodes) is reproduced inside by
-//! TET4 and TET10 to 1e-10 (relative), and the recovered stress is the exact constant stress.
+//! Patch test (physics.md §11 verification list): a linear displacement field
+//! u = u₀ + G x imposed on the boundary of an irregular mesh (interior corner nodes moved by
+//! up to ±0.15 of the cell size, straight-edged TET10) is reproduced at every interior node
+//! by TET4 and TET10, and the recovered element and nodal stresses equal Hooke's law
+//! σ = λ tr(ε) I + 2μ ε, ε = (G + Gᵀ)/2, written out here with λ and μ from E and ν (not
+//! through the code's constitutive law).
+//! Tolerances: displacement 1e-13 of max |u| (measured 7e-16 with TET4, 1.1e-15 with TET10:
+//! the solve's round-off), stress 1e-13 of |σ|max (measured 3e-15 and 8e-15).
 
 use tephra_fem::element::{ElementKind, EDGES};
 use tephra_fem::prelude::*;
 
+/// Young's modulus E \[Pa\], Poisson's ratio ν, density ρ \[kg/m³\] of the patch.
+const E: f64 = 70e9;
+const NU: f64 = 0.3;
+const RHO: f64 = 2700.0;
+/// Constant part u₀ \[m\] and gradient G\[i\]\[j\] = ∂u_i/∂x_j of the imposed field.
+const U0: [f64; 3] = [1e-3, -0.4e-3, 0.25e-3];
+const G: [[f64; 3]; 3] = [
+    [2e-3, -0.5e-3, 0.3e-3],
+    [0.7e-3, 1.1e-3, -0.2e-3],
+    [-0.6e-3, 0.9e-3, 1.3e-3],
+];
+
 fn exact(p: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| U0[i] + (0..3).map(|j| G[i][j] * p[j]).sum::<f64>())
+}
+
+/// Hooke's law for the field's strain, Voigt order [σxx, σyy, σzz, τyz, τxz, τxy] \[Pa\].
+fn hand_stress() -> [f64; 6] {
+    let lambda = E * NU / ((1.0 + NU) * (1.0 - 2.0 * NU));
+    let mu = E / (2.0 * (1.0 + NU));
+    let eps = |i: usize, j: usize| 0.5 * (G[i][j] + G[j][i]);
+    let trace = eps(0, 0) + eps(1, 1) + eps(2, 2);
+    let sigma = |i: usize, j: usize| {
+        let delta = if i == j { 1.0 } else { 0.0 };
+        lambda * trace * delta + 2.0 * mu * eps(i, j)
+    };
     [
-        1e-3 * (1.0 + 2.0 * p[0] - 0.5 * p[1] + 0.3 * p[2]),
-        1e-3 * (-0.4 + 0.7 * p[0] + 1.1 * p[1] - 0.2 * p[2]),
-        1e-3 * (0.25 - 0.6 * p[0] + 0.9 * p[1] + 1.3 * p[2]),
+        sigma(0, 0),
+        sigma(1, 1),
+        sigma(2, 2),
+        sigma(1, 2),
+        sigma(0, 2),
+        sigma(0, 1),
     ]
 }
 
@@ -51,7 +84,7 @@ fn irregular_mesh(kind: ElementKind) -> TetMesh {
 }
 
 #[test]
-fn linear_field_reproduced_exactly() {
+fn linear_field_and_hookes_law_stress_reproduced_on_distorted_tets() {
     for kind in [ElementKind::Tet4, ElementKind::Tet10] {
         let mesh = irregular_mesh(kind);
         let surface = BoundarySurface::extract(&mesh);
@@ -63,10 +96,11 @@ fn linear_field_reproduced_exactly() {
             }
         }
         let points = mesh.points().to_vec();
-        let material = ElasticMaterial::try_new(70e9, 0.3, 2700.0).unwrap();
+        let material = ElasticMaterial::try_new(E, NU, RHO).unwrap();
         let model = FemModel::try_new(mesh, material, &bc).unwrap();
         let f = vec![0.0; model.dofs().n_dofs()];
         let u = solve_static(&model, &f).unwrap();
+        let u_max = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut err: f64 = 0.0;
         for (n, p) in points.iter().enumerate() {
             let e = exact(*p);
@@ -74,27 +108,22 @@ fn linear_field_reproduced_exactly() {
                 err = err.max((u[3 * n + d] - e[d]).abs());
             }
         }
-        let rel = err / 3e-3;
+        let rel = err / u_max;
+        let sigma = hand_stress();
+        let scale = sigma.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let s = recover_stress(&model, &u);
+        let stress_err = s
+            .element_stress
+            .iter()
+            .chain(&s.nodal_stress)
+            .flat_map(|st| st.iter().zip(&sigma).map(|(a, b)| (a - b).abs()))
+            .fold(0.0f64, f64::max)
+            / scale;
         println!(
-            "{kind:?}: {} interior DOFs, max relative error {rel:.2e}",
+            "{kind:?}: {} interior DOFs, max displacement error {rel:.1e} of max |u|, stress error {stress_err:.1e} of |σ|max",
             model.dofs().n_free()
         );
-        assert!(rel < 1e-10, "{kind:?}: {rel}");
-        // constant strain: εxx = 2e-3, γxy = (-0.5 + 0.7)e-3, ...
-        let s = recover_stress(&model, &u);
-        let strain = [
-            2e-3,
-            1.1e-3,
-            1.3e-3,
-            (-0.2 + 0.9) * 1e-3,
-            (0.3 - 0.6) * 1e-3,
-            (-0.5 + 0.7) * 1e-3,
-        ];
-        let sigma = material.lame.stress(&strain);
-        for st in s.element_stress.iter().chain(&s.nodal_stress) {
-            for c in 0..6 {
-                assert!((st[c] - sigma[c]).abs() < 1e-8 * sigma[0].abs());
-            }
-        }
+        assert!(rel < 1e-13, "{kind:?}: {rel}");
+        assert!(stress_err < 1e-13, "{kind:?}: {stress_err}");
     }
 }

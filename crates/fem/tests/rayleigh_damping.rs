@@ -1,7 +1,13 @@
 //! Rayleigh damping C = αM + βK with implicit Newmark (physics.md §11 plate, TET10
 //! 6 × 6 × 1): released from rest in its first mode, the plate decays in that mode with
-//! ζ = α/(2ω₁) + βω₁/2; after one damped period the modal amplitude equals
-//! exp(−ζ ω₁ T_d) within 0.5 % (Newmark Δt = T₁/400, period error ≈ 2e-5).
+//! ζ = α/(2ω₁) + βω₁/2 = 0.02. After one damped period (400 steps):
+//! - the modal amplitude equals the closed form of Newmark's amplification for the modal
+//!   oscillator q̈ + (α + βω₁²) q̇ + ω₁² q = 0 (`common::newmark_closed_form`) within 1e-10
+//!   (measured 3.6e-12: what the eigenpair's residual leaves, the eigenvalue converged to 1e-12);
+//! - and the exact exp(−ζ ω₁ T_d) within 2e-5: the scheme's error at Ω = ω₁Δt = 2π/400 is
+//!   O(Ω²) in the decay per step (≈ Ω²/4 · ζω₁T_d = 8e-6) and the period (elongation
+//!   Ω²/12 = 2e-5 of a period, ≈ 3e-6 through the sine term); measured 5.2e-6. Newmark's β
+//!   scaled by 0.95 moves the ratio by 0.32 %.
 
 mod common;
 
@@ -42,7 +48,19 @@ fn first_mode_decays_at_the_rayleigh_rate() {
         nm.step(&model, &zero).unwrap();
     }
     let ratio = amplitude(nm.displacement()) / a0;
-    let expect = (-zeta * omega * period_d).exp();
-    println!("amplitude ratio after T_d: {ratio:.5} (expected {expect:.5})");
-    assert!((ratio / expect - 1.0).abs() < 5e-3);
+    let modal = [
+        1.0,
+        damping.alpha + damping.beta * omega * omega,
+        omega * omega,
+    ];
+    let scheme =
+        newmark_closed_form([0.25, 0.5], modal, period_d / steps as f64, 1.0, steps)[steps];
+    let exact = (-zeta * omega * period_d).exp();
+    println!(
+        "amplitude ratio after T_d: {ratio:.9} (Newmark closed form {scheme:.9}, deviation {:.1e}; exact {exact:.9}, deviation {:.1e})",
+        ratio / scheme - 1.0,
+        ratio / exact - 1.0
+    );
+    assert!((ratio / scheme - 1.0).abs() < 1e-10);
+    assert!((ratio / exact - 1.0).abs() < 2e-5);
 }
