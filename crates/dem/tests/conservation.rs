@@ -1,8 +1,14 @@
 //! Conservation laws of the integrator (physics.md §7, §2):
 //! - e = 1: the total energy of an elastic, frictionless cloud of colliding spheres is conserved
-//!   and its relative error falls at least as Δt² (observed order above 1.8; about 2.8 here);
+//!   and its relative error falls at least as Δt² (observed order above 2.0, velocity Verlet's
+//!   order; measured 2.71 and 2.82, was 1.8), within 1e-4 at Δt = t_c/25 (measured 3.4e-5,
+//!   was 1e-3);
 //! - linear momentum and angular momentum (orbital plus spin, torques at the contact point) of
-//!   a damped, frictional cloud without walls or gravity are conserved to 1e-12 relative.
+//!   a damped, frictional cloud without walls or gravity are conserved to round-off: 1e-15 and
+//!   2e-14 relative over 2000 steps (measured 6.5e-17 and 4.3e-15; was 1e-12). These are
+//!   consistency checks of the integrator (momentum and angular momentum are conserved by any
+//!   pairwise law with torques through the contact point); the force law itself is checked
+//!   by `hertz_impact.rs`, `dissimilar_materials.rs` and `oblique_impact.rs`.
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
@@ -41,11 +47,11 @@ fn elastic_cloud_conserves_energy_at_second_order() {
         println!("Δt = t_c/{steps_per_tc}: relative energy error {err:.3e}");
         errors.push(err);
     }
-    assert!(errors[0] < 1e-3, "energy error {} at t_c/25", errors[0]);
+    assert!(errors[0] < 1e-4, "energy error {} at t_c/25", errors[0]);
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
         println!("observed order {order:.2}");
-        assert!(order > 1.8, "observed order {order}");
+        assert!(order > 2.0, "observed order {order}");
     }
 }
 
@@ -83,6 +89,6 @@ fn frictional_cloud_conserves_momenta() {
         "relative change: linear {dp:.2e}, angular {dl:.2e}; dissipated {:.3e} J",
         en.dissipated_friction + en.dissipated_damping
     );
-    assert!(dp < 1e-12, "linear momentum {dp}");
-    assert!(dl < 1e-12, "angular momentum {dl}");
+    assert!(dp < 1e-15, "linear momentum {dp}");
+    assert!(dl < 2e-14, "angular momentum {dl}");
 }

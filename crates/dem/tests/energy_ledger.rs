@@ -1,8 +1,18 @@
-//! The energy ledger closes (physics.md §7, foundation issue item 5): in a bed that falls
-//! into a box and settles, kinetic + potential + elastic + dissipated (+ cohesion potential)
-//! energy stays equal to the initial energy within 1 % of the energy dissipated at
-//! Δt = 0.15 T_R, and at 0.47 T_R what is left is the integrator's own second-order energy
-//! error; with friction, on a mesh floor, and with EPSD rolling resistance and SJKR cohesion.
+//! Consistency check of the energy ledger (physics.md §7, foundation issue item 5): in a bed
+//! that falls into a box and settles, kinetic + potential + elastic + dissipated (+ cohesion
+//! potential) energy stays equal to the initial energy within 1 % of the energy dissipated at
+//! Δt = 0.15 T_R (measured 2.3e-3 to 3.2e-3), and at 0.47 T_R what is left is the integrator's
+//! own second-order energy error (the 0.15 T_R residual times (0.47/0.15)² within 6 %;
+//! measured 1.1 % to 2.6 %, was 20 %); with friction, on a mesh floor, and with EPSD rolling resistance
+//! and SJKR cohesion.
+//!
+//! The ledger books what the contact law does, so it closes for a wrong law too: it vouches
+//! for the bookkeeping, not for any force. The laws it covers are checked independently by:
+//! Hertz normal force and its damping — `hertz_impact.rs`, `dissimilar_materials.rs`,
+//! `restitution_table.rs` (against e_in and LIGGGHTS); Mindlin tangential spring and Coulomb
+//! limit — `oblique_impact.rs` (independent integration, closed forms), `tangential_oscillation.rs`
+//! and `dissimilar_materials.rs` (k_t = 8 G* √(R δ)); mesh walls — `dissimilar_materials.rs`;
+//! EPSD rolling and SJKR cohesion — `cohesion_rolling.rs` (issue 22, helper dem-laws-B).
 mod common;
 use common::*;
 use tephra_dem::contact::{CohesionChoice, ContactChoice, RollingChoice};
@@ -122,9 +132,9 @@ fn ledger_closes_in_a_settling_bed() {
         assert!(residual.abs() < 0.01, "{label}: residual {residual}");
         // at the sand-impact study's 0.47 T_R (physics.md §12) the contacts book the work the
         // integrator applies, so that what is left is its own energy error, which shrinks as
-        // Δt² (physics.md §7): the residual at 0.15 T_R scaled by (0.47/0.15)², within 20 %
-        // (booking with the predicted velocities alone gave 6.2 times that in the frictional
-        // bed)
+        // Δt² (physics.md §7): the residual at 0.15 T_R scaled by (0.47/0.15)², within 6 %
+        // (measured 2.6 % at most; booking with the predicted velocities alone gave 6.2 times
+        // that in the frictional bed)
         let (coarse, coarse_dissipated) = falling_bed(bed, 0.47 * t_r);
         let second_order = residual * (0.47f64 / 0.15).powi(2);
         println!(
@@ -132,7 +142,7 @@ fn ledger_closes_in_a_settling_bed() {
              second-order estimate {second_order:+.3e}"
         );
         assert!(
-            (coarse / second_order - 1.0).abs() < 0.2,
+            (coarse / second_order - 1.0).abs() < 0.06,
             "{label}: residual {coarse} at 0.47 T_R against {second_order}"
         );
     }

@@ -1,18 +1,27 @@
-//! STL-style triangle-mesh walls against the plane wall they discretise (foundation of the
-//! sand-impact scenes, issue 3 items 1, 3 and 4):
-//! - a sphere at rest on the two-triangle square floor, exactly on the diagonal or exactly on a
-//!   corner shared by both triangles, carries its weight within 0.1 % (the floor's normal
-//!   impulse over a window / window);
-//! - a sphere rolling across a finely triangulated floor follows the plane-wall trajectory
-//!   (relative 1e-6), and six spheres rolling past each other on a slope, which the neighbour
-//!   rebuilds reorder while static friction loads their tangential springs, follow theirs
-//!   (1e-9 m, relative 1e-9);
-//! - mesh and plane walls give the same restitution (relative 1e-9);
-//! - a conveyor surface velocity (LIGGGHTS `surfacevel`) and a translating mesh both bring a
-//!   resting sphere to rolling at (2/7) of the belt speed (friction through the contact point
-//!   conserves the angular momentum about it), within 1 %;
-//! - the impulses of all walls, triangle by triangle, equal the particles' momentum change
-//!   minus the gravity impulse (relative 1e-9).
+//! STL-style triangle-mesh walls (foundation of the sand-impact scenes, issue 3 items 1, 3
+//! and 4). Most checks here are consistency checks: the mesh against the plane wall it
+//! discretises, and the wall ledger against the particles' momentum. They show that the mesh
+//! path reproduces the plane path, not that either force law is right; the laws are checked
+//! independently by `hertz_impact.rs` (Hertz on a plane, published and exact values),
+//! `dissimilar_materials.rs` (Hertz and Mindlin G* on compliant planes and meshes of another
+//! material, exact values), `oblique_impact.rs` (friction and spin on a plane, independent
+//! integration) and `tangential_oscillation.rs` (Mindlin k_t).
+//! - static balance (physical): a sphere at rest on the two-triangle square floor, exactly on
+//!   the diagonal or exactly on a corner shared by both triangles, carries its weight within
+//!   1e-11 (the floor's normal impulse over a window / window; measured 5.1e-13, round-off;
+//!   was 1e-3);
+//! - consistency: a sphere rolling across a finely triangulated floor follows the plane-wall
+//!   trajectory (relative 1e-6), and six spheres rolling past each other on a slope, which the
+//!   neighbour rebuilds reorder while static friction loads their tangential springs, follow
+//!   theirs (1e-9 m, relative 1e-9), and roll down at (5/7) g sin θ within 2e-3 (physical;
+//!   measured 4e-4, was 1 %);
+//! - consistency: mesh and plane walls give the same restitution (relative 1e-9);
+//! - physical: a conveyor surface velocity (LIGGGHTS `surfacevel`) and a translating mesh both
+//!   bring a resting sphere to rolling at (2/7) of the belt speed (friction through the contact
+//!   point conserves the angular momentum about it), within 3e-3 (measured 1.2e-3, was 1 %);
+//! - consistency: the impulses of all walls, triangle by triangle, equal the particles'
+//!   momentum change minus the gravity impulse within 5e-12 relative (round-off; measured
+//!   3.2e-13, was 1e-9).
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
@@ -120,9 +129,12 @@ fn sphere_on_diagonal_or_shared_corner_carries_its_weight() {
         let (j0, t0) = (floor_normal_impulse(&s), s.time());
         s.run_steps(5_000).unwrap();
         let force = (floor_normal_impulse(&s) - j0) / (s.time() - t0);
-        println!("{label}: floor force / weight = {:.7}", force / weight);
+        println!(
+            "{label}: floor force / weight − 1 = {:+.2e}",
+            force / weight - 1.0
+        );
         assert!(
-            (force - weight).abs() / weight < 1e-3,
+            (force - weight).abs() / weight < 1e-11,
             "{label}: {force} vs {weight}"
         );
     }
@@ -225,7 +237,7 @@ fn rolling_spheres_keep_their_mesh_springs_across_reordering_rebuilds() {
     );
     // the test tests something: the spheres were reordered and roll on static friction
     assert!(on_mesh.particles().id != order_before && on_mesh.neighbor_builds() > 10);
-    assert!(slip < 1e-3 && (-p.velocity[odd].x - expected).abs() < 0.01 * expected);
+    assert!(slip < 1e-3 && (-p.velocity[odd].x - expected).abs() < 2e-3 * expected);
 }
 
 #[test]
@@ -270,7 +282,7 @@ fn conveyor_and_translating_mesh_carry_the_sphere() {
         // slipping stops when v + R|ω| = V with I|ω| = m v R: v = (2/7) V
         let expected = 2.0 / 7.0 * 0.2;
         println!("{label}: sphere speed {v:.6} m/s, (2/7) V = {expected:.6}");
-        assert!((v - expected).abs() / expected < 0.01, "{label}: {v}");
+        assert!((v - expected).abs() / expected < 3e-3, "{label}: {v}");
     }
 }
 
@@ -331,5 +343,5 @@ fn triangle_impulses_balance_momentum() {
         floor.normal_impulse(),
         floor.triangle_normal_impulse.len()
     );
-    assert!(residual < 1e-9, "{residual}");
+    assert!(residual < 5e-12, "{residual}");
 }

@@ -1,10 +1,15 @@
 //! Chung & Ooi test 3, the restitution table of physics.md §8: a sphere (R = 2.5 mm,
 //! ρ = 2500, ν = 0.25, E = 7e10) hitting a plane of its own material at 1 m/s, and two such
 //! spheres head-on at ±1 m/s, for e_in ∈ {0.01, 0.06, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99}, at
-//! Δt = t_c/50 and t_c/1000, for Hertz, Hooke and Hertz without attraction. Every realized e is
-//! within 1 % of e_in (below e = 0.1: within 0.001 absolute), as the foundation issue requires.
-//! At t_c/1000 the Hertz result also agrees with LIGGGHTS 3.8 (`convergence.csv` of
-//! ../shared/bench/liggghts/restitution) to 1e-3 absolute.
+//! Δt = t_c/50 and t_c/1000, for Hertz, Hooke and Hertz without attraction. At t_c/50 every
+//! realized e is within 1 % of e_in (below e = 0.1: within 0.001 absolute), the foundation
+//! issue's requirement (measured: 0.77 % and 5.7e-4, Hertz without attraction). At t_c/1000
+//! the time-step error has shrunk: within 3e-4 relative and 3e-5 absolute below e = 0.1
+//! (measured 1.1e-4 and 9.3e-6, Hertz without attraction; Hertz 6.5e-5 and 4.2e-6, Hooke 8e-6
+//! and 5e-7; was 1 % and 1e-3). At t_c/1000 the Hertz result also agrees with LIGGGHTS 3.8
+//! (`convergence.csv` of ../shared/bench/liggghts/restitution) to 4e-4 absolute: the
+//! difference, 2.5e-4 at most (e = 0.1), is LIGGGHTS' own time-step error at that step
+//! (physics.md §8), tephra being the closer to e_in (was 1e-3).
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
@@ -102,7 +107,8 @@ fn realized(e_in: f64, choice: ContactChoice, setup: Setup, steps_per_tc: f64) -
 }
 
 fn check(choice: ContactChoice, label: &str) {
-    for steps in [50.0, 1000.0] {
+    // (steps per t_c, relative tolerance, absolute tolerance below e = 0.1)
+    for (steps, relative, absolute) in [(50.0, 0.01, 1e-3), (1000.0, 3e-4, 3e-5)] {
         for setup in [Setup::Pair, Setup::Wall] {
             for &e in &E_IN {
                 let got = realized(e, choice, setup, steps);
@@ -110,12 +116,12 @@ fn check(choice: ContactChoice, label: &str) {
                 println!("{label} {setup:?} t_c/{steps} e_in {e} e_out {got:.6} error {err:+.2e}");
                 if e < 0.1 {
                     assert!(
-                        err.abs() <= 1e-3,
+                        err.abs() <= absolute,
                         "{label} {setup:?} t_c/{steps}: e_in {e} e_out {got}"
                     );
                 } else {
                     assert!(
-                        err.abs() <= 0.01 * e,
+                        err.abs() <= relative * e,
                         "{label} {setup:?} t_c/{steps}: e_in {e} e_out {got}"
                     );
                 }
@@ -169,7 +175,7 @@ fn hertz_agrees_with_liggghts_at_fine_step() {
         let got = realized(e, ContactChoice::default(), Setup::Pair, 1000.0);
         println!("e_in {e}: tephra {got:.6}, LIGGGHTS {reference}");
         assert!(
-            (got - reference).abs() < 1e-3,
+            (got - reference).abs() < 4e-4,
             "e_in {e}: tephra {got}, LIGGGHTS {reference}"
         );
     }

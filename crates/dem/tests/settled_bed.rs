@@ -1,8 +1,14 @@
 //! A bed settled on a plane floor in a box whose side walls are frictionless:
 //! - at rest, the floor's normal force (impulse over a window / window) equals the bed's
-//!   weight within 0.1 % (static balance, physics.md §9 with zero wall friction);
-//! - over the whole run, the impulses of all walls equal the particles' momentum change minus
-//!   the gravity impulse (relative 1e-9; the ledger uses the integrator's own weights);
+//!   weight within 1e-6 (static balance, physics.md §9 with zero wall friction; measured
+//!   7.2e-8, was 1e-3; the bed's residual motion could move it by at most 6.9e-5, the bound
+//!   the test requires below 1e-4);
+//! - consistency check of the wall ledger, not of a force law: over the whole run, the
+//!   impulses of all walls equal the particles' momentum change minus the gravity impulse
+//!   within 5e-12 relative (round-off; measured 4.8e-13, was 1e-9; the ledger uses the
+//!   integrator's own weights). The wall force law it books is checked independently by
+//!   `hertz_impact.rs` (rigid plane), `dissimilar_materials.rs` (compliant planes and meshes)
+//!   and `oblique_impact.rs` (friction and spin on a plane);
 //! - the same scene gives bitwise-identical particle states with 1 and 2 threads, and with
 //!   and without the energy ledger (which only books).
 mod common;
@@ -100,8 +106,8 @@ fn floor_carries_the_weight_and_impulses_balance_momentum() {
     let floor_force = (sim.walls().walls[0].normal_impulse - floor0) / window;
     let ke = sim.energy().kinetic_translational;
     println!(
-        "floor force {floor_force:.6} N, weight {weight:.6} N, ratio {:.6}, KE {ke:.3e} J",
-        floor_force / weight
+        "floor force {floor_force:.6} N, weight {weight:.6} N, ratio − 1 {:+.2e}, KE {ke:.3e} J",
+        floor_force / weight - 1.0
     );
     // "At rest" as the balance needs it: the bed's momentum, at most √(2 M KE), can change
     // the window's mean force by at most 2√(2 M KE)/window; require that below 1e-4 of the
@@ -110,11 +116,15 @@ fn floor_carries_the_weight_and_impulses_balance_momentum() {
     // such modes holding 2e-12 J for 0.3 s.)
     let total_mass = weight / 9.81;
     let momentum_bound = 2.0 * (2.0 * total_mass * ke).sqrt() / window;
+    println!(
+        "momentum bound {:.2e} of the weight",
+        momentum_bound / weight
+    );
     assert!(
         momentum_bound < 1e-4 * weight,
         "bed not at rest: KE {ke} J allows a momentum change of {momentum_bound} N"
     );
-    assert!((floor_force - weight).abs() / weight < 1e-3);
+    assert!((floor_force - weight).abs() / weight < 1e-6);
 
     let gravity_impulse = Vector3::new(0.0, 0.0, -9.81) * total_mass * sim.time();
     let wall_impulse: Vector3<f64> = sim.walls().walls.iter().map(|w| w.impulse).sum();
@@ -125,7 +135,7 @@ fn floor_carries_the_weight_and_impulses_balance_momentum() {
         "momentum balance residual {residual:.2e}, rebuilds {}",
         sim.neighbor_builds()
     );
-    assert!(residual < 1e-9, "{residual}");
+    assert!(residual < 5e-12, "{residual}");
 }
 
 #[test]
