@@ -306,6 +306,16 @@ fn tephra_converges_to_the_reference() {
 /// reference by 1e-3 to 2.7e-3 at some steps (t_c/10000, t_c/16000, t_c/32000) while it agrees
 /// to 3e-6 at the neighbouring ones (t_c/8000, t_c/12000, t_c/20000): the error does not shrink
 /// with Δt. The bound is the stick–slip envelope of the other angles, 1.5 Δt/t_c.
+///
+/// Cause, from the per-step forces at t_c/16000 (Al alloy): the first contact step closes
+/// late in its interval (overlap 2.8e-10 m at its end), so its Coulomb limit μ|F_n| is taken
+/// from the small mean normal force of the closed part, while the tangential damping γ_t v_t
+/// is taken at the end of the step. γ_t|v_t| then exceeds the limit, and the rescale
+/// ξ = −(F_t + γ_t v_t)/k_t sets the spring against the slip with |ξ| ∝ 1/√k_t, large at that
+/// overlap; as k_t grows with √δ the inverted spring holds F_t at 0.52–0.67 of the limit for
+/// ~1000 steps, where the reference (and the run at t_c/20000) hold 0.85, the ratio
+/// √(4G*/Y*) tan θ / μ of damping forces that continuous time gives at small δ. The lost
+/// tangential impulse, 1.6e-8 N s of 6.1e-6, is the spin error.
 #[test]
 #[ignore = "fails: sporadic spin error at θ = 5°, see the report of issue 22"]
 fn spin_at_five_degrees_converges_as_the_step_shrinks() {
