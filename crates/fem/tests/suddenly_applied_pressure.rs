@@ -16,6 +16,12 @@
 //!   (consistent mass) centre histories agree over the first period within 0.4 % of the peak
 //!   (measured 0.20 %): the residual comes from the different mass matrices (slightly
 //!   different f₁, hence a phase drift) and Newmark's period elongation (ωΔt)²/12 ≈ 1e-4.
+//!
+//! Consistency checks, named as such: the modal reference is built from tephra's own modes
+//! (checked against CalculiX in `calculix_plate.rs`), and the explicit–implicit comparison
+//! sets tephra's two integrators against each other. Each integrator's law is checked
+//! independently against its closed form in `newmark_amplification.rs` and
+//! `central_difference_damping.rs`.
 
 mod common;
 

@@ -93,12 +93,13 @@ pub fn single_dof_state(model: &FemModel, u: f64) -> Vec<f64> {
     full
 }
 
-/// Displacements u_n \[m\], n = 0..=steps, that Newmark `[β, γ]` gives for m ü + c u̇ + k u = 0
-/// (`[m, c, k]` in \[kg\], \[N s/m\], \[N/m\]) from `u0` \[m\] at rest, with step h \[s\]. Eliminating v and a
-/// from u_{n+1} = u_n + h v_n + h²((½ − β) a_n + β a_{n+1}),
-/// v_{n+1} = v_n + h((1 − γ) a_n + γ a_{n+1}) and m a + c v + k u = 0 gives
+/// Displacements u_n \[m\], n = 0..=steps, that Newmark `[β, γ]` gives for
+/// m ü + c u̇ + k u = 0 (`[m, c, k]` in \[kg\], \[N s/m\], \[N/m\]) from `u0` \[m\] at rest,
+/// with step h \[s\]. Eliminating v and a from
+/// u_{n+1} = u_n + h v_n + h²((½ − β) a_n + β a_{n+1}),
+/// v_{n+1} = v_n + h((1 − γ) a_n + γ a_{n+1}) and m a + c v + k u = 0 gives the recurrence
 /// (m + γhc + βh²k) u_{n+1} + (−2m + (1 − 2γ)hc + (½ − 2β + γ)h²k) u_n
-/// + (m − (1 − γ)hc + (½ + β − γ)h²k) u_{n−1} = 0, whose roots ρ e^{±iθ} give
+/// = −(m − (1 − γ)hc + (½ + β − γ)h²k) u_{n−1}, whose roots ρ e^{±iθ} give
 /// u_n = ρⁿ (u₀ cos nθ + q sin nθ), with q from the first step.
 pub fn newmark_closed_form(
     [beta, gamma]: [f64; 2],
