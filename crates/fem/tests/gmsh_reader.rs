@@ -4,7 +4,7 @@
 //! order 1 and 2: all eight give the same mesh; volume 0.1 m³ to 1e-15 m³ (measured 8e-17,
 //! round-off of the element sum); every TET10 mid-edge node lies at the midpoint of its VTK
 //! edge to 1e-15 m after conversion (measured 1.7e-16: one ulp of Gmsh's 16-digit
-//! coordinates); physical groups become node sets.
+//! coordinates); physical groups become node sets; the VTK cell types are VTK's 10 and 24.
 
 use tephra_fem::element::EDGES;
 use tephra_fem::prelude::*;
@@ -74,6 +74,10 @@ fn single_tet10_in_gmsh_order() {
     assert_eq!(m.points()[c[8]], [1.0, 0.0, 1.0]); // VTK node 8: edge 1-3
     assert_eq!(m.points()[c[9]], [0.0, 1.0, 1.0]); // VTK node 9: edge 2-3
     assert!((m.volume() - 8.0 / 6.0).abs() < 1e-14);
+    // the VTK cell types of this node order (VTK file formats: VTK_TETRA = 10,
+    // VTK_QUADRATIC_TETRA = 24)
+    assert_eq!(ElementKind::Tet4.vtk_cell_type(), 10);
+    assert_eq!(m.kind().vtk_cell_type(), 24);
 }
 
 #[test]
