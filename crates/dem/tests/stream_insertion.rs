@@ -1,5 +1,6 @@
 //! A stream (issue 3 item 5) feeding a running simulation: particles enter through a
-//! rectangular face at the stream's rate (1000 per second over 0.1 s gives 100 ± 1), with the
+//! rectangular face at the stream's rate (1000 per second over 0.1 s gives exactly 100: the
+//! count is taken from rate × elapsed time, not summed per step, and all fit), with the
 //! stream velocity, none overlapping another by more than the contact scale on insertion, and
 //! the same seed gives the same run bit for bit.
 mod common;
@@ -104,7 +105,7 @@ fn run(seed: u64) -> (usize, Vec<[u64; 3]>, usize) {
 fn stream_feeds_the_simulation_at_its_rate() {
     let (n, a, backlog) = run(5);
     println!("inserted {n} particles, backlog {backlog}");
-    assert!((99..=101).contains(&n) && backlog == 0, "{n} {backlog}");
+    assert!(n == 100 && backlog == 0, "{n} {backlog}");
     let (_, b, _) = run(5);
     assert_eq!(a, b, "same seed, same run");
     let (_, c, _) = run(6);

@@ -6,8 +6,10 @@
 //! `tangential_damping off`) the oscillation keeps its amplitude; with it (γ_t = 2 √(5/6) ζ
 //! √(k_t m), ζ = −ln e / √(π² + ln² e), §2) each period shrinks it by exp(−2π ζ_t / √(1 − ζ_t²)),
 //! ζ_t = γ_t / (2 √(k_t · 2m/7)) the damping ratio of the rolling oscillator.
-//! Tolerances: period 1 %, amplitude kept within 1 % over ten periods (undamped), decay per
-//! period within 2 % (damped). The spring integrates the end-of-step velocities with the
+//! Tolerances, from the agreement measured at Δt = T/400: period 2e-4 (measured 4.1e-5;
+//! leapfrog's own (ωΔt)²/24 is 1e-5), amplitude kept within 5e-4 over ten periods (measured
+//! 1.2e-4, undamped), decay per period within 5e-3 (measured 2.2e-3, the time integration of
+//! the damping force, damped). The spring integrates the end-of-step velocities with the
 //! trapezoidal rule; the rectangle rule (ξ += v Δt) damps it numerically by ζ = ω Δt / 4,
 //! which lost 21 % of the amplitude in this test at Δt = T/400.
 mod common;
@@ -78,9 +80,12 @@ fn oscillate(no_tangential_damping: bool, half_periods: usize) -> (f64, f64, Vec
 fn undamped_tangential_spring_oscillates_at_the_rolling_frequency() {
     let (period, measured, peaks, _) = oscillate(true, 20);
     let kept = peaks[20] / peaks[1];
-    println!("period {measured:.6e} s (analytic {period:.6e} s), amplitude ratio {kept:.5}");
-    assert!((measured - period).abs() / period < 0.01);
-    assert!((kept - 1.0).abs() < 0.01);
+    let err = (measured - period).abs() / period;
+    println!(
+        "period {measured:.9e} s (analytic {period:.9e} s, {err:.1e}), amplitude ratio {kept:.8}"
+    );
+    assert!(err < 2e-4);
+    assert!((kept - 1.0).abs() < 5e-4);
 }
 
 #[test]
@@ -88,6 +93,7 @@ fn damped_tangential_spring_decays_at_its_damping_ratio() {
     let (_, _, peaks, zeta_t) = oscillate(false, 4);
     let decay = peaks[3] / peaks[1];
     let expected = (-2.0 * std::f64::consts::PI * zeta_t / (1.0 - zeta_t * zeta_t).sqrt()).exp();
-    println!("decay per period {decay:.5} (analytic {expected:.5}, ζ_t = {zeta_t:.4})");
-    assert!((decay - expected).abs() / expected < 0.02);
+    let err = (decay - expected).abs() / expected;
+    println!("decay per period {decay:.8} (analytic {expected:.8}, {err:.1e}, ζ_t = {zeta_t:.4})");
+    assert!(err < 5e-3);
 }
