@@ -10,7 +10,7 @@
 //! - the same pair colliding head-on sticks below and separates above a critical approach speed,
 //!   which an RK4 integration of the contact ODE (§2 damping, §4 cohesion) written here gives to
 //!   1.2e-6; tephra's run sticks at 0.02 % below and separates at 0.02 % above it (its own
-//!   bisection lands 3.4e-5 above the ODE value at Δt = 2 µs ≈ t_c/380, `critical_speed_study`).
+//!   bisection lands 3.4e-5 above the ODE value at Δt = 2 µs ≈ t_c/580, `critical_speed_study`).
 mod common;
 use common::*;
 use std::f64::consts::PI;
@@ -213,7 +213,7 @@ fn ode_sticks(v: f64, steps_per_ms: f64) -> bool {
 }
 
 /// Whether tephra's pair of [`pair`] colliding at approach speed `v` [m/s] is still in
-/// contact after 30 ms (some 30 contact durations).
+/// contact after 30 ms (some 25 contact durations).
 fn tephra_sticks(v: f64) -> bool {
     let mut sim = pair(2e-6, v, 2e-6);
     sim.run_steps(15_000).unwrap();
@@ -227,8 +227,8 @@ fn ode_critical_speed(steps_per_ms: f64) -> f64 {
 
 #[test]
 fn cohesive_pair_sticks_below_the_critical_speed_of_the_contact_ode() {
-    // RK4 at 1e4 steps per ms (t_c ≈ 0.76 ms): the value agrees with 2e4 steps per ms to
-    // 1.2e-6 (`critical_speed_study`), far inside the margin below
+    // RK4 at 1e4 steps per ms (elastic t_c ≈ 1.2 ms, physics.md §7): the value agrees with
+    // 2e4 steps per ms to 1.2e-6 (`critical_speed_study`), far inside the margin below
     let v_c = ode_critical_speed(1e4);
     println!("critical approach speed of the contact ODE {v_c:.8} m/s");
     // margin 2e-4: six times the 3.4e-5 by which tephra's own bisection lies above v_c at

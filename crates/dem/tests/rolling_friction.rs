@@ -10,7 +10,7 @@
 //!   k_r / (I + m ℓ²) = k_r / I_r as k_t → ∞ (the rocking period 2π √(I_r / k_r)); here k_r /
 //!   (k_t ℓ²) = 0.03, so the exact two-mode value is the reference, and the sphere is started on
 //!   the slow eigenvector. Tolerance 2e-5 (measured 3.7e-6 at Δt = T_t/100, T_t the period
-//!   of the tangential mode: leapfrog's (ωΔt)²/24 on the slow mode is 5e-6);
+//!   of the tangential mode: leapfrog's (ωΔt)²/24 on the slow mode is 1e-6);
 //! - EPSD's torque limit μ_r R* |F_n|: a sphere at rest on an incline α holds the friction
 //!   force m g sin α at the contact point, a torque ℓ m g sin α about its centre, which the
 //!   rolling spring balances up to μ_r R m g cos α: it starts to roll at tan α_c = μ_r R / ℓ, and
