@@ -245,7 +245,7 @@ fn cohesive_pair_sticks_below_the_critical_speed_of_the_contact_ode() {
 /// ODE's at two step sizes. Run with `cargo test -p tephra-dem --test cohesion -- --ignored
 /// --nocapture`.
 #[test]
-#[ignore = "study, ~15 s"]
+#[ignore = "study, ~5 s"]
 fn critical_speed_study() {
     let (fine, finer) = (ode_critical_speed(1e4), ode_critical_speed(2e4));
     let (mut lo, mut hi) = (fine * 0.98, fine * 1.02);
