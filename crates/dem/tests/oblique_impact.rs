@@ -18,9 +18,13 @@
 //!   closed forms 1 − μ(1 + e)/tan θ and 2.5 μ(1 + e) v_n / R within 1e-4 (measured 3.4e-5),
 //!   and tephra at t_c/1000 agrees with the R − δ/2 integration within 2e-4 (measured 7.7e-5)
 //!   and 3e-6 in e (measured 1.1e-6).
-//! - LIGGGHTS' lever arm −R n against tephra's contact point (physics.md §2, δ_max/R = 5e-3
-//!   here): the rebound spin differs by 1.2e-3 to 2.4e-3 in gross sliding and 30°, by 3e-3 to
-//!   4e-2 at 15° and 5°, where the spin is small; v_t'/v_t by up to 4e-3.
+//! - The lever arm −R n (physics.md §2 ascribes it to LIGGGHTS) against tephra's contact point
+//!   (δ_max/R = 5e-3 here), both in the reference integration: the rebound spin differs by
+//!   1.2e-3 to 2.4e-3 in gross sliding and at 30°, by 3e-3 to 4e-2 at 15° and 5°, where the
+//!   spin is small; v_t'/v_t by up to 4e-3.
+//! - LIGGGHTS 3.8 run on the same impacts at t_c/1000 (`data/liggghts_oblique/`): tephra agrees
+//!   within 2e-3 (v_t'/v_t), 3e-3 (spin), 1e-5 (e) from 15° up; LIGGGHTS' `wall/gran` spin
+//!   in gross sliding follows the lever R − δ/2, not R.
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
@@ -331,5 +335,45 @@ fn spin_at_five_degrees_converges_as_the_step_shrinks() {
                 setup.label
             );
         }
+    }
+}
+
+/// LIGGGHTS 3.8 on the same impacts at the same Δt = t_c/1000 (`data/liggghts_oblique`,
+/// made by its `run.sh`): tephra's v_t'/v_t, spin and e agree with it within 2e-3, 3e-3 and
+/// 1e-5 from 15° up (measured up to 8.4e-4, 1.5e-3 and 2.2e-6, at 25°), the error of two step
+/// schemes placing the stick–slip transitions each to within a step. LIGGGHTS' spin in gross sliding
+/// matches the lever arm R − δ/2 (45°: 9e-5), not R (1.5e-3). At 5° LIGGGHTS is 4.6 % off
+/// the converged reference in spin (tephra 5e-5): not compared.
+#[test]
+fn agrees_with_liggghts_from_fifteen_degrees() {
+    let data = include_str!("data/liggghts_oblique/results.csv");
+    for line in data.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let theta_deg: f64 = f[1].parse().unwrap();
+        if theta_deg < 15.0 {
+            continue;
+        }
+        let setup = match f[0] {
+            "alloy_on_rigid" => ALLOY_ON_RIGID,
+            _ => OXIDE_ON_ALLOY,
+        };
+        let theta = theta_deg.to_radians();
+        let (vn, vt) = (SPEED * theta.cos(), SPEED * theta.sin());
+        let value = |k: usize| f[k].parse::<f64>().unwrap();
+        let liggghts = Rebound {
+            tangential: value(3) / vt,
+            normal: value(4) / vn,
+            spin: value(5),
+        };
+        let d = differences(&tephra(setup, theta, 1000.0), &liggghts);
+        println!(
+            "{} θ = {theta_deg}°: tephra against LIGGGHTS {:+.1e} {:+.1e} {:+.1e}",
+            setup.label, d[0], d[1], d[2]
+        );
+        assert!(
+            d[0].abs() < 2e-3 && d[1].abs() < 3e-3 && d[2].abs() < 1e-5,
+            "{} θ = {theta_deg}°: {d:?}",
+            setup.label
+        );
     }
 }
