@@ -13,8 +13,10 @@
 //!   contact point, at the static Hertz overlap δ_s = (3 m g / (4 Y* √R))^{2/3} (§2, §6b);
 //!   within 3e-5 (measured −6.6e-6 at Δt = T/1000 in all four cases, plane and mesh alike).
 //!
-//! With the walls taking material 0's moduli instead of their own (the bug of issue 22), sand
-//! on aluminium is off by 2.4 % in F_max and nylon on steel by a factor 1.7.
+//! With the walls taking material 0's moduli instead of their own (the bug of issue 22,
+//! injected by hand in a copy), sand on aluminium is off by 2.6 % in F_max and 2.7 % in δ_max,
+//! nylon on steel by 24 % and 31 %, and the period test fails too; the pair test, whose
+//! mixing is not the walls', passes.
 mod common;
 use common::*;
 use tephra_dem::prelude::*;
