@@ -11,9 +11,10 @@
 //! # Ok::<(), tephra_io::IoError>(())
 //! ```
 
-use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use flate2::bufread::MultiGzDecoder;
 
@@ -21,40 +22,68 @@ use crate::atomic::write_atomic;
 use crate::num::push_f64;
 use crate::{IoError, Result};
 
-/// A time-series CSV (header plus rows of `f64`) that is never left corrupted on disk.
+/// Bytes of formatted rows held in memory before they are written out \[B\].
+const BUFFER_BYTES: usize = 64 * 1024;
+
+/// Longest time rows wait in memory once pushed: a [`CsvSeries::push`] writes the pending
+/// rows when the previous write is at least this old.
+const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
+
+/// A time-series CSV (header plus rows of `f64`) appended row by row, at a cost per row that
+/// does not grow with the file.
 ///
-/// Rows are kept in memory (as formatted text, about 20 bytes per value) and
-/// [`flush`](CsvSeries::flush) rewrites the whole file atomically. Appending to an open file
-/// was rejected: a crash or a full disk could leave a torn last line, whereas the atomic
-/// rewrite always leaves the last complete flush; its cost, linear in the file size per
-/// flush, is negligible at output-schedule rates. Dropping the series flushes unflushed rows
-/// as a best effort (errors are ignored there; call `flush` to see them).
+/// Rows are formatted into a buffer and appended to the open file in whole rows, each batch
+/// by one `write` call, when 64 KiB are pending, when a [`push`](CsvSeries::push) finds the
+/// previous write older than a second, and on [`flush`](CsvSeries::flush) and
+/// [`sync`](CsvSeries::sync). A killed process therefore leaves the file valid up to its
+/// last complete row, having lost at most the rows of the last second. (One exception, in
+/// the kernel: Linux checks for a fatal signal between the pages of a `write`, so a SIGKILL
+/// that lands while a batch is being copied can end the file at a page boundary inside a
+/// row. The window is the copy time of one batch, microseconds per write.) A write that
+/// fails (a full disk) truncates the file back to its last complete row.
+///
+/// Durability is not bought per row: [`sync`](CsvSeries::sync) (flush and fsync) makes the
+/// file durable at the end of a run, and a checkpoint would sync the series and record
+/// their lengths, so that a resumed run truncates each file to its recorded length and
+/// appends from there. Dropping the series flushes as a best effort (errors are ignored
+/// there; call `flush` or `sync` to see them).
 #[derive(Debug)]
 pub struct CsvSeries {
     path: PathBuf,
+    file: File,
     columns: usize,
-    text: String,
+    /// Formatted rows not yet written.
+    pending: String,
     rows: usize,
-    dirty: bool,
+    /// Bytes in the file: the header and every written row \[B\].
+    written: u64,
+    last_write: Instant,
 }
 
 impl CsvSeries {
     /// Starts a series at `path` with the given column names, writing (and so replacing) a
-    /// header-only file.
+    /// header-only file atomically.
     pub fn new(path: impl Into<PathBuf>, header: &[&str]) -> Result<Self> {
         let path = path.into();
         let text = header_line(&path, header)?;
         write_atomic(&path, text.as_bytes())?;
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| IoError::os(&path, e))?;
         Ok(CsvSeries {
             path,
+            file,
             columns: header.len(),
-            text,
+            pending: String::new(),
             rows: 0,
-            dirty: false,
+            written: text.len() as u64,
+            last_write: Instant::now(),
         })
     }
 
-    /// Appends one row in memory; it must have one value per column.
+    /// Appends one row, which must have one value per column; it reaches the file at the
+    /// next write of the buffer (see the type's documentation).
     pub fn push(&mut self, row: &[f64]) -> Result<()> {
         if row.len() != self.columns {
             return Err(IoError::invalid(
@@ -67,20 +96,35 @@ impl CsvSeries {
                 ),
             ));
         }
-        push_row(&mut self.text, row);
+        push_row(&mut self.pending, row);
         self.rows += 1;
-        self.dirty = true;
+        if self.pending.len() >= BUFFER_BYTES || self.last_write.elapsed() >= FLUSH_INTERVAL {
+            self.flush()?;
+        }
         Ok(())
     }
 
-    /// Rewrites the file atomically with the header and every row pushed so far (a no-op if
-    /// nothing was pushed since the last flush).
+    /// Appends the pending rows to the file in one write (a no-op if there are none).
     pub fn flush(&mut self) -> Result<()> {
-        if self.dirty {
-            write_atomic(&self.path, self.text.as_bytes())?;
-            self.dirty = false;
+        self.last_write = Instant::now();
+        if self.pending.is_empty() {
+            return Ok(());
         }
+        if let Err(source) = self.file.write_all(self.pending.as_bytes()) {
+            // Best effort: cut a partly written batch back to the last complete row.
+            let _ = self.file.set_len(self.written);
+            return Err(IoError::os(&self.path, source));
+        }
+        self.written += self.pending.len() as u64;
+        self.pending.clear();
         Ok(())
+    }
+
+    /// Flushes the pending rows and fsyncs the file, so that every row pushed so far is
+    /// durable.
+    pub fn sync(&mut self) -> Result<()> {
+        self.flush()?;
+        self.file.sync_all().map_err(|e| IoError::os(&self.path, e))
     }
 
     /// The CSV path.
@@ -353,7 +397,6 @@ fn parse_particles(path: &Path, mut reader: impl BufRead) -> Result<ParticleTabl
 mod tests {
     use super::*;
     use crate::test_util::TempDir;
-    use std::io::Write;
 
     /// Writes `text` to `name` in `dir` and parses it as a particle CSV.
     fn read_text(dir: &TempDir, name: &str, text: &str) -> Result<ParticleTable> {
@@ -363,7 +406,7 @@ mod tests {
     }
 
     #[test]
-    fn series_round_trips_values_and_is_valid_between_flushes() {
+    fn series_round_trips_values_and_appends_on_flush_and_drop() {
         let dir = TempDir::new("csv-series");
         let path = dir.path().join("energy.csv");
         let mut s = CsvSeries::new(&path, &["time", "kinetic", "potential"]).unwrap();
@@ -373,11 +416,11 @@ mod tests {
         );
         let rows = [[0.0, 1.0 / 3.0, -2e-300], [1e-7, f64::MAX, 0.1]];
         s.push(&rows[0]).unwrap();
+        s.flush().unwrap();
         assert_eq!(
             std::fs::read_to_string(&path).unwrap(),
-            "time,kinetic,potential\n"
+            "time,kinetic,potential\n0,0.3333333333333333,-2e-300\n"
         );
-        s.flush().unwrap();
         s.push(&rows[1]).unwrap();
         let err = s.push(&[1.0]).unwrap_err();
         assert!(err.to_string().contains("row 3 has 1 values"), "{err}");
@@ -389,6 +432,29 @@ mod tests {
             let back: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
             assert_eq!(back, row);
         }
+    }
+
+    #[test]
+    fn series_writes_whole_rows_when_the_buffer_fills() {
+        let dir = TempDir::new("csv-buffer");
+        let path = dir.path().join("walls.csv");
+        let mut s = CsvSeries::new(&path, &["time", "fz"]).unwrap();
+        // Rows "k,0.1\n" of 6 to 10 bytes: the 64 KiB buffer is written out once it is full,
+        // without a flush, and always in whole rows.
+        let mut pushed = 0;
+        while std::fs::metadata(&path).unwrap().len() < 2 * BUFFER_BYTES as u64 {
+            s.push(&[pushed as f64, 0.1]).unwrap();
+            pushed += 1;
+            assert!(pushed < 100_000, "the buffer was never written out");
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.ends_with('\n'));
+        for (k, line) in text.lines().skip(1).enumerate() {
+            assert_eq!(line, format!("{k},0.1"));
+        }
+        s.sync().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.lines().count(), pushed + 1);
     }
 
     #[test]

@@ -2,8 +2,10 @@
 //!
 //! It knows no physics and no other tephra crate: every function takes plain slices.
 //! [`vtk`] writes ParaView files (`.vtp`, `.vtu`, `.pvd`), [`csv`] time series, tables and
-//! particle beds, [`stl`] triangle meshes, [`json`] summaries; all writers go through
-//! [`atomic::write_atomic`], so no partially written output is ever visible. When to write
+//! particle beds, [`stl`] triangle meshes, [`json`] summaries. Whole files go through
+//! [`atomic::write_atomic`], so no partially written one is ever visible; the series that
+//! grow with a run ([`csv::CsvSeries`], [`vtk::PvdSeries`]) are appended in place, in whole
+//! rows and entries, at a cost per output that does not grow with the run. When to write
 //! (the output schedule) is the caller's choice. [`memory`] sets the process's allocator
 //! policy for large arrays.
 //!

@@ -17,6 +17,8 @@
 //! # Ok::<(), tephra_io::IoError>(())
 //! ```
 
+use std::fs::{File, OpenOptions};
+use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use vtkio::model::{
@@ -286,29 +288,55 @@ fn write_vtk(path: &Path, data: DataSet) -> Result<()> {
     write_atomic(path, &bytes)
 }
 
+/// The opening of a `.pvd` collection, up to its first entry.
+const PVD_HEADER: &str = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
+
+/// The closing tags of a `.pvd` collection, after its last entry.
+const PVD_FOOTER: &str = "  </Collection>\n</VTKFile>\n";
+
 /// A ParaView collection file (`.pvd`) listing one data file per output time.
 ///
-/// Each [`push`](PvdSeries::push) rewrites the whole `.pvd` atomically, so the file on disk
-/// is always a complete, valid collection of the outputs written so far.
+/// The file on disk is always a complete collection of the outputs pushed so far, at a cost
+/// per [`push`](PvdSeries::push) that does not grow with the series: the new entry and the
+/// closing tags are written in one `write` over the previous closing tags (about 100 bytes,
+/// so within one page nearly always; a SIGKILL can interrupt a `write` only between pages).
+/// A failed write restores the previous closing tags. [`sync`](PvdSeries::sync) makes the
+/// file durable at the end of a run; a resumed run would cut the file back to the closing
+/// tags' offset recorded in its checkpoint and continue from there.
 #[derive(Debug)]
 pub struct PvdSeries {
     path: PathBuf,
-    entries: Vec<(f64, String)>,
+    file: File,
+    /// Byte offset of the closing tags.
+    tail: u64,
+    /// Entries pushed.
+    len: usize,
+    /// Time of the last entry \[s\].
+    last_time: Option<f64>,
 }
 
 impl PvdSeries {
-    /// Starts an empty series at `path`, writing (and so replacing) an empty collection.
+    /// Starts an empty series at `path`, writing (and so replacing) an empty collection
+    /// atomically.
     pub fn new(path: impl Into<PathBuf>) -> Result<Self> {
-        let series = PvdSeries {
-            path: path.into(),
-            entries: Vec::new(),
-        };
-        series.write()?;
-        Ok(series)
+        let path = path.into();
+        write_atomic(&path, format!("{PVD_HEADER}{PVD_FOOTER}").as_bytes())?;
+        let file = OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .map_err(|e| IoError::os(&path, e))?;
+        Ok(PvdSeries {
+            path,
+            file,
+            tail: PVD_HEADER.len() as u64,
+            len: 0,
+            last_time: None,
+        })
     }
 
-    /// Appends data file `file` (relative to the `.pvd`'s directory) at `time` \[s\], then
-    /// rewrites the `.pvd`; `time` must be finite and greater than the previous one.
+    /// Appends data file `file` (relative to the `.pvd`'s directory) at `time` \[s\], in
+    /// place before the closing tags; `time` must be finite and greater than the previous
+    /// one.
     pub fn push(&mut self, time: f64, file: &str) -> Result<()> {
         if !time.is_finite() {
             return Err(IoError::invalid(
@@ -316,7 +344,7 @@ impl PvdSeries {
                 format!("time {time} is not finite"),
             ));
         }
-        if let Some(&(last, _)) = self.entries.last() {
+        if let Some(last) = self.last_time {
             if time <= last {
                 return Err(IoError::invalid(
                     &self.path,
@@ -324,13 +352,39 @@ impl PvdSeries {
                 ));
             }
         }
-        self.entries.push((time, file.to_string()));
-        self.write()
+        let mut entry = String::from("    <DataSet timestep=\"");
+        push_f64(&mut entry, time);
+        entry.push_str("\" group=\"\" part=\"0\" file=\"");
+        push_xml_escaped(&mut entry, file);
+        entry.push_str("\"/>\n");
+        let entry_len = entry.len() as u64;
+        entry.push_str(PVD_FOOTER);
+        if let Err(source) = self.write_at_tail(entry.as_bytes()) {
+            // Best effort: put the previous closing tags back.
+            let _ = self
+                .write_at_tail(PVD_FOOTER.as_bytes())
+                .and_then(|()| self.file.set_len(self.tail + PVD_FOOTER.len() as u64));
+            return Err(IoError::os(&self.path, source));
+        }
+        self.tail += entry_len;
+        self.len += 1;
+        self.last_time = Some(time);
+        Ok(())
     }
 
-    /// The `(time, file)` entries pushed so far, in order.
-    pub fn entries(&self) -> &[(f64, String)] {
-        &self.entries
+    /// Number of entries pushed.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no entry was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Fsyncs the `.pvd`, so that every entry pushed so far is durable.
+    pub fn sync(&mut self) -> Result<()> {
+        self.file.sync_all().map_err(|e| IoError::os(&self.path, e))
     }
 
     /// The `.pvd` path.
@@ -338,20 +392,10 @@ impl PvdSeries {
         &self.path
     }
 
-    /// Rewrites the `.pvd` from `entries`.
-    fn write(&self) -> Result<()> {
-        let mut s = String::from(
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
-        );
-        for (time, file) in &self.entries {
-            s.push_str("    <DataSet timestep=\"");
-            push_f64(&mut s, *time);
-            s.push_str("\" group=\"\" part=\"0\" file=\"");
-            push_xml_escaped(&mut s, file);
-            s.push_str("\"/>\n");
-        }
-        s.push_str("  </Collection>\n</VTKFile>\n");
-        write_atomic(&self.path, s.as_bytes())
+    /// Writes `bytes` at the closing tags' offset.
+    fn write_at_tail(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.file.seek(SeekFrom::Start(self.tail))?;
+        self.file.write_all(bytes)
     }
 }
 
@@ -554,11 +598,7 @@ mod tests {
             "{header}    <DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"particles_000000.vtp\"/>\n    <DataSet timestep=\"2.5e-6\" group=\"\" part=\"0\" file=\"particles_000010.vtp\"/>\n    <DataSet timestep=\"0.125\" group=\"\" part=\"0\" file=\"a&amp;b&quot;.vtp\"/>\n{footer}"
         );
         assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
-        assert_eq!(series.entries().len(), 3);
-        assert_eq!(
-            series.entries()[1],
-            (2.5e-6, "particles_000010.vtp".to_string())
-        );
+        assert_eq!(series.len(), 3);
 
         let err = series.push(0.125, "again.vtp").unwrap_err();
         assert!(err.to_string().contains("does not follow"), "{err}");

@@ -304,7 +304,6 @@ impl PlateWriter {
                 row.extend(p.probe.value(u));
             }
             csv.push(&row)?;
-            csv.flush()?;
         }
         if let Some(pvd) = &mut self.pvd {
             let name = format!("plate_{:06}.vtu", self.frames);
@@ -312,6 +311,19 @@ impl PlateWriter {
             pvd.push(time, &name)?;
         }
         self.frames += 1;
+        self.seconds += start.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Writes out the pending CSV rows and fsyncs `plate.csv` and `plate.pvd`.
+    fn sync(&mut self) -> Result<(), IoError> {
+        let start = Instant::now();
+        if let Some(csv) = &mut self.csv {
+            csv.sync()?;
+        }
+        if let Some(pvd) = &mut self.pvd {
+            pvd.sync()?;
+        }
         self.seconds += start.elapsed().as_secs_f64();
         Ok(())
     }
@@ -419,6 +431,7 @@ fn analyse<F: FnMut(PlateProgress)>(
             step_in_time(scene, integrator, &mut out, summary, &mut observer)?;
         }
     }
+    out.sync()?;
     summary.wall_clock_seconds.output = out.seconds;
     observer(PlateProgress {
         fraction: 1.0,

@@ -153,7 +153,10 @@ pub struct Summary {
     pub wall_clock_seconds: f64,
     /// Number of particles.
     pub particle_count: usize,
-    /// Particles × steps per wall-clock second.
+    /// Σ over the steps of the particles present at each step (a stream's particles count
+    /// from the step after their insertion).
+    pub particle_steps: u64,
+    /// [`particle_steps`](Summary::particle_steps) per wall-clock second.
     pub particle_steps_per_second: f64,
     /// Neighbour-list rebuilds.
     pub neighbor_builds: u64,
@@ -317,7 +320,6 @@ impl Writers {
             let mut row = vec![t];
             row.extend(sim.energy().values());
             energy.push(&row)?;
-            energy.flush()?;
         }
         let mut row = vec![t];
         for w in &sim.walls().walls {
@@ -336,7 +338,27 @@ impl Writers {
         for (m, out) in sim.walls().meshes.iter().zip(&mut self.meshes) {
             out.frame(&self.dir, self.frames - 1, t, m)?;
         }
-        self.walls.flush()
+        Ok(())
+    }
+
+    /// Writes out every pending CSV row and fsyncs the CSV and `.pvd` files: the end of a
+    /// run, successful or not.
+    fn sync(&mut self) -> Result<(), IoError> {
+        self.walls.sync()?;
+        if let Some(energy) = &mut self.energy {
+            energy.sync()?;
+        }
+        for pvd in self
+            .pvd
+            .iter_mut()
+            .chain(self.meshes.iter_mut().filter_map(|m| m.pvd.as_mut()))
+        {
+            pvd.sync()?;
+        }
+        for m in &mut self.meshes {
+            m.pressure.sync()?;
+        }
+        Ok(())
     }
 }
 
@@ -356,7 +378,6 @@ impl MeshWriter {
         let mut row = vec![t, mean_force];
         row.extend(&pressure);
         self.pressure.push(&row)?;
-        self.pressure.flush()?;
         if let Some(pvd) = &mut self.pvd {
             let name = format!("wall_{}_{frame:06}.vtu", m.name);
             let points: Vec<[f64; 3]> = m.mesh.vertices().iter().map(|&x| x.into()).collect();
@@ -435,6 +456,7 @@ fn run_in_pool<F: FnMut(Progress)>(
     let mut reasons: Vec<Option<String>> = vec![None; streams.len()];
     let shapes: Vec<WallShape> = sim.walls().walls.iter().map(|w| w.shape).collect();
     let mut inserted_energy = 0.0;
+    let mut particle_steps = 0;
     while sim.steps() < total {
         // the steps up to the next event (a stream's particle due, a frame, a progress
         // report) run in one call, so that the engine fuses each step's correction with the
@@ -455,7 +477,11 @@ fn run_in_pool<F: FnMut(Progress)>(
             })
             .fold(until_frame_or_report, u64::min)
             .max(1);
-        if let Err(e) = sim.run_steps(chunk) {
+        // no particle joins within a chunk: each of its steps moves the particles present now
+        let (before, present) = (sim.steps(), sim.particles().len() as u64);
+        let stepped = sim.run_steps(chunk);
+        particle_steps += present * (sim.steps() - before);
+        if let Err(e) = stepped {
             failure = Some(e);
             break;
         }
@@ -511,6 +537,7 @@ fn run_in_pool<F: FnMut(Progress)>(
             });
         }
     }
+    out.sync()?;
     let wall_clock_seconds = start.elapsed().as_secs_f64();
     let mut warnings = scene.warnings.clone();
     let mut sources: Vec<SourceSummary> = scene
@@ -562,8 +589,8 @@ fn run_in_pool<F: FnMut(Progress)>(
         hertz_time: scene.time_step.hertz_time,
         wall_clock_seconds,
         particle_count: sim.particles().len(),
-        particle_steps_per_second: sim.particles().len() as f64 * sim.steps() as f64
-            / wall_clock_seconds.max(1e-12),
+        particle_steps,
+        particle_steps_per_second: particle_steps as f64 / wall_clock_seconds.max(1e-12),
         neighbor_builds: sim.neighbor_builds(),
         threads,
         final_energy: EnergySummary {
