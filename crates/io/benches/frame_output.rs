@@ -7,6 +7,10 @@
 //! For each frame number n the series are first filled to n − 1 frames, then `FRAMES`
 //! frames are timed one by one; the median and the mean per frame are printed.
 //!
+//! Measured 2026-12-19 on the shared 2-vCPU machine (ext4, load about 13), test profile:
+//! before (main 3e3acb3: every flush and push rewrote and fsynced the whole file) 60 ms per
+//! frame at frame 10 and 96 ms at frame 10 000 (walls.csv 9.0 MB); after, 13 us and 11 us.
+//!
 //! `cargo bench -p tephra-io --bench frame_output -- [n ...]` (default: 10 10000); a
 //! directory under the system temp dir holds the files and is removed at the end.
 use std::path::Path;
