@@ -43,7 +43,7 @@ pub mod prelude {
     pub use crate::error::DemError;
     pub use crate::materials::{Material, MaterialId, MaterialTable, PairProperties};
     pub use crate::mesh::TriangleMesh;
-    pub use crate::mesh_wall::{MeshMotion, MeshWall};
+    pub use crate::mesh_wall::{ContactLoad, MeshMotion, MeshWall};
     pub use crate::particles::Particles;
     pub use crate::simulation::{Simulation, SimulationConfig};
     pub use crate::walls::{CylinderWall, PlaneWall, WallMaterial, WallSet};

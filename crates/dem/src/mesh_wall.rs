@@ -6,7 +6,13 @@
 //! so over any window the normal impulse / (area × window) is the time-averaged pressure
 //! and impulse / window the mean force, exactly: the impulses of all walls equal the particles'
 //! momentum change minus the gravity impulse.
-use crate::mesh::TriangleMesh;
+//!
+//! A wall built with [`MeshWall::log_contacts`] also keeps, for each evaluation, the point
+//! (triangle and barycentric coordinates) and force of every contact ([`ContactLoad`]): what a
+//! deformable structure behind the wall needs to spread each force to its own nodes. A wall
+//! moved from outside with [`MeshWall::drive`] (the surface of a finite-element plate) tells the
+//! neighbour list how far it went. Walls that do neither pay one branch per contact.
+use crate::mesh::{MeshContact, MeshError, TriangleMesh};
 use crate::walls::WallMaterial;
 use nalgebra::Vector3;
 
@@ -34,6 +40,19 @@ pub enum MeshMotion {
     },
 }
 
+/// One particle contact on a mesh wall at the last force evaluation (walls built with
+/// [`MeshWall::log_contacts`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLoad {
+    /// Triangle the contact is reported on (one of the owners of its feature; the point is the
+    /// same on every owner).
+    pub triangle: u32,
+    /// Barycentric coordinates of the contact point in `triangle`.
+    pub barycentric: [f64; 3],
+    /// Force of the particle on the wall [N].
+    pub force: V3,
+}
+
 /// A triangle-mesh wall with its material, motion and per-triangle impulse ledger.
 #[derive(Debug, Clone)]
 pub struct MeshWall {
@@ -53,6 +72,13 @@ pub struct MeshWall {
     pub triangle_force: Vec<V3>,
     /// Normal force on each triangle at the last evaluation, positive pushing into it [N].
     pub triangle_normal_force: Vec<f64>,
+    /// The contacts of the last evaluation, if logged.
+    contact_log: Option<Vec<ContactLoad>>,
+    /// Largest vertex displacement by [`MeshWall::drive`] since the neighbour list last took
+    /// it [m].
+    driven_travel: f64,
+    /// Largest vertex speed set by [`MeshWall::drive`] [m/s].
+    driven_speed: f64,
 }
 
 impl MeshWall {
@@ -73,9 +99,82 @@ impl MeshWall {
             triangle_normal_impulse: vec![0.0; n],
             triangle_force: vec![V3::zeros(); n],
             triangle_normal_force: vec![0.0; n],
+            contact_log: None,
+            driven_travel: 0.0,
+            driven_speed: 0.0,
         };
         wall.set_motion_velocities();
         wall
+    }
+
+    /// The same wall, logging the point and force of every contact of each evaluation
+    /// ([`MeshWall::contact_loads`]).
+    #[must_use]
+    pub fn log_contacts(mut self) -> Self {
+        self.contact_log = Some(Vec::new());
+        self
+    }
+
+    /// The contacts of the last evaluation, in a fixed order (empty unless logged): their
+    /// forces sum to [`MeshWall::force`].
+    pub fn contact_loads(&self) -> &[ContactLoad] {
+        self.contact_log.as_deref().unwrap_or(&[])
+    }
+
+    /// Starts the contact log of an evaluation.
+    pub(crate) fn clear_contact_log(&mut self) {
+        if let Some(log) = &mut self.contact_log {
+            log.clear();
+        }
+    }
+
+    /// Logs a contact and the force of the particle on the wall [N], if the wall logs.
+    #[inline]
+    pub(crate) fn log_contact(&mut self, contact: &MeshContact, force: V3) {
+        if let Some(log) = &mut self.contact_log {
+            log.push(ContactLoad {
+                triangle: contact.triangle,
+                barycentric: contact.barycentric,
+                force,
+            });
+        }
+    }
+
+    /// Moves the vertices to `positions` [m] with `velocities` [m/s] (a surface driven from
+    /// outside, such as a finite-element plate; the motion must be [`MeshMotion::Static`]) and
+    /// books the largest vertex displacement for the neighbour list. On error the wall is
+    /// unchanged.
+    pub(crate) fn drive(&mut self, positions: &[V3], velocities: &[V3]) -> Result<(), MeshError> {
+        let moved = self
+            .mesh
+            .vertices()
+            .iter()
+            .zip(positions)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        if velocities.len() != positions.len() {
+            return Err(MeshError::LengthMismatch {
+                expected: positions.len(),
+                got: velocities.len(),
+            });
+        }
+        self.mesh.set_vertex_positions(positions)?;
+        self.mesh.set_vertex_velocities(velocities)?;
+        self.driven_travel += moved;
+        self.driven_speed = velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        Ok(())
+    }
+
+    /// Largest vertex speed set by the last [`MeshWall::drive`] [m/s] (0 for other walls).
+    pub fn driven_speed(&self) -> f64 {
+        self.driven_speed
+    }
+
+    /// Distance [m] the surface may have moved in the step of `dt` [s] just taken: the bound of
+    /// its prescribed motion plus the vertex displacement by [`MeshWall::drive`] since the last
+    /// call.
+    pub(crate) fn take_travel(&mut self, dt: f64) -> f64 {
+        self.max_surface_speed() * dt + std::mem::take(&mut self.driven_travel)
     }
 
     /// Total force on the wall at the last evaluation [N].
@@ -135,7 +234,8 @@ impl MeshWall {
         }
     }
 
-    /// Largest surface speed of the prescribed motion plus the surface velocity [m/s].
+    /// Largest surface speed of the prescribed motion plus the surface velocity [m/s] (a driven
+    /// wall's own speed is [`MeshWall::driven_speed`]).
     pub fn max_surface_speed(&self) -> f64 {
         let motion = match self.motion {
             MeshMotion::Static => 0.0,

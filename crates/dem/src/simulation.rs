@@ -29,6 +29,7 @@ use crate::insertion::Template;
 use crate::integrator::{split_mut, LedgerForces, ParticleRange, RangeOutcome, SlabLeases, Update};
 use crate::materials::{MaterialId, MaterialTable};
 use crate::mesh::MeshContact;
+use crate::mesh_wall::MeshMotion;
 use crate::neighbor::{NeighborList, WallCandidates};
 use crate::pair_kernel::PairContext;
 use crate::particles::Particles;
@@ -90,6 +91,8 @@ trait Engine: Send {
     fn neighbor_builds(&self) -> u64;
     fn pair_count(&self) -> usize;
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
+    fn time_step(&self) -> f64;
+    fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError>;
 }
 
 impl Simulation {
@@ -187,6 +190,24 @@ impl Simulation {
     /// and the neighbour list is rebuilt.
     pub fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
         self.engine.insert(templates)
+    }
+
+    /// Time step Δt [s].
+    pub fn time_step(&self) -> f64 {
+        self.engine.time_step()
+    }
+
+    /// Moves the vertices of mesh wall `wall` (index in [`WallSet::meshes`], a wall with
+    /// [`crate::mesh_wall::MeshMotion::Static`] motion) to `positions` [m] with `velocities`
+    /// [m/s], for the next step's contacts (a surface driven from outside, such as a
+    /// finite-element plate); the neighbour list follows. On error the wall is unchanged.
+    pub fn drive_mesh_wall(
+        &mut self,
+        wall: usize,
+        positions: &[V3],
+        velocities: &[V3],
+    ) -> Result<(), DemError> {
+        self.engine.drive_mesh_wall(wall, positions, velocities)
     }
 }
 
@@ -685,7 +706,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     fn prepare_step(&mut self, v_max: f64, displacement: f64) -> Result<(), DemError> {
         for m in &mut self.walls.meshes {
             m.advance(self.dt);
-            self.wall_travel += m.max_surface_speed() * self.dt;
+            self.wall_travel += m.take_travel(self.dt);
+            self.wall_speed = self.wall_speed.max(m.driven_speed());
         }
         self.reach = (v_max + self.wall_speed) * self.dt;
         if 2.0 * self.reach >= self.list.skin {
@@ -1130,6 +1152,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     },
                 );
             let (tri_force, tri_normal) = &mut mesh_triangle_forces[m];
+            wall.clear_contact_log();
             for (k, outs) in mesh_scratch[m].iter().enumerate() {
                 let i = cand.particle[k] as usize;
                 for o in outs.iter().flatten() {
@@ -1146,6 +1169,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         tri_force[t as usize] -= share * o.force;
                         tri_normal[t as usize] += share * o.law.normal;
                     }
+                    wall.log_contact(&o.contact, -o.force);
                     if o.contact.overlap + reach > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
                         blowup = Some(Blowup {
                             i,
@@ -1634,6 +1658,23 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     fn pair_count(&self) -> usize {
         self.list.partner.len()
+    }
+
+    fn time_step(&self) -> f64 {
+        self.dt
+    }
+
+    fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError> {
+        let wall = self.walls.meshes.get_mut(m).ok_or_else(|| {
+            DemError::InvalidParameter(format!("there is no mesh wall {m} to drive"))
+        })?;
+        if wall.motion != MeshMotion::Static {
+            return Err(DemError::InvalidParameter(format!(
+                "mesh wall {m} has a prescribed motion and cannot be driven"
+            )));
+        }
+        wall.drive(x, v)
+            .map_err(|e| DemError::InvalidParameter(format!("mesh wall {m}: {e}")))
     }
 
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {

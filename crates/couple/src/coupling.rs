@@ -1,0 +1,371 @@
+//! A DEM simulation and a finite-element plate advanced together (design.md, the coupled step).
+//!
+//! Every DEM step, the force of each contact on the plate's wall is spread to the face nodes
+//! ([`LoadedSurface::add_nodal_forces`]) and booked as impulse with the integrator's own
+//! trapezoidal weights, Δt/2 (F(tₙ) + F(tₙ₊₁)): exactly the impulse the particles received
+//! back. After every coupling interval of k DEM steps the plate is advanced over kΔt under the
+//! constant nodal force J/(kΔt), J the interval's booked impulse, so that the structure
+//! receives the particles' impulse whatever k. Over the next interval the wall moves along
+//! the trajectory of that advance, positions and velocities interpolated linearly between its
+//! start and end states: the wall lags the plate by one interval, the staggering error of a
+//! partitioned scheme, O(kΔt) in the energy exchanged.
+use crate::error::CoupleError;
+use crate::surface::LoadedSurface;
+use nalgebra::Vector3;
+use tephra_dem::contact::ContactChoice;
+use tephra_dem::diagnostics::EnergyLedger;
+use tephra_dem::materials::MaterialTable;
+use tephra_dem::particles::Particles;
+use tephra_dem::simulation::{Simulation, SimulationConfig};
+use tephra_dem::walls::{WallMaterial, WallSet};
+use tephra_fem::model::FemModel;
+use tephra_fem::solver::{
+    critical_time_step, CentralDifference, Newmark, RayleighDamping, TimeIntegrator,
+};
+
+type V3 = Vector3<f64>;
+
+/// How the plate advances with the particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Schedule {
+    /// No FEM in the loop: the loaded surface is a fixed mesh wall of the same triangles as
+    /// the deformable runs, and its nodal impulses are still booked.
+    Rigid,
+    /// Central difference with lumped mass after every DEM step, in equal sub-steps of at
+    /// most `safety` × its critical step (0 < `safety` ≤ 1).
+    Explicit {
+        /// Fraction of the critical step [-].
+        safety: f64,
+    },
+    /// Newmark average acceleration, factorised once, one step per `every` DEM steps under
+    /// their impulse as the mean force.
+    Implicit {
+        /// DEM steps per coupling interval, k ≥ 1.
+        every: u32,
+    },
+}
+
+/// The deformable plate of a coupled run.
+#[derive(Debug)]
+pub struct Plate {
+    /// The finite-element model (mesh, material, constraints).
+    pub model: FemModel,
+    /// Mesh nodes of the loaded surface (a node set such as `z_max`): the boundary faces
+    /// whose nodes all lie here become the wall.
+    pub loaded_nodes: Vec<usize>,
+    /// Material of the wall for the contact law.
+    pub material: WallMaterial,
+    /// Rayleigh damping of the plate.
+    pub damping: RayleighDamping,
+}
+
+/// Kinetic and strain energy of the plate [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlateEnergy {
+    /// ½ vᵀ M v with the integrator's mass (lumped for `explicit`, consistent for `implicit`) [J].
+    pub kinetic: f64,
+    /// ½ uᵀ K u [J].
+    pub strain: f64,
+}
+
+impl PlateEnergy {
+    /// Kinetic plus strain energy [J].
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.strain
+    }
+}
+
+/// The structure's integrator.
+#[derive(Debug)]
+enum Structure {
+    Rigid,
+    Explicit(CentralDifference),
+    Implicit(Newmark),
+}
+
+/// Displacements [m] and velocities [m/s] of the wall vertices at one FEM time.
+#[derive(Debug, Clone)]
+struct SurfaceState {
+    displacement: Vec<V3>,
+    velocity: Vec<V3>,
+}
+
+/// A DEM simulation whose mesh wall is the loaded surface of a finite-element plate.
+#[derive(Debug)]
+pub struct Coupling {
+    sim: Simulation,
+    /// Index of the plate's wall among the simulation's mesh walls.
+    wall: usize,
+    surface: LoadedSurface,
+    model: FemModel,
+    schedule: Schedule,
+    structure: Structure,
+    /// DEM steps per coupling interval.
+    every: u32,
+    /// FEM steps per coupling interval.
+    substeps: u32,
+    /// DEM steps taken in the current interval.
+    in_interval: u32,
+    /// Nodal forces of the last evaluation, per wall vertex [N].
+    force: Vec<V3>,
+    /// The next evaluation's nodal forces [N].
+    next_force: Vec<V3>,
+    /// Impulse booked in the current interval, per wall vertex [N s].
+    interval_impulse: Vec<V3>,
+    /// Impulse from the particles since the start, per wall vertex [N s].
+    nodal_impulse: Vec<V3>,
+    /// Impulse handed to the structure since the start [N s].
+    impulse_to_structure: V3,
+    /// Surface state at the start and at the end of the last FEM advance.
+    previous: SurfaceState,
+    current: SurfaceState,
+    /// Zero full-DOF load (the interface forces go through the integrator's queue).
+    zero_load: Vec<f64>,
+    /// Wall vertex positions [m] and velocities [m/s] handed to the DEM.
+    drive: (Vec<V3>, Vec<V3>),
+}
+
+impl Coupling {
+    /// Builds the DEM simulation with the plate's loaded surface as one more mesh wall (the
+    /// last of `walls.meshes`) and the plate's integrator for `schedule`.
+    pub fn build(
+        config: SimulationConfig,
+        choice: ContactChoice,
+        materials: MaterialTable,
+        particles: Particles,
+        mut walls: WallSet,
+        plate: Plate,
+        schedule: Schedule,
+    ) -> Result<Self, CoupleError> {
+        let Plate {
+            model,
+            loaded_nodes,
+            material,
+            damping,
+        } = plate;
+        let surface = LoadedSurface::try_new(&model, &loaded_nodes)?;
+        let wall = walls.meshes.len();
+        walls.meshes.push(surface.mesh_wall("plate", material)?);
+        let sim = Simulation::build(config, choice, materials, particles, walls)?;
+        let dt = sim.time_step();
+        let (structure, every, substeps) = match schedule {
+            Schedule::Rigid => (Structure::Rigid, 1, 0),
+            Schedule::Explicit { safety } => {
+                if !(safety > 0.0 && safety <= 1.0) {
+                    return Err(CoupleError::InvalidInput(format!(
+                        "explicit safety factor must lie in (0, 1], got {safety}"
+                    )));
+                }
+                let m = (dt / (safety * critical_time_step(&model))).ceil().max(1.0) as u32;
+                let cd = CentralDifference::new(&model, dt / m as f64, damping);
+                (Structure::Explicit(cd), 1, m)
+            }
+            Schedule::Implicit { every } => {
+                if every == 0 {
+                    return Err(CoupleError::InvalidInput(
+                        "implicit coupling needs every ≥ 1".into(),
+                    ));
+                }
+                let nm = Newmark::try_new(&model, every as f64 * dt, damping)?;
+                (Structure::Implicit(nm), every, 1)
+            }
+        };
+        let nv = surface.nodes().len();
+        let rest = SurfaceState {
+            displacement: vec![V3::zeros(); nv],
+            velocity: vec![V3::zeros(); nv],
+        };
+        let mut force = vec![V3::zeros(); nv];
+        surface.add_nodal_forces(sim.walls().meshes[wall].contact_loads(), &mut force);
+        Ok(Coupling {
+            zero_load: vec![0.0; model.dofs().n_dofs()],
+            sim,
+            wall,
+            surface,
+            model,
+            schedule,
+            structure,
+            every,
+            substeps,
+            in_interval: 0,
+            force,
+            next_force: vec![V3::zeros(); nv],
+            interval_impulse: vec![V3::zeros(); nv],
+            nodal_impulse: vec![V3::zeros(); nv],
+            impulse_to_structure: V3::zeros(),
+            previous: rest.clone(),
+            current: rest,
+            drive: (vec![V3::zeros(); nv], vec![V3::zeros(); nv]),
+        })
+    }
+
+    /// Advances one DEM step, and the plate at the end of each coupling interval.
+    pub fn step(&mut self) -> Result<(), CoupleError> {
+        if !matches!(self.structure, Structure::Rigid) {
+            self.drive_wall((self.in_interval + 1) as f64 / self.every as f64)?;
+        }
+        self.sim.step()?;
+        self.book_contacts();
+        self.in_interval += 1;
+        if self.in_interval == self.every {
+            self.in_interval = 0;
+            self.advance_structure()?;
+        }
+        Ok(())
+    }
+
+    /// Advances `n` DEM steps.
+    pub fn run_steps(&mut self, n: u64) -> Result<(), CoupleError> {
+        (0..n).try_for_each(|_| self.step())
+    }
+
+    /// Places the wall at fraction `theta` of the last FEM advance.
+    fn drive_wall(&mut self, theta: f64) -> Result<(), CoupleError> {
+        let (x, v) = &mut self.drive;
+        let (a, b) = (&self.previous, &self.current);
+        for (k, x0) in self.surface.reference_positions().iter().enumerate() {
+            x[k] = x0 + a.displacement[k] + theta * (b.displacement[k] - a.displacement[k]);
+            v[k] = a.velocity[k] + theta * (b.velocity[k] - a.velocity[k]);
+        }
+        Ok(self.sim.drive_mesh_wall(self.wall, x, v)?)
+    }
+
+    /// Books the impulse of the step just taken, Δt/2 (F_old + F_new), node by node.
+    fn book_contacts(&mut self) {
+        let h = 0.5 * self.sim.time_step();
+        self.next_force.fill(V3::zeros());
+        let loads = self.sim.walls().meshes[self.wall].contact_loads();
+        self.surface.add_nodal_forces(loads, &mut self.next_force);
+        for k in 0..self.force.len() {
+            let j = h * (self.force[k] + self.next_force[k]);
+            self.interval_impulse[k] += j;
+            self.nodal_impulse[k] += j;
+        }
+        std::mem::swap(&mut self.force, &mut self.next_force);
+    }
+
+    /// Advances the plate over the interval under its mean nodal force and takes the new
+    /// surface state.
+    fn advance_structure(&mut self) -> Result<(), CoupleError> {
+        let interval = self.every as f64 * self.sim.time_step();
+        let forces: Vec<[f64; 3]> = self
+            .interval_impulse
+            .iter()
+            .map(|j| (j / interval).into())
+            .collect();
+        let nodes = self.surface.nodes();
+        let integrator: &mut dyn TimeIntegrator = match &mut self.structure {
+            Structure::Rigid => {
+                self.impulse_to_structure += self.interval_impulse.iter().sum::<V3>();
+                self.interval_impulse.fill(V3::zeros());
+                return Ok(());
+            }
+            Structure::Explicit(cd) => cd,
+            Structure::Implicit(nm) => nm,
+        };
+        for _ in 0..self.substeps {
+            integrator.apply_nodal_forces(nodes, &forces);
+            integrator.step(&self.model, &self.zero_load)?;
+            let dt = integrator.dt();
+            self.impulse_to_structure += forces.iter().map(|f| V3::from(*f) * dt).sum::<V3>();
+        }
+        self.interval_impulse.fill(V3::zeros());
+        std::mem::swap(&mut self.previous, &mut self.current);
+        let (u, v) = (integrator.displacement(), integrator.velocity());
+        for (k, &n) in nodes.iter().enumerate() {
+            self.current.displacement[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
+            self.current.velocity[k] = V3::new(v[3 * n], v[3 * n + 1], v[3 * n + 2]);
+        }
+        Ok(())
+    }
+
+    /// The DEM simulation (the plate's wall is `walls().meshes[plate_wall()]`).
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Index of the plate's wall among the simulation's mesh walls.
+    pub fn plate_wall(&self) -> usize {
+        self.wall
+    }
+
+    /// The loaded surface and its nodal map.
+    pub fn surface(&self) -> &LoadedSurface {
+        &self.surface
+    }
+
+    /// The plate's model.
+    pub fn model(&self) -> &FemModel {
+        &self.model
+    }
+
+    /// The schedule.
+    pub fn schedule(&self) -> Schedule {
+        self.schedule
+    }
+
+    /// FEM steps per coupling interval (0 for `rigid`).
+    pub fn fem_steps_per_interval(&self) -> u32 {
+        self.substeps
+    }
+
+    /// Impulse the particles gave the plate since the start, per wall vertex
+    /// ([`LoadedSurface::nodes`] order) [N s].
+    pub fn nodal_impulses(&self) -> &[V3] {
+        &self.nodal_impulse
+    }
+
+    /// Impulse the particles gave the plate since the start [N s].
+    pub fn impulse_from_particles(&self) -> V3 {
+        self.nodal_impulse.iter().sum()
+    }
+
+    /// Impulse handed to the structure since the start [N s], summed over its steps as
+    /// nodal force × step (supported nodes included, whose share goes straight to the
+    /// support); equal to [`Coupling::impulse_from_particles`] at the end of each interval.
+    pub fn impulse_to_structure(&self) -> V3 {
+        self.impulse_to_structure
+    }
+
+    /// Full displacement vector of the plate at its last FEM time (`None` for `rigid`) [m].
+    pub fn displacement(&self) -> Option<&[f64]> {
+        self.integrator().map(|i| i.displacement())
+    }
+
+    /// Kinetic and strain energy of the plate at its last FEM time (zero for `rigid`) [J].
+    pub fn plate_energy(&self) -> PlateEnergy {
+        let Some(integrator) = self.integrator() else {
+            return PlateEnergy::default();
+        };
+        let dofs = self.model.dofs();
+        let pattern = self.model.pattern();
+        let u = dofs.restrict(integrator.displacement());
+        let v = dofs.restrict(integrator.velocity());
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let strain = 0.5 * dot(&u, &pattern.sym_mul(self.model.stiffness_values(), &u));
+        let kinetic = match self.structure {
+            Structure::Explicit(_) => {
+                let m = self.model.lumped_mass();
+                0.5 * v.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>()
+            }
+            _ => 0.5 * dot(&v, &pattern.sym_mul(self.model.mass_values(), &v)),
+        };
+        PlateEnergy { kinetic, strain }
+    }
+
+    /// The DEM energy ledger and the plate's energy [J]. With the wall driven by the plate,
+    /// the ledger's wall work is the work the plate did on the particles, so
+    /// `dem.total() + plate.total()` is the conserved energy of the coupled system, up to the
+    /// staggering and integration errors.
+    pub fn energy(&self) -> (EnergyLedger, PlateEnergy) {
+        (self.sim.energy(), self.plate_energy())
+    }
+
+    fn integrator(&self) -> Option<&dyn TimeIntegrator> {
+        match &self.structure {
+            Structure::Rigid => None,
+            Structure::Explicit(cd) => Some(cd),
+            Structure::Implicit(nm) => Some(nm),
+        }
+    }
+}
