@@ -21,9 +21,11 @@
 //!    lowest-dimensional feature (vertex, then edge, then face; then the deeper, then the lowest
 //!    triangle index): a sphere exactly above a shared edge or vertex of a flat floor, which
 //!    every owner reports, feels it once.
-//! 4. Face contacts whose normals differ by less than [`TriangleMesh::coplanar_angle`]
+//! 4. Contacts whose normals differ by less than [`TriangleMesh::coplanar_angle`]
 //!    (default 20°) are one contact, the deepest: the two feet lie nearly on one line through
-//!    the centre, so the sphere really presses on one patch. Without this, a sphere in the
+//!    the centre, so the sphere really presses on one patch. This holds for an edge or vertex
+//!    beside a face as for two faces: on a nearly flat saddle (a bent plate) a convex ridge
+//!    gives an edge contact and the concave face beside it a face contact. Without this, a sphere in the
 //!    shallow concave fold between two facets of a tessellated drum would feel two full contacts.
 //!    Since the deeper of two continuous overlaps is continuous, the force magnitude does not
 //!    jump as the sphere crosses the fold (its direction turns by the fold angle).
@@ -842,14 +844,12 @@ impl TriangleMesh {
                 barycentric,
                 feature,
             };
-            let duplicate = |c: &&mut MeshContact| {
-                (c.point - point).norm() <= tol
-                    || (feature == Feature::Face
-                        && c.feature == Feature::Face
-                        && c.normal.dot(&normal) >= self.coplanar_cos)
-            };
-            match out.iter_mut().find(duplicate) {
-                Some(c) if contact.supersedes(c) => *c = contact,
+            let same_point = |c: &MeshContact| (c.point - point).norm() <= tol;
+            let coplanar = |c: &MeshContact| c.normal.dot(&normal) >= self.coplanar_cos;
+            match out.iter_mut().find(|c| same_point(c) || coplanar(c)) {
+                // rule 3 at one point, rule 4 (the deeper) between nearly coplanar patches
+                Some(c) if same_point(c) && contact.supersedes(c) => *c = contact,
+                Some(c) if !same_point(c) && contact.overlap > c.overlap => *c = contact,
                 Some(_) => {}
                 None => out.push(contact),
             }
@@ -1198,6 +1198,35 @@ mod tests {
         }
         mesh.set_coplanar_angle(0.0);
         assert_eq!(contacts(&mesh, v(0., 0.5, 0.09), r, 0.0).len(), 2);
+    }
+
+    #[test]
+    fn nearly_flat_saddle_gives_one_contact() {
+        // Four triangles around a vertex, the outer vertices alternately raised and lowered by
+        // 1 % of their distance: a saddle (convex ridges along x, concave valleys along y)
+        // whose face normals differ by 1.6°, far below the coplanar angle. A sphere anywhere
+        // over it presses on one surface patch, as on a plane; two contacts (an edge or vertex
+        // on a ridge and a face beside it) would count its overlap twice.
+        let e = 0.01;
+        let verts = vec![
+            v(0., 0., 0.),
+            v(1., 0., e),
+            v(0., 1., -e),
+            v(-1., 0., e),
+            v(0., -1., -e),
+        ];
+        let tris = vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]];
+        let mesh = TriangleMesh::try_new(verts, tris).unwrap();
+        let r = 0.1;
+        let mut counts = [0usize; 3];
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let (x, y) = (-0.2 + 0.01 * i as f64, -0.2 + 0.01 * j as f64);
+                let found = contacts(&mesh, v(x, y, 0.095), r, 0.0);
+                counts[found.len().min(2)] += 1;
+            }
+        }
+        assert_eq!(counts, [0, 41 * 41, 0], "spheres with [0, 1, ≥ 2] contacts");
     }
 
     #[test]
