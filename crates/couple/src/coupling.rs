@@ -6,9 +6,12 @@
 //! back. After every coupling interval of k DEM steps the plate is advanced over kΔt under the
 //! constant nodal force J/(kΔt), J the interval's booked impulse, so that the structure
 //! receives the particles' impulse whatever k. Over the next interval the wall moves along
-//! the trajectory of that advance, positions and velocities interpolated linearly between its
-//! start and end states: the wall lags the plate by one interval, the staggering error of a
-//! partitioned scheme, O(kΔt) in the energy exchanged.
+//! the trajectory of that advance, its positions interpolated linearly between the start and
+//! end states and its velocity the interval's mean, (u_end − u_start)/(kΔt), so that the
+//! velocity that enters contact damping and friction is the one the wall really moves with
+//! (for Newmark's average acceleration this is exactly the mean of its end velocities; for
+//! central difference the mean of its half-step velocities). The wall lags the plate by one
+//! interval: the staggering error of a partitioned scheme, O(kΔt) in the energy exchanged.
 use crate::error::CoupleError;
 use crate::surface::LoadedSurface;
 use nalgebra::Vector3;
@@ -83,11 +86,30 @@ enum Structure {
     Implicit(Newmark),
 }
 
-/// Displacements [m] and velocities [m/s] of the wall vertices at one FEM time.
-#[derive(Debug, Clone)]
-struct SurfaceState {
-    displacement: Vec<V3>,
-    velocity: Vec<V3>,
+/// The energies of a coupled run [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CoupledEnergy {
+    /// The DEM ledger; its wall work includes the work the plate did on the particles.
+    pub dem: EnergyLedger,
+    /// The plate's kinetic and strain energy.
+    pub plate: PlateEnergy,
+}
+
+impl CoupledEnergy {
+    /// Particle kinetic and potential energy, contact elastic energy and dissipation, plus the
+    /// plate's energy [J]: conserved by the coupled system when the plate is its only moving
+    /// wall (the DEM books the work of all walls in one sum), up to the staggering and
+    /// integration errors.
+    pub fn total(&self) -> f64 {
+        self.dem.total() + self.dem.wall_work + self.plate.total()
+    }
+
+    /// Work the particles did on the plate as the DEM booked it (force × wall velocity ×
+    /// Δt), when the plate is the only moving wall [J]; the plate's energy minus this is the
+    /// energy error of the interface.
+    pub fn interface_work(&self) -> f64 {
+        -self.dem.wall_work
+    }
 }
 
 /// A DEM simulation whose mesh wall is the loaded surface of a finite-element plate.
@@ -116,9 +138,9 @@ pub struct Coupling {
     nodal_impulse: Vec<V3>,
     /// Impulse handed to the structure since the start [N s].
     impulse_to_structure: V3,
-    /// Surface state at the start and at the end of the last FEM advance.
-    previous: SurfaceState,
-    current: SurfaceState,
+    /// Wall vertex displacements at the start and at the end of the last FEM advance [m].
+    previous: Vec<V3>,
+    current: Vec<V3>,
     /// Zero full-DOF load (the interface forces go through the integrator's queue).
     zero_load: Vec<f64>,
     /// Wall vertex positions [m] and velocities [m/s] handed to the DEM.
@@ -171,10 +193,6 @@ impl Coupling {
             }
         };
         let nv = surface.nodes().len();
-        let rest = SurfaceState {
-            displacement: vec![V3::zeros(); nv],
-            velocity: vec![V3::zeros(); nv],
-        };
         let mut force = vec![V3::zeros(); nv];
         surface.add_nodal_forces(sim.walls().meshes[wall].contact_loads(), &mut force);
         Ok(Coupling {
@@ -193,8 +211,8 @@ impl Coupling {
             interval_impulse: vec![V3::zeros(); nv],
             nodal_impulse: vec![V3::zeros(); nv],
             impulse_to_structure: V3::zeros(),
-            previous: rest.clone(),
-            current: rest,
+            previous: vec![V3::zeros(); nv],
+            current: vec![V3::zeros(); nv],
             drive: (vec![V3::zeros(); nv], vec![V3::zeros(); nv]),
         })
     }
@@ -219,13 +237,16 @@ impl Coupling {
         (0..n).try_for_each(|_| self.step())
     }
 
-    /// Places the wall at fraction `theta` of the last FEM advance.
+    /// Places the wall at fraction `theta` of the last FEM advance, moving with its mean
+    /// velocity.
     fn drive_wall(&mut self, theta: f64) -> Result<(), CoupleError> {
         let (x, v) = &mut self.drive;
         let (a, b) = (&self.previous, &self.current);
+        let rate = 1.0 / (self.every as f64 * self.sim.time_step());
         for (k, x0) in self.surface.reference_positions().iter().enumerate() {
-            x[k] = x0 + a.displacement[k] + theta * (b.displacement[k] - a.displacement[k]);
-            v[k] = a.velocity[k] + theta * (b.velocity[k] - a.velocity[k]);
+            let du = b[k] - a[k];
+            x[k] = x0 + a[k] + theta * du;
+            v[k] = du * rate;
         }
         Ok(self.sim.drive_mesh_wall(self.wall, x, v)?)
     }
@@ -271,10 +292,9 @@ impl Coupling {
         }
         self.interval_impulse.fill(V3::zeros());
         std::mem::swap(&mut self.previous, &mut self.current);
-        let (u, v) = (integrator.displacement(), integrator.velocity());
+        let u = integrator.displacement();
         for (k, &n) in nodes.iter().enumerate() {
-            self.current.displacement[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
-            self.current.velocity[k] = V3::new(v[3 * n], v[3 * n + 1], v[3 * n + 2]);
+            self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
         }
         Ok(())
     }
@@ -353,12 +373,12 @@ impl Coupling {
         PlateEnergy { kinetic, strain }
     }
 
-    /// The DEM energy ledger and the plate's energy [J]. With the wall driven by the plate,
-    /// the ledger's wall work is the work the plate did on the particles, so
-    /// `dem.total() + plate.total()` is the conserved energy of the coupled system, up to the
-    /// staggering and integration errors.
-    pub fn energy(&self) -> (EnergyLedger, PlateEnergy) {
-        (self.sim.energy(), self.plate_energy())
+    /// The DEM energy ledger and the plate's energy [J].
+    pub fn energy(&self) -> CoupledEnergy {
+        CoupledEnergy {
+            dem: self.sim.energy(),
+            plate: self.plate_energy(),
+        }
     }
 
     fn integrator(&self) -> Option<&dyn TimeIntegrator> {

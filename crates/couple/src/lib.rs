@@ -27,7 +27,7 @@ pub mod surface;
 
 /// The types a coupled run needs.
 pub mod prelude {
-    pub use crate::coupling::{Coupling, Plate, PlateEnergy, Schedule};
+    pub use crate::coupling::{CoupledEnergy, Coupling, Plate, PlateEnergy, Schedule};
     pub use crate::error::CoupleError;
     pub use crate::surface::LoadedSurface;
 }

@@ -1,0 +1,66 @@
+//! Momentum through the interface (issue 24, items 2 and 5): over a coupled run, the impulse
+//! the particles gave the plate (booked node by node with the DEM integrator's trapezoidal
+//! weights) equals the particles' momentum change (no gravity, no other wall), the DEM's own
+//! per-triangle ledger, and the impulse handed to the structure, for every schedule.
+//!
+//! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET10 plate obliquely, off
+//! every node, and slides across sub-triangles and faces while in contact. The three
+//! quantities are the same sums of the same forces in different orders, so the tolerance is
+//! rounding: 1e-12 relative to the transferred impulse (the run sums ~10³ steps of ~10⁻¹⁶
+//! relative error each; measured agreement is printed).
+mod common;
+use common::*;
+use tephra_couple::prelude::*;
+use tephra_fem::prelude::*;
+
+#[test]
+fn particles_plate_and_structure_exchange_the_same_impulse() {
+    let v = [0.3, -0.2, -0.5];
+    let dt = hertz_contact_time(0.5) / 100.0;
+    let schedules = [
+        Schedule::Rigid,
+        Schedule::Explicit { safety: 0.9 },
+        Schedule::Implicit { every: 1 },
+        Schedule::Implicit { every: 10 },
+    ];
+    for schedule in schedules {
+        let start = [0.0371, 0.0613, THICKNESS + RADIUS + 2.0 * 0.5 * dt];
+        let mut c = sphere_over_plate(
+            plate(ElementKind::Tet10, 69e9, 4),
+            schedule,
+            start,
+            v,
+            dt,
+            (0.5, 0.3),
+        );
+        c.run_steps(600).unwrap();
+        let sim = c.simulation();
+        let momentum_change =
+            sphere_mass() * (sim.particles().velocity[0] - nalgebra::Vector3::from(v));
+        let from_particles = c.impulse_from_particles();
+        let triangles = sim.walls().meshes[c.plate_wall()].impulse();
+        let to_structure = c.impulse_to_structure();
+        let scale = from_particles.norm();
+        assert!(
+            scale > 0.9 * sphere_mass() * 0.5,
+            "{schedule:?}: {from_particles}"
+        );
+        assert!(
+            from_particles.x.abs() > 1e-3 * scale,
+            "no tangential impulse"
+        );
+        let errors = [
+            (from_particles + momentum_change).norm() / scale,
+            (from_particles - triangles).norm() / scale,
+            (from_particles - to_structure).norm() / scale,
+        ];
+        println!(
+            "{schedule:?}: J = {from_particles:?} N s; relative differences: particles {:.1e}, \
+             triangle ledger {:.1e}, structure {:.1e}",
+            errors[0], errors[1], errors[2]
+        );
+        for e in errors {
+            assert!(e < 1e-12, "{schedule:?}: {errors:?}");
+        }
+    }
+}
