@@ -1,0 +1,70 @@
+//! A mesh wall driven from outside (`Simulation::drive_mesh_wall`, the hook the plate moves
+//! its surface with) sweeps into a glass sphere at rest (R = 5 mm, no gravity): the wall
+//! starts 3 skins away, so the sphere is not a candidate of the wall until the travel the
+//! driving books forces a neighbour rebuild (without it the wall passes through the sphere).
+//! An infinitely heavy wall at speed V hitting a sphere at rest sends it off at (1 + e) V
+//! (physics.md §8: the realized e equals the input; at Δt = t_c/200 tephra's restitution is
+//! within 2e-4 of it, measured 4.6e-5), so the driven wall's velocity enters the damping.
+mod common;
+use common::*;
+use nalgebra::Vector3;
+use tephra_dem::contact::ContactChoice;
+use tephra_dem::prelude::*;
+
+#[test]
+fn driven_wall_hits_a_resting_sphere_as_a_moving_wall() {
+    let (speed, restitution) = (0.5, 0.5);
+    let dt = hertz_contact_time(speed) / 200.0;
+    let mats = materials(restitution, 0.0);
+    let mut p = Particles::default();
+    p.push(
+        Vector3::zeros(),
+        Vector3::zeros(),
+        RADIUS,
+        MaterialId(0),
+        &mats,
+    );
+    let skin = 0.1 * RADIUS;
+    let start = -RADIUS - 3.0 * skin;
+    let square = |z: f64| {
+        let c = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+        c.map(|(x, y)| Vector3::new(0.02 * x, 0.02 * y, z)).to_vec()
+    };
+    let mesh = TriangleMesh::try_new(square(start), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    let material = WallMaterial {
+        material: MaterialId(1),
+        rigid: false,
+    };
+    let mut walls = WallSet::default();
+    walls
+        .meshes
+        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    let config = SimulationConfig {
+        time_step: dt,
+        gravity: Vector3::zeros(),
+        skin: Some(skin),
+        ..Default::default()
+    };
+    let mut sim = Simulation::build(config, ContactChoice::default(), mats, p, walls).unwrap();
+    let up = vec![Vector3::new(0.0, 0.0, speed); 4];
+    let mut touched = false;
+    for k in 1..=20_000 {
+        sim.drive_mesh_wall(0, &square(start + speed * dt * k as f64), &up)
+            .unwrap();
+        sim.step().unwrap();
+        let force = sim.walls().meshes[0].normal_force();
+        touched |= force > 0.0;
+        if touched && force == 0.0 {
+            break;
+        }
+    }
+    assert!(touched, "the driven wall never met the sphere");
+    let v = sim.particles().velocity[0].z;
+    let err = v / ((1.0 + restitution) * speed) - 1.0;
+    println!(
+        "sphere leaves at {v} m/s; (1 + e) V within {err:.2e}; {} rebuilds",
+        sim.neighbor_builds()
+    );
+    assert!(err.abs() < 2e-4, "{v}");
+    assert!(sim.neighbor_builds() > 1);
+}
