@@ -21,6 +21,7 @@ use tephra_dem::materials::MaterialTable;
 use tephra_dem::particles::Particles;
 use tephra_dem::simulation::{Simulation, SimulationConfig};
 use tephra_dem::walls::{WallMaterial, WallSet};
+use tephra_fem::modal::natural_frequencies;
 use tephra_fem::model::FemModel;
 use tephra_fem::solver::{
     critical_time_step, CentralDifference, Newmark, RayleighDamping, TimeIntegrator,
@@ -43,6 +44,15 @@ pub enum Schedule {
     /// Newmark average acceleration, factorised once, one step per `every` DEM steps under
     /// their impulse as the mean force.
     Implicit {
+        /// DEM steps per coupling interval, k ≥ 1.
+        every: u32,
+    },
+    /// The plate's lowest `modes` natural modes (mass-normalised, Rayleigh damping as modal
+    /// damping ζᵢ = α/(2ωᵢ) + βωᵢ/2 < 1), each advanced exactly under the interval's mean
+    /// modal force every `every` DEM steps; the surface moves as Σ φᵢ qᵢ.
+    Modal {
+        /// Number of modes n ≥ 1.
+        modes: usize,
         /// DEM steps per coupling interval, k ≥ 1.
         every: u32,
     },
@@ -84,6 +94,77 @@ enum Structure {
     Rigid,
     Explicit(CentralDifference),
     Implicit(Newmark),
+    Modal(ModalPlate),
+}
+
+/// Modal coordinates of the plate's lowest modes, each a damped oscillator
+/// q̈ + 2ζωq̇ + ω²q = φᵀf.
+#[derive(Debug)]
+struct ModalPlate {
+    /// Circular frequencies ω [rad/s].
+    omega: Vec<f64>,
+    /// Damping ratios ζ [-].
+    zeta: Vec<f64>,
+    /// Mass-normalised shapes, full DOF vectors.
+    shapes: Vec<Vec<f64>>,
+    /// Modal displacements q [√kg m] and velocities q̇ [√kg m/s].
+    q: Vec<f64>,
+    qd: Vec<f64>,
+}
+
+impl ModalPlate {
+    /// The `count` lowest modes of `model` with Rayleigh damping `damping`, at rest.
+    fn try_new(
+        model: &FemModel,
+        count: usize,
+        damping: RayleighDamping,
+    ) -> Result<Self, CoupleError> {
+        let modes = natural_frequencies(model, count, 1e-10)?;
+        let omega: Vec<f64> = modes
+            .frequencies
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
+            .collect();
+        let zeta: Vec<f64> = omega
+            .iter()
+            .map(|w| damping.alpha / (2.0 * w) + 0.5 * damping.beta * w)
+            .collect();
+        if let Some(z) = zeta.iter().find(|z| !(**z >= 0.0 && **z < 1.0)) {
+            return Err(CoupleError::InvalidInput(format!(
+                "modal coupling needs underdamped modes, got a damping ratio {z}"
+            )));
+        }
+        Ok(Self {
+            omega,
+            zeta,
+            shapes: modes.shapes,
+            q: vec![0.0; count],
+            qd: vec![0.0; count],
+        })
+    }
+
+    /// Advances every mode over `tau` [s] under the constant nodal forces `forces` [N] on
+    /// mesh `nodes`, exactly.
+    fn advance(&mut self, nodes: &[usize], forces: &[[f64; 3]], tau: f64) {
+        for (i, phi) in self.shapes.iter().enumerate() {
+            let load: f64 = nodes
+                .iter()
+                .zip(forces)
+                .map(|(&n, f)| (0..3).map(|d| phi[3 * n + d] * f[d]).sum::<f64>())
+                .sum();
+            let (w, z) = (self.omega[i], self.zeta[i]);
+            let wd = w * (1.0 - z * z).sqrt();
+            let (x0, v0) = (self.q[i] - load / (w * w), self.qd[i]);
+            let (e, c, s) = ((-z * w * tau).exp(), (wd * tau).cos(), (wd * tau).sin());
+            self.q[i] = load / (w * w) + e * (x0 * c + (v0 + z * w * x0) / wd * s);
+            self.qd[i] = e * (v0 * c - (w * w * x0 + z * w * v0) / wd * s);
+        }
+    }
+
+    /// Σ φᵢ cᵢ at DOF `dof` for modal amplitudes `c`.
+    fn value(&self, c: &[f64], dof: usize) -> f64 {
+        self.shapes.iter().zip(c).map(|(phi, c)| phi[dof] * c).sum()
+    }
 }
 
 /// The energies of a coupled run [J].
@@ -191,6 +272,15 @@ impl Coupling {
                 let nm = Newmark::try_new(&model, every as f64 * dt, damping)?;
                 (Structure::Implicit(nm), every, 1)
             }
+            Schedule::Modal { modes, every } => {
+                if every == 0 || modes == 0 {
+                    return Err(CoupleError::InvalidInput(
+                        "modal coupling needs modes ≥ 1 and every ≥ 1".into(),
+                    ));
+                }
+                let plate = ModalPlate::try_new(&model, modes, damping)?;
+                (Structure::Modal(plate), every, 1)
+            }
         };
         let nv = surface.nodes().len();
         let mut force = vec![V3::zeros(); nv];
@@ -281,6 +371,17 @@ impl Coupling {
                 self.interval_impulse.fill(V3::zeros());
                 return Ok(());
             }
+            Structure::Modal(plate) => {
+                plate.advance(nodes, &forces, interval);
+                self.impulse_to_structure +=
+                    forces.iter().map(|f| V3::from(*f) * interval).sum::<V3>();
+                self.interval_impulse.fill(V3::zeros());
+                std::mem::swap(&mut self.previous, &mut self.current);
+                for (k, &n) in nodes.iter().enumerate() {
+                    self.current[k] = V3::from_fn(|d, _| plate.value(&plate.q, 3 * n + d));
+                }
+                return Ok(());
+            }
             Structure::Explicit(cd) => cd,
             Structure::Implicit(nm) => nm,
         };
@@ -324,7 +425,7 @@ impl Coupling {
         self.schedule
     }
 
-    /// FEM steps per coupling interval (0 for `rigid`).
+    /// FEM steps per coupling interval (0 for `rigid`, 1 for `implicit` and `modal`).
     pub fn fem_steps_per_interval(&self) -> u32 {
         self.substeps
     }
@@ -348,12 +449,26 @@ impl Coupling {
     }
 
     /// Full displacement vector of the plate at its last FEM time (`None` for `rigid`) [m].
-    pub fn displacement(&self) -> Option<&[f64]> {
-        self.integrator().map(|i| i.displacement())
+    pub fn displacement(&self) -> Option<Vec<f64>> {
+        match &self.structure {
+            Structure::Modal(plate) => {
+                let n = self.model.dofs().n_dofs();
+                Some((0..n).map(|dof| plate.value(&plate.q, dof)).collect())
+            }
+            _ => self.integrator().map(|i| i.displacement().to_vec()),
+        }
     }
 
-    /// Kinetic and strain energy of the plate at its last FEM time (zero for `rigid`) [J].
+    /// Kinetic and strain energy of the plate at its last FEM time (zero for `rigid`; for
+    /// `modal` that of the modes, ½ Σ q̇² and ½ Σ ω² q²) [J].
     pub fn plate_energy(&self) -> PlateEnergy {
+        if let Structure::Modal(plate) = &self.structure {
+            let sum = |f: &dyn Fn(usize) -> f64| (0..plate.q.len()).map(f).sum::<f64>();
+            return PlateEnergy {
+                kinetic: 0.5 * sum(&|i| plate.qd[i] * plate.qd[i]),
+                strain: 0.5 * sum(&|i| (plate.omega[i] * plate.q[i]).powi(2)),
+            };
+        }
         let Some(integrator) = self.integrator() else {
             return PlateEnergy::default();
         };
@@ -383,7 +498,7 @@ impl Coupling {
 
     fn integrator(&self) -> Option<&dyn TimeIntegrator> {
         match &self.structure {
-            Structure::Rigid => None,
+            Structure::Rigid | Structure::Modal(_) => None,
             Structure::Explicit(cd) => Some(cd),
             Structure::Implicit(nm) => Some(nm),
         }

@@ -4,7 +4,7 @@
 //! each contact force goes to the face nodes through the face's shape functions at the contact
 //! point, booked as impulse with the DEM integrator's own weights; the plate's surface motion
 //! moves the wall back. [`coupling::Coupling`] advances both under a [`coupling::Schedule`]
-//! (`Rigid`, `Explicit`, `Implicit { every }`).
+//! (`Rigid`, `Explicit`, `Implicit { every }`, `Modal { modes, every }`).
 //!
 //! ```
 //! use tephra_couple::prelude::*;

@@ -1,7 +1,8 @@
 //! Momentum through the interface (issue 24, items 2 and 5): over a coupled run, the impulse
 //! the particles gave the plate (booked node by node with the DEM integrator's trapezoidal
 //! weights) equals the particles' momentum change (no gravity, no other wall), the DEM's own
-//! per-triangle ledger, and the impulse handed to the structure, for every schedule.
+//! per-triangle ledger, and the impulse handed to the structure, for every schedule (`rigid`,
+//! `explicit`, `implicit` k = 1 and 10, `modal` with 10 modes at k = 1 and 10).
 //!
 //! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET10 plate obliquely, off
 //! every node, and slides across sub-triangles and faces while in contact. The three
@@ -22,6 +23,14 @@ fn particles_plate_and_structure_exchange_the_same_impulse() {
         Schedule::Explicit { safety: 0.9 },
         Schedule::Implicit { every: 1 },
         Schedule::Implicit { every: 10 },
+        Schedule::Modal {
+            modes: 10,
+            every: 1,
+        },
+        Schedule::Modal {
+            modes: 10,
+            every: 10,
+        },
     ];
     for schedule in schedules {
         let start = [0.0371, 0.0613, THICKNESS + RADIUS + 2.0 * 0.5 * dt];

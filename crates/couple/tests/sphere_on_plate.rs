@@ -15,6 +15,10 @@
 //! - `explicit`, no damping: the coupled energy (particle kinetic, contact elastic and plate
 //!   kinetic plus strain energy) stays within 1 % of its start over the whole impact
 //!   (issue 24; measured 0.10 % for aluminium, 0.30 % for the ×0.1 plate).
+//! - `modal` (issue 24, item 4): with 5, 20 and 80 of the plate's modes, the rebound speed
+//!   approaches that of `implicit` on the full plate monotonically, to within 2e-4 at 80 modes
+//!   (measured 4.8e-3, 4.5e-4, 9.6e-5; 5.2e-5 at 160 modes, the remainder Newmark's
+//!   own time-step error against the modes' exact update).
 mod common;
 use common::*;
 use tephra_couple::prelude::*;
@@ -74,4 +78,16 @@ fn explicit_coupled_energy_balance_closes_within_one_percent() {
         let impact = drop(factor, Schedule::Explicit { safety: 0.9 });
         assert!(impact.energy_error < 0.01, "E × {factor}: {impact:?}");
     }
+}
+
+#[test]
+fn modal_plate_converges_to_the_full_plate() {
+    // the full plate: `implicit` k = 1 on all 441 free DOFs
+    let full = drop(1.0, Schedule::Implicit { every: 1 });
+    let errors: Vec<f64> = [5, 20, 80]
+        .map(|n| (drop(1.0, Schedule::Modal { modes: n, every: 1 }).rebound - full.rebound).abs())
+        .to_vec();
+    println!("modal rebound error against implicit at 5, 20, 80 modes: {errors:?}");
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+    assert!(errors[2] < 2e-4, "{errors:?}");
 }

@@ -61,7 +61,7 @@ fn run(schedule: Schedule, threads: usize, steps: u64) -> Vec<u64> {
             }
             bits.push(parts.id[k] as u64);
         }
-        bits.extend(c.displacement().unwrap().iter().map(|x| x.to_bits()));
+        bits.extend(c.displacement().unwrap().into_iter().map(f64::to_bits));
         bits.extend(
             c.nodal_impulses()
                 .iter()
