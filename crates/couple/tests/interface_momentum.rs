@@ -4,11 +4,11 @@
 //! per-triangle ledger, and the impulse handed to the structure, for every schedule (`rigid`,
 //! `explicit`, `implicit` k = 1 and 10, `modal` with 10 modes at k = 1 and 10).
 //!
-//! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET10 plate obliquely, off
+//! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET4 or TET10 plate obliquely, off
 //! every node, and slides across sub-triangles and faces while in contact. The three
-//! quantities are the same sums of the same forces in different orders, so the tolerance is
-//! rounding: 1e-12 relative to the transferred impulse (the run sums ~10³ steps of ~10⁻¹⁶
-//! relative error each; measured agreement is printed).
+//! quantities are the same sums of the same forces in different orders, so they agree to
+//! rounding: the tolerance is 1e-14 relative to the transferred impulse, ten times the worst
+//! agreement measured (1.0e-15 over 600 steps, printed by the test).
 mod common;
 use common::*;
 use tephra_couple::prelude::*;
@@ -32,16 +32,12 @@ fn particles_plate_and_structure_exchange_the_same_impulse() {
             every: 10,
         },
     ];
-    for schedule in schedules {
+    let cases = [ElementKind::Tet4, ElementKind::Tet10]
+        .into_iter()
+        .flat_map(|kind| schedules.map(|s| (kind, s)));
+    for (kind, schedule) in cases {
         let start = [0.0371, 0.0613, THICKNESS + RADIUS + 2.0 * 0.5 * dt];
-        let mut c = sphere_over_plate(
-            plate(ElementKind::Tet10, 69e9, 4),
-            schedule,
-            start,
-            v,
-            dt,
-            (0.5, 0.3),
-        );
+        let mut c = sphere_over_plate(plate(kind, 69e9, 4), schedule, start, v, dt, (0.5, 0.3));
         c.run_steps(600).unwrap();
         let sim = c.simulation();
         let momentum_change =
@@ -64,12 +60,12 @@ fn particles_plate_and_structure_exchange_the_same_impulse() {
             (from_particles - to_structure).norm() / scale,
         ];
         println!(
-            "{schedule:?}: J = {from_particles:?} N s; relative differences: particles {:.1e}, \
+            "{kind:?} {schedule:?}: J = {from_particles:?} N s; relative differences: particles {:.1e}, \
              triangle ledger {:.1e}, structure {:.1e}",
             errors[0], errors[1], errors[2]
         );
         for e in errors {
-            assert!(e < 1e-12, "{schedule:?}: {errors:?}");
+            assert!(e < 1e-14, "{schedule:?}: {errors:?}");
         }
     }
 }
