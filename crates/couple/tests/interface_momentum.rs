@@ -4,8 +4,9 @@
 //! per-triangle ledger, and the impulse handed to the structure, for every schedule (`rigid`,
 //! `explicit`, `implicit` k = 1 and 10, `modal` with 10 modes at k = 1 and 10).
 //!
-//! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET4 or TET10 plate obliquely, off
-//! every node, and slides across sub-triangles and faces while in contact. The three
+//! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET4 or TET10 plate
+//! obliquely inside a face, off every node, so that all of the face's shape functions carry
+//! load and the tangential impulse is booked too. The three
 //! quantities are the same sums of the same forces in different orders, so they agree to
 //! rounding: the tolerance is 1e-14 relative to the transferred impulse, ten times the worst
 //! agreement measured (1.0e-15 over 600 steps, printed by the test).
