@@ -6,7 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tephra_dem::prelude::{
-    CohesionChoice, DemError, NormalChoice, RollingChoice, TangentialChoice,
+    CohesionChoice, ContactVelocity, DemError, NormalChoice, RollingChoice, TangentialChoice,
 };
 use tephra_dem::walls::WallShape;
 use tephra_fem::prelude::FemError;
@@ -189,11 +189,20 @@ fn check(scene: &Scene) {
             format!("epsd (damping ratio {damping_ratio})")
         }
     };
+    let velocity = match c.velocity {
+        ContactVelocity::Lagged => {
+            "lagged (half-step velocities as LIGGGHTS: velocity Verlet's stable step; restitution short of the input at coarse steps)"
+        }
+        ContactVelocity::Predicted => {
+            "predicted (end-of-step velocities: the input restitution; a smaller stable step, docs/stability.md)"
+        }
+    };
     println!("scene: {}", scene.file.display());
     println!(
         "contact: normal {normal}, tangential {tangential}, cohesion {cohesion}, rolling {rolling}, no_attraction {}",
         c.no_attraction
     );
+    println!("contact velocity: {velocity}");
     println!("materials:");
     for (i, name) in scene.material_names.iter().enumerate() {
         let m = scene

@@ -324,8 +324,13 @@ impl<'a> ParticleRange<'a> {
             }
             if drift {
                 // the half step in full precision (it alone moves the particle, so that
-                // momentum is exact), the prediction with the rounded force
-                let (pf, pt) = (narrow(&f), narrow(&t));
+                // momentum is exact), the prediction with the rounded force (none for
+                // lagged contact velocities: the forces then see v½ and ω½)
+                let (pf, pt) = if u.predict {
+                    (narrow(&f), narrow(&t))
+                } else {
+                    ([0.0; 3], [0.0; 3])
+                };
                 let v_half = v + h * im * f;
                 let x = self.position[k] + dt * v_half;
                 v = v_half + h * im * widen(&pf);
@@ -381,4 +386,7 @@ pub(crate) struct Update {
     /// Then drift and predict the next step: v½ = v + Δt/2 a, x ← x + Δt v½, v ← v½ + Δt/2 a₃₂
     /// (a rounded to single precision); F, τ ← 0 (the accumulators of the next evaluation).
     pub drift: bool,
+    /// Whether the drift predicts (v½ + Δt/2 a₃₂) or leaves v½, with a₃₂ = 0 (lagged contact
+    /// velocities, [`crate::contact::ContactVelocity::Lagged`]).
+    pub predict: bool,
 }

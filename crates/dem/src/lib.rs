@@ -37,7 +37,8 @@ pub mod walls;
 /// The types most scenes need.
 pub mod prelude {
     pub use crate::contact::{
-        CohesionChoice, ContactChoice, NormalChoice, RollingChoice, TangentialChoice,
+        CohesionChoice, ContactChoice, ContactVelocity, NormalChoice, RollingChoice,
+        TangentialChoice,
     };
     pub use crate::diagnostics::{hertz_time, rayleigh_time, EnergyLedger};
     pub use crate::error::DemError;

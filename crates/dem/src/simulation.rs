@@ -19,9 +19,9 @@
 //! for the others; with mesh walls, whose contacts run between the colours, a step has two.
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactForce, ContactHistory,
-    ContactLaw, Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger, MindlinHistory,
-    NoCohesion, NoLedger, NoRolling, NormalChoice, NormalModel, PairCoefficients, PairTable,
-    Rolling, RollingChoice, RollingModel, Sjkr, TangentialChoice, TangentialModel,
+    ContactLaw, ContactVelocity, Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger,
+    MindlinHistory, NoCohesion, NoLedger, NoRolling, NormalChoice, NormalModel, PairCoefficients,
+    PairTable, Rolling, RollingChoice, RollingModel, Sjkr, TangentialChoice, TangentialModel,
 };
 use crate::diagnostics::{rayleigh_time, EnergyLedger};
 use crate::error::DemError;
@@ -203,6 +203,7 @@ struct Parts {
 // family and hands a concrete type to the next, so the inner loop is monomorphised.
 fn with_tangential<N: NormalModel>(n: N, parts: Parts) -> Result<Box<dyn Engine>, DemError> {
     let ledger = !parts.choice.no_energy_ledger;
+    let velocity = parts.choice.velocity;
     match (parts.choice.tangential, ledger) {
         (TangentialChoice::None, true) => {
             with_cohesion(n, Frictionless::<Ledger>::default(), parts)
@@ -211,10 +212,10 @@ fn with_tangential<N: NormalModel>(n: N, parts: Parts) -> Result<Box<dyn Engine>
             with_cohesion(n, Frictionless::<NoLedger>::default(), parts)
         }
         (TangentialChoice::History, true) => {
-            with_cohesion(n, MindlinHistory::<Ledger>::default(), parts)
+            with_cohesion(n, MindlinHistory::<Ledger>::new(velocity), parts)
         }
         (TangentialChoice::History, false) => {
-            with_cohesion(n, MindlinHistory::<NoLedger>::default(), parts)
+            with_cohesion(n, MindlinHistory::<NoLedger>::new(velocity), parts)
         }
     }
 }
@@ -310,6 +311,8 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     /// Largest wall surface speed [m/s].
     wall_speed: f64,
     critical_dt: f64,
+    /// Whether the forces see predicted velocities ([`ContactVelocity::Predicted`]).
+    predict: bool,
 }
 
 /// The pair-history slice of every slab.
@@ -578,6 +581,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             reach: 0.0,
             wall_speed,
             critical_dt,
+            predict: choice.velocity == ContactVelocity::Predicted,
         };
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
         // the rebuild splits the rows into near tiers if they would last at this reach
@@ -1578,6 +1582,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             gravity: self.gravity,
             correct: false,
             drift: true,
+            predict: self.predict,
         };
         let drifted = self.integrate(&update);
         let (mut v_max, mut displacement) = (drifted.speed2.sqrt(), drifted.displacement);

@@ -4,7 +4,7 @@ use crate::error::SceneError;
 use crate::plate::PlateScene;
 use crate::schema::{
     self, vec3, CohesionDto, DistributionDto, FractionBasisDto, NormalDto, RollingDto, SceneDto,
-    StepDto, TangentialDto,
+    StepDto, TangentialDto, VelocityDto,
 };
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
@@ -786,6 +786,10 @@ impl Builder<'_> {
             no_attraction: dto.contact.no_attraction,
             no_tangential_damping: !dto.contact.tangential_damping.unwrap_or(true),
             no_energy_ledger: !dto.contact.energy_ledger.unwrap_or(true),
+            velocity: match dto.contact.velocity {
+                VelocityDto::Lagged => ContactVelocity::Lagged,
+                VelocityDto::Predicted => ContactVelocity::Predicted,
+            },
             cohesion: match dto.contact.cohesion {
                 CohesionDto::None => CohesionChoice::None,
                 CohesionDto::Sjkr => CohesionChoice::Sjkr,

@@ -123,6 +123,18 @@ pub enum TangentialDto {
     None,
 }
 
+/// `contact.velocity`: the velocities the contact forces are evaluated with
+/// (`docs/stability.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocityDto {
+    /// Half-step velocities, as LIGGGHTS: velocity Verlet's stability region.
+    #[default]
+    Lagged,
+    /// Predicted end-of-step velocities: the input restitution, a smaller stable step.
+    Predicted,
+}
+
 /// `contact.cohesion`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -169,6 +181,9 @@ pub struct ContactDto {
     pub energy_ledger: Option<bool>,
     /// Hooke's characteristic impact speed \[m/s\].
     pub characteristic_velocity: Option<Positive>,
+    /// Velocities of the contact forces, default `lagged` (the robust choice).
+    #[serde(default)]
+    pub velocity: VelocityDto,
     /// Cohesion model, default `none`.
     #[serde(default)]
     pub cohesion: CohesionDto,

@@ -32,7 +32,7 @@ pub trait Bookkeeping:
 {
     /// Whether energies are booked.
     const ACTIVE: bool;
-    /// History of the Mindlin spring: ξ + Δt/2 v_t [m] and, when booked, the energy it
+    /// History of the Mindlin spring: ξ + Δt/2 v_t (or ξ) [m] and, when booked, the energy it
     /// stores [J].
     type Spring: ContactHistory + AsRef<[f64]> + AsMut<[f64]>;
 }
@@ -107,6 +107,23 @@ pub enum RollingChoice {
     },
 }
 
+/// Which velocities the contact forces at t + Δt are evaluated with (`docs/stability.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactVelocity {
+    /// The half-step velocities v½, ω½, as LIGGGHTS' `nve/sphere` does, and the tangential
+    /// spring by the rectangle rule ξ += Δt v_t½ (it then moves exactly with the contact
+    /// point): the stability region of plain velocity Verlet, ω Δt < 2 (√(1 + ζ²) − ζ) for a
+    /// damped contact. The damping lags half a step, so the realized restitution falls short
+    /// of the input one at coarse steps (−4.5 % at e = 0.1, Δt = t_c/50: physics.md §8).
+    #[default]
+    Lagged,
+    /// The velocities predicted at t + Δt, v½ + Δt/2 a_n, and the trapezoidal tangential
+    /// spring: the restitution is the input one (within 1 % at t_c/50), but the region is
+    /// smaller, by up to a half for strongly damped contacts (ω Δt < 0.732 against 1.141 at
+    /// e = 0.1), and the undamped tangential spring grows slowly at any step.
+    Predicted,
+}
+
 /// The full contact-law choice of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ContactChoice {
@@ -129,6 +146,8 @@ pub struct ContactChoice {
     /// write no energy series, which then run faster and hold 8 bytes less per listed pair.
     /// Kinetic and potential energy are still reported.
     pub no_energy_ledger: bool,
+    /// The velocities the contact forces are evaluated with (default: lagged, the robust one).
+    pub velocity: ContactVelocity,
 }
 
 /// Per material-pair coefficients, precomputed once.

@@ -1,6 +1,6 @@
 //! Tangential sub-models: none, or the Mindlin spring with history and Coulomb limit of
 //! physics.md §2 (LIGGGHTS `tangential history`).
-use super::{Bookkeeping, ContactHistory, Ledger};
+use super::{Bookkeeping, ContactHistory, ContactVelocity, Ledger};
 use nalgebra::Vector3;
 use std::marker::PhantomData;
 
@@ -95,16 +95,42 @@ impl<B: Bookkeeping> TangentialModel for Frictionless<B> {
 /// lifetime, kept in the current tangent plane: F_t = −k_t ξ − γ_t v_t, limited to μ|F_n| by
 /// rescaling ξ.
 ///
-/// The spring integrates the end-of-step velocities v_t (those the damper uses) with the
-/// trapezoidal rule, ξ_{n+1} = ξ_n + Δt/2 (v_n + v_{n+1}), which is second order; a
-/// rectangle rule, ξ += v_{n+1} Δt, damps the spring numerically by ζ = ωΔt/4
-/// (`tests/tangential_oscillation.rs`). The history stores ξ_n + Δt/2 v_n, so that v_n need
-/// not be kept.
+/// With the predicted (end-of-step) velocities v_t ([`ContactVelocity::Predicted`]) the
+/// spring integrates them with the trapezoidal rule, ξ_{n+1} = ξ_n + Δt/2 (v_n + v_{n+1}),
+/// which is second order; a rectangle rule, ξ += v_{n+1} Δt, damps the spring numerically by
+/// ζ = ωΔt/4 (`tests/tangential_oscillation.rs`). The history then stores ξ_n + Δt/2 v_n, so
+/// that v_n need not be kept. With the half-step velocities ([`ContactVelocity::Lagged`]) it
+/// takes ξ_{n+1} = ξ_n + Δt v_t½, the update of the positions themselves, and stores ξ.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MindlinHistory<B = Ledger>(PhantomData<B>);
+pub struct MindlinHistory<B = Ledger> {
+    /// The rectangle rule on half-step velocities instead of the trapezoidal rule.
+    rectangle: bool,
+    ledger: PhantomData<B>,
+}
+
+impl<B> MindlinHistory<B> {
+    /// The spring for forces evaluated with `velocity`: the rectangle rule ξ += Δt v_t½ for
+    /// the half-step ones, the trapezoidal rule for the predicted ones.
+    pub fn new(velocity: ContactVelocity) -> Self {
+        MindlinHistory {
+            rectangle: velocity == ContactVelocity::Lagged,
+            ledger: PhantomData,
+        }
+    }
+
+    /// The fraction of Δt v_t the trial spring adds to the stored history [-].
+    #[inline(always)]
+    fn lead(&self) -> f64 {
+        if self.rectangle {
+            1.0
+        } else {
+            0.5
+        }
+    }
+}
 
 impl<B: Bookkeeping> TangentialModel for MindlinHistory<B> {
-    /// ξ + Δt/2 v_t [m] after the last step and, with the ledger, the elastic energy
+    /// ξ + Δt/2 v_t [m] (the rectangle rule: ξ) after the last step and, with the ledger, the elastic energy
     /// ½ k_t |ξ|² [J] it held (so that the ledger knows it exactly, however the overlap
     /// changed since).
     type History = B::Spring;
@@ -134,7 +160,7 @@ impl<B: Bookkeeping> TangentialModel for MindlinHistory<B> {
         let h = history.as_ref();
         let mut ahead = Vector3::new(h[0], h[1], h[2]);
         ahead -= n * ahead.dot(&n);
-        ahead + 0.5 * dt * v_t
+        ahead + self.lead() * dt * v_t
     }
 
     #[inline(always)]
@@ -148,7 +174,7 @@ impl<B: Bookkeeping> TangentialModel for MindlinHistory<B> {
         limit: f64,
         dt: f64,
     ) -> TangentialResponse {
-        let half = 0.5 * dt;
+        let rest = (1.0 - self.lead()) * dt;
         // energy stored at the end of the previous step
         let stored_before = self.stored_energy(history);
         let h = history.as_mut();
@@ -168,7 +194,7 @@ impl<B: Bookkeeping> TangentialModel for MindlinHistory<B> {
         // where the integrator applies it, over the step) minus what the spring stored:
         // damping, slip, the projection and Mindlin's stiffness change
         let dissipated = -force.dot(&v_t) * dt - (elastic_energy - stored_before);
-        let ahead = xi + half * v_t;
+        let ahead = xi + rest * v_t;
         h[..3].copy_from_slice(ahead.as_slice());
         if B::ACTIVE {
             h[3] = elastic_energy;
