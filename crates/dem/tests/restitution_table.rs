@@ -9,7 +9,9 @@
 //! and 5e-7; was 1 % and 1e-3). At t_c/1000 the Hertz result also agrees with LIGGGHTS 3.8
 //! (`convergence.csv` of ../shared/bench/liggghts/restitution) to 4e-4 absolute: the
 //! difference, 2.5e-4 at most (e = 0.1), is LIGGGHTS' own time-step error at that step
-//! (physics.md §8), tephra being the closer to e_in (was 1e-3).
+//! (physics.md §8), tephra being the closer to e_in (was 1e-3). The table holds for the
+//! accurate contact velocities (`ContactVelocity::Predicted`), which `check` selects; the
+//! default lagged ones lose restitution at t_c/50 as LIGGGHTS does (docs/stability.md).
 mod common;
 use common::*;
 use tephra_dem::contact::ContactChoice;
@@ -106,7 +108,12 @@ fn realized(e_in: f64, choice: ContactChoice, setup: Setup, steps_per_tc: f64) -
     normal_speed(&sim) / v
 }
 
+/// The table for `choice` with the predicted contact velocities.
 fn check(choice: ContactChoice, label: &str) {
+    let choice = ContactChoice {
+        velocity: ContactVelocity::Predicted,
+        ..choice
+    };
     // (steps per t_c, relative tolerance, absolute tolerance below e = 0.1)
     for (steps, relative, absolute) in [(50.0, 0.01, 1e-3), (1000.0, 3e-4, 3e-5)] {
         for setup in [Setup::Pair, Setup::Wall] {
@@ -180,3 +187,4 @@ fn hertz_agrees_with_liggghts_at_fine_step() {
         );
     }
 }
+
