@@ -12,6 +12,25 @@ pub fn hertz_time(m_eff: f64, r_eff: f64, youngs_eff: f64, speed: f64) -> f64 {
     2.87 * (m_eff * m_eff / (r_eff * youngs_eff * youngs_eff * speed)).powf(0.2)
 }
 
+/// Largest stable step Δt [s] of velocity Verlet with the damping force taken from the
+/// half-step velocity (`ContactVelocity::Lagged`, as LIGGGHTS' `nve/sphere`) for one mode of
+/// stiffness `stiffness` [N/m], mass `mass` [kg] and viscous damping `damping` [kg/s]:
+/// Δt = (2/ω)(√(1 + ζ²) − ζ), ω = √(k/m), ζ = c / (2√(k m)) (physics.md §6b;
+/// docs/stability.md, where the bisection of tephra's own step agrees to 3e-4).
+///
+/// For the stiffest mode of a particle take the sum of its contacts' tangent stiffnesses and
+/// damping coefficients and its mass (equal contacts: exact; else a close estimate); for the
+/// tangential mode of a sticking contact, k_t and γ_t with the modal mass m I / (I + m l²),
+/// (2/7) m for a sphere on a wall. With `ContactVelocity::Predicted` the bound is smaller
+/// (0.64 × at e = 0.1 for a normal contact, 0.60 × for the tangential mode; an undamped
+/// tangential spring grows at any step): docs/stability.md, tables (a)–(c).
+pub fn lagged_critical_step(stiffness: f64, mass: f64, damping: f64) -> f64 {
+    let omega = (stiffness / mass).sqrt();
+    let zeta = damping / (2.0 * (stiffness * mass).sqrt());
+    // √(1 + ζ²) − ζ without the cancellation at large ζ
+    2.0 / (omega * ((1.0 + zeta * zeta).sqrt() + zeta))
+}
+
 /// The energy balance of a run [J]: kinetic + potential + stored elastic + dissipated − work
 /// done by moving walls. The dissipated energies are the work the integrator applies (each
 /// contact's booking is completed by the correction of the velocities it saw), so that

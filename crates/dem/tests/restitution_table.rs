@@ -187,4 +187,3 @@ fn hertz_agrees_with_liggghts_at_fine_step() {
         );
     }
 }
-

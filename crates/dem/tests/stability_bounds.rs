@@ -296,6 +296,11 @@ fn both_sides(case: &Case, velocity: ContactVelocity, bound: f64) {
 fn lagged_hooke_contact_is_stable_to_the_velocity_verlet_bound() {
     for e in [0.1, 0.5, 0.9] {
         let case = hooke_normal(e);
+        // the library's bound (for the blow-up diagnosis) is the formula of physics.md §6b
+        let (k, m) = (hooke_k(), mass());
+        let c = 2.0 * case.zeta * (k * m).sqrt();
+        let step = tephra_dem::diagnostics::lagged_critical_step(k, m, c);
+        assert!((step * case.omega / lagged_bound(case.zeta) - 1.0).abs() < 1e-12);
         both_sides(&case, ContactVelocity::Lagged, lagged_bound(case.zeta));
     }
 }
@@ -375,6 +380,149 @@ fn measured_bounds_match_the_matrices() {
                 lo * case.omega,
                 lagged_bound(case.zeta)
             );
+        }
+    }
+}
+
+/// A CI-sized version of the thesis scene (physics.md §12): sand spheres (r = 20 mm, Y =
+/// 66.3 GPa, ν = 0.15, ρ = 2700) in an aluminium box (Y = 69 GPa, ν = 0.334) 0.2 m wide,
+/// `layers` layers of 4 × 4 spheres 50 mm apart falling at 8 m/s onto the floor, restitution
+/// 0.1 sand–sand and sand–wall, friction 0.7 and 0.6, Δt = 1e-5 s (0.47 T_R). Returns the
+/// simulation and the weight of the bed [N].
+fn thesis_bed(velocity: ContactVelocity, layers: usize) -> (Simulation, f64) {
+    let mut mat = MaterialTable::new(vec![
+        Material::new(66.3e9, 0.15, 2700.0).unwrap(),
+        Material::new(69e9, 0.334, 2700.0).unwrap(),
+    ]);
+    let (sand, aluminium) = (MaterialId(0), MaterialId(1));
+    for (a, b, e, mu) in [
+        (sand, sand, 0.1, 0.7),
+        (sand, aluminium, 0.1, 0.6),
+        (aluminium, aluminium, 0.3, 0.6),
+    ] {
+        mat.set_pair(a, b, PairProperties::new(e, mu)).unwrap();
+    }
+    let (r, side) = (0.02, 0.2);
+    let mut rng = Rng(3);
+    let mut p = Particles::default();
+    for k in 0..layers {
+        for a in 0..4 {
+            for b in 0..4 {
+                let jitter = Vector3::new(rng.next() - 0.5, rng.next() - 0.5, 0.0) * 0.008;
+                let x = Vector3::new(
+                    0.025 + 0.05 * a as f64,
+                    0.025 + 0.05 * b as f64,
+                    0.06 + 0.05 * k as f64,
+                ) + jitter;
+                p.push(x, Vector3::new(0.0, 0.0, -8.0), r, sand, &mat);
+            }
+        }
+    }
+    let weight = 9.81 * (0..p.len()).map(|k| p.mass(k)).sum::<f64>();
+    let mut walls = WallSet::default();
+    walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 1, false));
+    walls.push(plane("x_min", [0.0; 3], [1.0, 0.0, 0.0], 1, false));
+    walls.push(plane("x_max", [side, 0.0, 0.0], [-1.0, 0.0, 0.0], 1, false));
+    walls.push(plane("y_min", [0.0; 3], [0.0, 1.0, 0.0], 1, false));
+    walls.push(plane("y_max", [0.0, side, 0.0], [0.0, -1.0, 0.0], 1, false));
+    let cfg = SimulationConfig {
+        time_step: 1e-5,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        skin: None,
+        max_radius: None,
+    };
+    let choice = ContactChoice {
+        velocity,
+        ..Default::default()
+    };
+    (
+        Simulation::build(cfg, choice, mat, p, walls).unwrap(),
+        weight,
+    )
+}
+
+/// What the end of a thesis-bed run shows: the largest speed [m/s], the largest step-to-step
+/// change of any wall's force over the last `watch` steps, over the weight, and the balance
+/// error of the last `watch` steps: (−Σ wall impulse_z − weight × time − ΔP_z) / (weight × time).
+fn settle(sim: &mut Simulation, weight: f64, steps: u64, watch: u64) -> (f64, f64, f64) {
+    sim.run_steps(steps - watch).unwrap();
+    let momentum_z = |s: &Simulation| {
+        let p = s.particles();
+        (0..p.len())
+            .map(|k| p.mass(k) * p.velocity[k].z)
+            .sum::<f64>()
+    };
+    let impulse_z = |s: &Simulation| s.walls().walls.iter().map(|w| w.impulse.z).sum::<f64>();
+    let (p0, i0, t0) = (momentum_z(sim), impulse_z(sim), sim.time());
+    let forces =
+        |s: &Simulation| -> Vec<Vector3<f64>> { s.walls().walls.iter().map(|w| w.force).collect() };
+    let mut last = forces(sim);
+    let mut ringing = 0.0f64;
+    for _ in 0..watch {
+        sim.step().unwrap();
+        let now = forces(sim);
+        for (a, b) in now.iter().zip(&last) {
+            ringing = ringing.max((a - b).norm() / weight);
+        }
+        last = now;
+    }
+    let span = sim.time() - t0;
+    let supported = -(impulse_z(sim) - i0);
+    let balance = (supported - weight * span - (momentum_z(sim) - p0)) / (weight * span);
+    let p = sim.particles();
+    let speed = p.velocity.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    (speed, ringing, balance)
+}
+
+/// The CI-sized thesis bed (8 layers, 128 spheres) at Δt = 1e-5 s runs to rest with the default
+/// lagged velocities: after 0.9 s the largest speed is 0.0193 m/s (one sphere rolling on the
+/// floor, which no rolling resistance stops; the same value from 0.8 s to 1.2 s), every wall's
+/// force changes from step to step by 2.6e-8 of the weight (item 4 asks below 1e-3), and the
+/// walls' vertical impulses over the last 1000 steps equal weight × time + momentum change to
+/// 5e-12 (the impulse ledger's round-off; the issue asks 0.1 %). Limits: speed 0.03 m/s (1.5 ×
+/// the rolling sphere's), ringing 1e-3 W, balance 1e-9 (as `settled_bed.rs`).
+#[test]
+fn thesis_bed_settles_without_ringing_at_the_thesis_step() {
+    let (mut sim, weight) = thesis_bed(ContactVelocity::Lagged, 8);
+    let (speed, ringing, balance) = settle(&mut sim, weight, 90_000, 1000);
+    println!("speed {speed:.3e} m/s, ringing {ringing:.3e} W, balance {balance:.3e}");
+    assert!(speed < 0.03, "largest speed {speed} m/s");
+    assert!(ringing < 1e-3, "wall force changes by {ringing} W per step");
+    assert!(balance.abs() < 1e-9, "balance {balance}");
+}
+
+/// The same bed with the predicted velocities blows up at the first impacts (before 0.05 s;
+/// 15 layers: step 1752), as the thesis scene did at its first floor impacts: the tangential
+/// mode of a 9.6 m/s impact on the floor reaches ω_t Δt = 0.77, above the predicted bound
+/// 0.495 and below the lagged 0.823 (docs/stability.md §4).
+#[test]
+fn thesis_bed_blows_up_with_predicted_velocities() {
+    let (mut sim, _) = thesis_bed(ContactVelocity::Predicted, 8);
+    assert!(sim.run_steps(5000).is_err(), "no blow-up by 0.05 s");
+}
+
+/// The thesis bed of 15 layers (240 spheres) to 1.2 s, every 0.2 s, with both contact
+/// velocities (docs/stability.md §6; `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn thesis_bed_study() {
+    for layers in [8, 15] {
+        for velocity in [ContactVelocity::Lagged, ContactVelocity::Predicted] {
+            let (mut sim, weight) = thesis_bed(velocity, layers);
+            for _ in 0..6 {
+                match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    settle(&mut sim, weight, 20_000, 1000)
+                })) {
+                    Ok((speed, ringing, balance)) => println!(
+                        "{layers} layers {velocity:?} t = {:.2}: speed {speed:.3e} m/s, ringing {ringing:.3e} W, balance {balance:.3e}",
+                        sim.time()
+                    ),
+                    Err(_) => {
+                        println!("{layers} layers {velocity:?}: blew up before t = {:.2}", sim.time() + 0.2);
+                        break;
+                    }
+                }
+            }
         }
     }
 }
