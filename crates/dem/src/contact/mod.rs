@@ -3,13 +3,16 @@
 //! (Coulomb-limited). Each family is a trait; "off" models are zero-sized.
 //!
 //! # Time integration of the contact
-//! The forces at step n+1 are evaluated with the velocity predicted at t_{n+1}
-//! (`v_half + Δt/2 · a_n`), not with the half-step velocity that LIGGGHTS uses: the damping
-//! force is then second-order accurate instead of lagging by half a step. A contact that
+//! By default ([`ContactVelocity::Lagged`]) the forces at step n+1 are evaluated with the
+//! half-step velocity, as LIGGGHTS does, which keeps velocity Verlet's stability region. With
+//! [`ContactVelocity::Predicted`] they see the velocity predicted at t_{n+1}
+//! (`v_half + Δt/2 · a_n`): the damping force is then second-order accurate instead of
+//! lagging by half a step, but the stable step is smaller (`docs/stability.md`). A contact that
 //! starts or ends within the kick interval [t − Δt/2, t + Δt/2] receives the average of its
 //! force over the part of the interval in which it is closed, integrated in closed form along
 //! the linear overlap trajectory δ(s) = δ + u s. Together these return the input restitution
-//! within 1 % at Δt = t_c/50 (physics.md §8; `tests/restitution_table.rs`).
+//! within 1 % at Δt = t_c/50 with the predicted velocities (physics.md §8;
+//! `tests/restitution_table.rs`).
 pub mod calibration;
 pub mod cohesion;
 pub mod law;
