@@ -3,13 +3,16 @@
 //! (Coulomb-limited). Each family is a trait; "off" models are zero-sized.
 //!
 //! # Time integration of the contact
-//! The forces at step n+1 are evaluated with the velocity predicted at t_{n+1}
-//! (`v_half + Δt/2 · a_n`), not with the half-step velocity that LIGGGHTS uses: the damping
-//! force is then second-order accurate instead of lagging by half a step. A contact that
+//! By default ([`ContactVelocity::Lagged`]) the forces at step n+1 are evaluated with the
+//! half-step velocity, as LIGGGHTS does, which keeps velocity Verlet's stability region. With
+//! [`ContactVelocity::Predicted`] they see the velocity predicted at t_{n+1}
+//! (`v_half + Δt/2 · a_n`): the damping force is then second-order accurate instead of
+//! lagging by half a step, but the stable step is smaller (`docs/stability.md`). A contact that
 //! starts or ends within the kick interval [t − Δt/2, t + Δt/2] receives the average of its
 //! force over the part of the interval in which it is closed, integrated in closed form along
 //! the linear overlap trajectory δ(s) = δ + u s. Together these return the input restitution
-//! within 1 % at Δt = t_c/50 (physics.md §8; `tests/restitution_table.rs`).
+//! within 1 % at Δt = t_c/50 with the predicted velocities (physics.md §8;
+//! `tests/restitution_table.rs`).
 pub mod calibration;
 pub mod cohesion;
 pub mod law;
@@ -32,7 +35,7 @@ pub trait Bookkeeping:
 {
     /// Whether energies are booked.
     const ACTIVE: bool;
-    /// History of the Mindlin spring: ξ + Δt/2 v_t [m] and, when booked, the energy it
+    /// History of the Mindlin spring: ξ + Δt/2 v_t (or ξ) [m] and, when booked, the energy it
     /// stores [J].
     type Spring: ContactHistory + AsRef<[f64]> + AsMut<[f64]>;
 }
@@ -107,6 +110,23 @@ pub enum RollingChoice {
     },
 }
 
+/// Which velocities the contact forces at t + Δt are evaluated with (`docs/stability.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactVelocity {
+    /// The half-step velocities v½, ω½, as LIGGGHTS' `nve/sphere` does, and the tangential
+    /// spring by the rectangle rule ξ += Δt v_t½ (it then moves exactly with the contact
+    /// point): the stability region of plain velocity Verlet, ω Δt < 2 (√(1 + ζ²) − ζ) for a
+    /// damped contact. The damping lags half a step, so the realized restitution falls short
+    /// of the input one at coarse steps (−4.5 % at e = 0.1, Δt = t_c/50: physics.md §8).
+    #[default]
+    Lagged,
+    /// The velocities predicted at t + Δt, v½ + Δt/2 a_n, and the trapezoidal tangential
+    /// spring: the restitution is the input one (within 1 % at t_c/50), but the region is
+    /// smaller, by up to a half for strongly damped contacts (ω Δt < 0.732 against 1.141 at
+    /// e = 0.1), and the undamped tangential spring grows slowly at any step.
+    Predicted,
+}
+
 /// The full contact-law choice of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ContactChoice {
@@ -129,6 +149,8 @@ pub struct ContactChoice {
     /// write no energy series, which then run faster and hold 8 bytes less per listed pair.
     /// Kinetic and potential energy are still reported.
     pub no_energy_ledger: bool,
+    /// The velocities the contact forces are evaluated with (default: lagged, the robust one).
+    pub velocity: ContactVelocity,
 }
 
 /// Per material-pair coefficients, precomputed once.
