@@ -33,8 +33,11 @@ fn drum_material() -> MaterialTable {
 }
 
 fn cohesive() -> ContactChoice {
+    // the critical speed is that of the exact contact ODE: the accurate (predicted) contact
+    // velocities, whose damping is centred in time (docs/stability.md)
     ContactChoice {
         cohesion: CohesionChoice::Sjkr,
+        velocity: ContactVelocity::Predicted,
         ..Default::default()
     }
 }

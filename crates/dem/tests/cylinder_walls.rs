@@ -84,7 +84,13 @@ fn run_in(
         skin: Some(1e-3),
         max_radius: None,
     };
-    Simulation::build(cfg, ContactChoice::default(), mat, p, walls).unwrap()
+    // the accurate (predicted) contact velocities: the tolerances are their agreement
+    // (docs/stability.md)
+    let choice = ContactChoice {
+        velocity: ContactVelocity::Predicted,
+        ..Default::default()
+    };
+    Simulation::build(cfg, choice, mat, p, walls).unwrap()
 }
 
 #[test]

@@ -47,8 +47,11 @@ fn oscillate(no_tangential_damping: bool, half_periods: usize) -> (f64, f64, Vec
         skin: Some(0.1 * r),
         max_radius: None,
     };
+    // the accurate (predicted) contact velocities, whose damping is centred in time; the
+    // tolerances are their agreement (docs/stability.md)
     let choice = ContactChoice {
         no_tangential_damping,
+        velocity: ContactVelocity::Predicted,
         ..Default::default()
     };
     let mut sim = Simulation::build(cfg, choice, mat, p, walls).unwrap();
