@@ -4,11 +4,13 @@
 //! driving books forces a neighbour rebuild (without it the wall passes through the sphere).
 //! An infinitely heavy wall at speed V hitting a sphere at rest sends it off at (1 + e) V
 //! (physics.md §8: the realized e equals the input; at Δt = t_c/200 tephra's restitution is
-//! within 2e-4 of it, measured 4.6e-5), so the driven wall's velocity enters the damping.
+//! within 2e-4 of it with the accurate contact velocities, measured 4.6e-5; the lagged default
+//! loses restitution as LIGGGHTS does, docs/stability.md), so the driven wall's velocity
+//! enters the damping.
 mod common;
 use common::*;
 use nalgebra::Vector3;
-use tephra_dem::contact::ContactChoice;
+use tephra_dem::contact::{ContactChoice, ContactVelocity};
 use tephra_dem::prelude::*;
 
 #[test]
@@ -45,7 +47,11 @@ fn driven_wall_hits_a_resting_sphere_as_a_moving_wall() {
         skin: Some(skin),
         ..Default::default()
     };
-    let mut sim = Simulation::build(config, ContactChoice::default(), mats, p, walls).unwrap();
+    let choice = ContactChoice {
+        velocity: ContactVelocity::Predicted,
+        ..Default::default()
+    };
+    let mut sim = Simulation::build(config, choice, mats, p, walls).unwrap();
     let up = vec![Vector3::new(0.0, 0.0, speed); 4];
     let mut touched = false;
     for k in 1..=20_000 {
