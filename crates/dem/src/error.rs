@@ -52,4 +52,14 @@ pub enum DemError {
         /// Rayleigh-time bound of the scene [s].
         critical_dt: f64,
     },
+    /// A task of the step panicked: a defect of tephra, not of the scene. The other tasks
+    /// stopped, the state is that of the step left half done, and the simulation refuses to
+    /// go on.
+    #[error("internal error at step {step}: a task panicked ({message}); this is a defect of tephra, please report it")]
+    Panicked {
+        /// Step during which the task panicked.
+        step: u64,
+        /// The panic's message.
+        message: String,
+    },
 }

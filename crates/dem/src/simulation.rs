@@ -36,6 +36,7 @@ use crate::particles::Particles;
 use crate::walls::{Wall, WallMaterial, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -70,6 +71,9 @@ impl Default for SimulationConfig {
 /// scene chose (a model the scene does not name costs nothing).
 pub struct Simulation {
     engine: Box<dyn Engine>,
+    /// The error of a task that panicked: the state is that of a step left half done, so the
+    /// simulation refuses to go on.
+    panicked: Option<DemError>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -93,6 +97,10 @@ trait Engine: Send {
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
     fn time_step(&self) -> f64;
     fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError>;
+    /// Test hook: the first-colour pair task `task` panics when step `step` evaluates its
+    /// contacts.
+    #[cfg(test)]
+    fn inject_panic(&mut self, step: u64, task: usize);
 }
 
 impl Simulation {
@@ -107,6 +115,26 @@ impl Simulation {
     ) -> Result<Self, DemError> {
         // the masses follow from the densities of the simulation's materials
         particles.set_mass_coefficients(&materials);
+        // the initial forces are evaluated here, by the same tasks as a step's
+        match panic::catch_unwind(AssertUnwindSafe(|| {
+            Self::build_engine(config, choice, materials, particles, walls)
+        })) {
+            Ok(engine) => Ok(Simulation {
+                engine: engine?,
+                panicked: None,
+            }),
+            Err(payload) => Err(panicked(0, payload)),
+        }
+    }
+
+    /// The engine of [`Simulation::build`], monomorphised over the scene's sub-models.
+    fn build_engine(
+        config: SimulationConfig,
+        choice: ContactChoice,
+        materials: MaterialTable,
+        particles: Particles,
+        walls: WallSet,
+    ) -> Result<Box<dyn Engine>, DemError> {
         let parts = Parts {
             config,
             choice,
@@ -114,7 +142,7 @@ impl Simulation {
             particles,
             walls,
         };
-        let engine = match choice.normal {
+        Ok(match choice.normal {
             NormalChoice::Hertz => with_tangential(
                 Hertz {
                     no_attraction: choice.no_attraction,
@@ -135,18 +163,39 @@ impl Simulation {
                 };
                 with_tangential(hooke, parts)?
             }
-        };
-        Ok(Simulation { engine })
+        })
+    }
+
+    /// Runs `f` on the engine; a panic in it (a defect of tephra, in whichever task of the
+    /// step) becomes [`DemError::Panicked`], which every later call returns too.
+    fn guarded(
+        &mut self,
+        f: impl FnOnce(&mut dyn Engine) -> Result<(), DemError>,
+    ) -> Result<(), DemError> {
+        if let Some(e) = &self.panicked {
+            return Err(e.clone());
+        }
+        let engine = &mut *self.engine;
+        // unwind safety: after a panic the engine is only read for its step count, and the
+        // simulation refuses every later step
+        match panic::catch_unwind(AssertUnwindSafe(|| f(&mut *engine))) {
+            Ok(result) => result,
+            Err(payload) => {
+                let e = panicked(self.engine.steps(), payload);
+                self.panicked = Some(e.clone());
+                Err(e)
+            }
+        }
     }
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), DemError> {
-        self.engine.run(1)
+        self.guarded(|e| e.run(1))
     }
 
     /// Advances `n` time steps.
     pub fn run_steps(&mut self, n: u64) -> Result<(), DemError> {
-        self.engine.run(n)
+        self.guarded(|e| e.run(n))
     }
 
     /// The particles (index order may change at neighbour rebuilds; use `id`).
@@ -189,7 +238,7 @@ impl Simulation {
     /// Adds particles (from [`crate::insertion`]) at the current time; they get the next ids
     /// and the neighbour list is rebuilt.
     pub fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
-        self.engine.insert(templates)
+        self.guarded(|e| e.insert(templates))
     }
 
     /// Time step Δt [s].
@@ -209,6 +258,18 @@ impl Simulation {
     ) -> Result<(), DemError> {
         self.engine.drive_mesh_wall(wall, positions, velocities)
     }
+}
+
+/// The error of a task that panicked at step `step` with `payload`.
+fn panicked(step: u64, payload: Box<dyn std::any::Any + Send>) -> DemError {
+    let message = match payload.downcast::<String>() {
+        Ok(s) => *s,
+        Err(payload) => match payload.downcast::<&'static str>() {
+            Ok(s) => (*s).to_string(),
+            Err(_) => "a panic without a message".into(),
+        },
+    };
+    DemError::Panicked { step, message }
 }
 
 /// The inputs of [`Simulation::build`], carried through the sub-model dispatch.
@@ -334,6 +395,9 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     critical_dt: f64,
     /// Whether the forces see predicted velocities ([`ContactVelocity::Predicted`]).
     predict: bool,
+    /// Test hook: (step, first-colour pair task) that panics.
+    #[cfg(test)]
+    injected_panic: Option<(u64, usize)>,
 }
 
 /// The pair-history slice of every slab.
@@ -603,6 +667,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_speed,
             critical_dt,
             predict: choice.velocity == ContactVelocity::Predicted,
+            #[cfg(test)]
+            injected_panic: None,
         };
         engine.reach = engine.max_speed() * dt + engine.wall_speed * dt;
         // the rebuild splits the rows into near tiers if they would last at this reach
@@ -896,6 +962,11 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     ) -> ColourResults {
         let dt = self.dt;
         let reach = self.reach;
+        #[cfg(test)]
+        let injected_panic = self
+            .injected_panic
+            .filter(|&(step, _)| step == self.step)
+            .map(|(_, task)| task);
         let EngineImpl {
             law,
             pairs,
@@ -1003,6 +1074,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             estimate,
             |task| match task {
                 PairTask::First(a, hist) => {
+                    #[cfg(test)]
+                    if injected_panic == Some(a) {
+                        panic!("injected panic in pair task {a}");
+                    }
                     let mut lease = leases.lease(first_slabs(a));
                     let mut range = lease.range();
                     let (view, acc) = range.view_and_accumulators();
@@ -1346,7 +1421,9 @@ impl Run {
 /// that readies it, on the same thread (its data still in cache), until at most one item of
 /// the earlier colours per thread is left unclaimed: from then on the last colour's items,
 /// small ones, wait to fill the threads' idle time at the region's end. Which thread runs an
-/// item never changes a result.
+/// item never changes a result. An item that panics stops the other threads once their
+/// ready items are done (the items waiting for it would never be ready), and the panic is
+/// re-raised here.
 fn map_balanced<I: Send, O: Send>(
     items: Vec<I>,
     colour_len: &[usize],
@@ -1425,12 +1502,20 @@ fn map_balanced<I: Send, O: Send>(
     };
     let slots: Vec<Mutex<Option<I>>> = items.into_iter().map(|i| Mutex::new(Some(i))).collect();
     let (started, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    // set by a thread whose item panicked: the items that wait for that item never become
+    // ready, so the others stop instead of spinning, and the pool re-raises the panic
+    let aborted = AtomicBool::new(false);
     // one list per thread, merged here: a parallel flatten would split the lists into jobs of
     // their own, whose joins cost more than the merge
     let per_thread: Vec<Vec<(usize, O, f64)>> = (0..threads)
         .into_par_iter()
         .map(|t| {
             started.fetch_add(1, Ordering::AcqRel);
+            // counts this thread finished however it leaves, by a panic too
+            let done = Finished {
+                finished: &finished,
+                aborted: &aborted,
+            };
             let mut out = Vec::new();
             let mut follow_ups = Vec::new();
             loop {
@@ -1450,14 +1535,16 @@ fn map_balanced<I: Send, O: Send>(
                             follow_ups.push(later);
                         }
                     }
-                } else if claimed_count.load(Ordering::Acquire) == n {
+                } else if claimed_count.load(Ordering::Acquire) == n
+                    || aborted.load(Ordering::Acquire)
+                {
                     break;
                 } else {
                     // the items left wait for items under way
                     std::hint::spin_loop();
                 }
             }
-            finished.fetch_add(1, Ordering::AcqRel);
+            drop(done);
             // once every run is under way, a thread that is done waits for the others here,
             // spinning: parked in the pool it would sleep and cost a wake-up at the join and
             // at the next region (tens of µs on a virtual machine). A run not yet started is
@@ -1483,6 +1570,22 @@ fn map_balanced<I: Send, O: Send>(
         results[k] = Some(out);
     }
     every_item(results)
+}
+
+/// Counts a thread of a [`map_balanced`] region finished when dropped, and marks the region
+/// aborted if the thread is unwinding from a panic in an item.
+struct Finished<'a> {
+    finished: &'a AtomicUsize,
+    aborted: &'a AtomicBool,
+}
+
+impl Drop for Finished<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.aborted.store(true, Ordering::Release);
+        }
+        self.finished.fetch_add(1, Ordering::AcqRel);
+    }
 }
 
 /// Which items of a [`map_balanced`] region wait for which.
@@ -1684,20 +1787,33 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
         within_particle_limit(self.particles.len() + templates.len())?;
+        // every template is checked before any joins, so that a rejected call adds nothing
+        for (k, t) in templates.iter().enumerate() {
+            let m = t.material;
+            let reason = if m.0 as usize >= self.materials.len() {
+                format!("material {} is not defined", m.0)
+            } else if !(t.radius.is_finite() && t.radius > 0.0) {
+                format!("radius must be positive, got {}", t.radius)
+            } else if t.radius > self.max_radius {
+                format!(
+                    "radius {} exceeds the largest radius {} the neighbour grid and wall indices were built for",
+                    t.radius, self.max_radius
+                )
+            } else if !t.position.iter().all(|x| x.is_finite()) {
+                format!("position {:?} is not finite", t.position.as_slice())
+            } else if !t.velocity.iter().all(|v| v.is_finite()) {
+                format!("velocity {:?} is not finite", t.velocity.as_slice())
+            } else {
+                continue;
+            };
+            return Err(DemError::InvalidParameter(format!(
+                "inserted particle {k} of {} at step {}: {reason}",
+                templates.len(),
+                self.step
+            )));
+        }
         for t in templates {
             let m = t.material;
-            if m.0 as usize >= self.materials.len() || !(t.radius.is_finite() && t.radius > 0.0) {
-                return Err(DemError::InvalidParameter(format!(
-                    "inserted particle: radius {} or material {} invalid",
-                    t.radius, m.0
-                )));
-            }
-            if t.radius > self.max_radius {
-                return Err(DemError::InvalidParameter(format!(
-                    "inserted radius {} exceeds the largest radius {} the neighbour grid and wall indices were built for",
-                    t.radius, self.max_radius
-                )));
-            }
             self.particles
                 .push(t.position, t.velocity, t.radius, m, &self.materials);
             let k = self.particles.len() - 1;
@@ -1715,12 +1831,66 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         }
         Ok(())
     }
+
+    #[cfg(test)]
+    fn inject_panic(&mut self, step: u64, task: usize) {
+        self.injected_panic = Some((step, task));
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{map_balanced, within_particle_limit};
+    use super::{map_balanced, within_particle_limit, Simulation, SimulationConfig};
+    use crate::contact::ContactChoice;
+    use crate::error::DemError;
+    use crate::insertion::Template;
+    use crate::materials::{Material, MaterialId, MaterialTable, PairProperties};
     use crate::neighbor::MAX_PARTICLES;
+    use crate::particles::Particles;
+    use crate::walls::WallSet;
+    use nalgebra::Vector3;
+    use std::time::Duration;
+
+    /// Runs `f` on a pool of `threads` threads in a thread of its own and returns its result,
+    /// or `None` if it has not returned within `limit` (a hang: the thread is left behind).
+    fn within<T: Send + 'static>(
+        threads: usize,
+        limit: Duration,
+        f: impl FnOnce() -> T + Send + 'static,
+    ) -> Option<T> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let _ = tx.send(pool.install(f));
+        });
+        rx.recv_timeout(limit).ok()
+    }
+
+    /// Glass spheres of radius 1 mm on a cubic lattice of `n`³ sites 1.99 mm apart (every
+    /// neighbour pair overlaps by 10 µm), without gravity: many pairs in many slabs.
+    fn lattice(n: usize) -> Simulation {
+        let glass = Material::new(48e9, 0.2, 2800.0).unwrap();
+        let mut materials = MaterialTable::new(vec![glass]);
+        let pair = PairProperties::new(0.5, 0.3);
+        materials
+            .set_pair(MaterialId(0), MaterialId(0), pair)
+            .unwrap();
+        let mut p = Particles::default();
+        for k in 0..n * n * n {
+            let site = Vector3::new(k % n, k / n % n, k / (n * n)).map(|c| c as f64 * 1.99e-3);
+            p.push(site, Vector3::zeros(), 1e-3, MaterialId(0), &materials);
+        }
+        let config = SimulationConfig {
+            time_step: 1e-8,
+            gravity: Vector3::zeros(),
+            ..Default::default()
+        };
+        let (choice, walls) = (ContactChoice::default(), WallSet::default());
+        Simulation::build(config, choice, materials, p, walls).unwrap()
+    }
 
     /// The neighbour list marks pairs with the top bit of a `u32` partner index, so a scene of
     /// more than 2³¹ particles is refused with its count rather than corrupting the list.
@@ -1789,5 +1959,131 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// An item that panics while the items of the later colours wait for it: the other
+    /// threads stop instead of spinning for ever, and the panic reaches the caller, at every
+    /// thread count (before the fix, 2 or more threads never returned). The limit of 20 s is
+    /// some thousand times the region's run time.
+    #[test]
+    fn a_panicking_item_stops_the_region_and_reaches_the_caller() {
+        let waits_for = |k: usize| match k.checked_sub(4) {
+            Some(m) => m.max(1) - 1..(m + 1).min(4),
+            None => 0..0,
+        };
+        for threads in [1, 2, 3] {
+            let outcome = within(threads, Duration::from_secs(20), move || {
+                std::panic::catch_unwind(|| {
+                    let mut cost = Vec::new();
+                    map_balanced(
+                        (0..9).collect(),
+                        &[4, 5],
+                        waits_for,
+                        &mut cost,
+                        |_| 1.0,
+                        |k| {
+                            assert_ne!(k, 1, "item {k} fails");
+                            k
+                        },
+                    )
+                })
+                .map_err(|payload| *payload.downcast::<String>().unwrap())
+            });
+            let message = outcome.expect("the region hangs").unwrap_err();
+            assert_eq!(
+                message,
+                "assertion `left != right` failed: item 1 fails\n  left: 1\n right: 1"
+            );
+        }
+    }
+
+    /// A pair task that panics in the middle of a run is a [`DemError::Panicked`] naming the
+    /// step and the panic, at every thread count, and the simulation refuses to go on. The
+    /// lattice of 4 096 spheres (about 11 000 pairs in 16 slabs) keeps the regions above the
+    /// work the scheduler runs serially, so that 2 and 3 threads run them in parallel.
+    #[test]
+    fn a_panicking_task_is_a_diagnosed_error() {
+        for threads in [1, 2, 3] {
+            let outcome = within(threads, Duration::from_secs(60), || {
+                let mut sim = lattice(16);
+                sim.run_steps(2).unwrap();
+                sim.engine.inject_panic(4, 3);
+                let first = sim.run_steps(5);
+                (first, sim.run_steps(1), sim.steps())
+            });
+            let (first, again, steps) = outcome.expect("the run hangs");
+            let expected = DemError::Panicked {
+                step: 4,
+                message: "injected panic in pair task 3".into(),
+            };
+            assert_eq!(first, Err(expected.clone()), "threads {threads}");
+            assert_eq!(again, Err(expected), "threads {threads}");
+            assert_eq!(steps, 4);
+        }
+    }
+
+    /// Inserted particles are checked as those of a build: a non-finite position or velocity
+    /// (or a bad radius or material) is an error that names the particle of the call and the
+    /// reason, and the call adds none of its particles; the run goes on.
+    #[test]
+    fn inserted_particles_must_be_finite() {
+        let mut sim = lattice(3);
+        let good = Template {
+            position: Vector3::new(0.0, 0.0, 0.05),
+            velocity: Vector3::new(0.0, 0.0, -1.0),
+            radius: 1e-3,
+            material: MaterialId(0),
+        };
+        let (nan, inf) = (f64::NAN, f64::INFINITY);
+        let bad = [
+            (
+                Vector3::new(0.0, nan, 0.05),
+                good.velocity,
+                1e-3,
+                0,
+                "position",
+            ),
+            (
+                Vector3::new(inf, 0.0, 0.05),
+                good.velocity,
+                1e-3,
+                0,
+                "position",
+            ),
+            (
+                good.position,
+                Vector3::new(0.0, 0.0, -inf),
+                1e-3,
+                0,
+                "velocity",
+            ),
+            (
+                good.position,
+                Vector3::new(nan, 0.0, 0.0),
+                1e-3,
+                0,
+                "velocity",
+            ),
+            (good.position, good.velocity, nan, 0, "radius"),
+            (good.position, good.velocity, 1e-3, 1, "material 1"),
+        ];
+        for (position, velocity, radius, material, what) in bad {
+            let t = Template {
+                position,
+                velocity,
+                radius,
+                material: MaterialId(material),
+            };
+            let err = sim.insert(&[good, t]).unwrap_err().to_string();
+            assert!(
+                err.starts_with("inserted particle 1 of 2 at step 0: "),
+                "{err}"
+            );
+            assert!(err.contains(what), "{err}");
+            assert_eq!(sim.particles().len(), 27);
+        }
+        sim.insert(&[good]).unwrap();
+        sim.run_steps(10).unwrap();
+        assert_eq!(sim.particles().len(), 28);
     }
 }

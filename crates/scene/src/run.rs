@@ -514,7 +514,14 @@ fn run_in_pool<F: FnMut(Progress)>(
                     })
                     .sum::<f64>();
                 if let Err(e) = sim.insert(&kept) {
-                    failure = Some(e);
+                    // name the source: the engine knows only the particles of this call
+                    failure = Some(match e {
+                        DemError::InvalidParameter(reason) => DemError::InvalidParameter(format!(
+                            "{}: {reason}",
+                            scene.streams[k].label
+                        )),
+                        e => e,
+                    });
                     break;
                 }
             }

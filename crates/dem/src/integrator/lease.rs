@@ -74,9 +74,19 @@ unsafe impl Sync for SlabLeases<'_> {}
 
 impl<'a> SlabLeases<'a> {
     /// Takes `all` (the range of all particles, offset 0) and the slab starts `slab_start`
-    /// (first 0, last the particle count).
+    /// (first 0, never decreasing, last the particle count).
+    ///
+    /// # Panics
+    /// If the slab starts are not such a table: the leases' exclusivity stands on the slabs
+    /// being disjoint and covering the particles, and a decreasing start would make two
+    /// slabs overlap.
     pub fn new(all: ParticleRange<'a>, slab_start: &[usize]) -> Self {
         assert_eq!(all.offset, 0);
+        assert_eq!(slab_start.first().copied(), Some(0), "slabs start at 0");
+        assert!(
+            slab_start.windows(2).all(|w| w[0] <= w[1]),
+            "slab starts decrease: {slab_start:?}"
+        );
         assert_eq!(slab_start.last().copied(), Some(all.position.len()));
         SlabLeases {
             position: RawArray::new(all.position),
@@ -195,5 +205,31 @@ mod tests {
         // all released: the overlapping run can be leased now
         let mut b = leases.lease(1..3);
         assert_eq!(b.range().offset, 2);
+    }
+
+    /// A slab table that does not start at 0, decreases or does not end at the particle count
+    /// is refused where the leases are made: with [0, 4, 2, 6], slab 0 (particles 0..4) and
+    /// slab 2 (particles 2..6) would be two live `&mut` ranges over particles 2 and 3.
+    #[test]
+    fn slab_tables_that_do_not_cover_the_particles_in_order_panic() {
+        let mut p = particles(6);
+        let reference = vec![[0.0f32; 3]; 6];
+        for bad in [
+            &[1, 3, 6][..],
+            &[0, 4, 2, 6],
+            &[0, 3, 3, 2, 6],
+            &[0, 3, 5],
+            &[],
+        ] {
+            let all = ParticleRange::all(&mut p, &reference, &mut []);
+            let made = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                drop(SlabLeases::new(all, bad))
+            }));
+            assert!(made.is_err(), "{bad:?} accepted");
+        }
+        // empty slabs are fine
+        let all = ParticleRange::all(&mut p, &reference, &mut []);
+        let leases = SlabLeases::new(all, &[0, 0, 3, 3, 6]);
+        assert_eq!(leases.lease(1..3).range().position.len(), 3);
     }
 }
