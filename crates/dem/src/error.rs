@@ -37,9 +37,10 @@ pub enum DemError {
         /// Which bound is violated.
         reason: String,
     },
-    /// The simulation became unstable: a state turned non-finite or a contact overlapped past
-    /// half a radius.
-    #[error("unstable at step {step}: particle {particle} ({reason}); contact {contact}; critical time step {critical_dt:e} s")]
+    /// The simulation became unstable: a state turned non-finite, a contact overlapped past
+    /// half a radius, or a particle moved too far in a step. The diagnosis names the bound of
+    /// the explicit update that the step crosses (physics.md §6b).
+    #[error("unstable at step {step}: particle {particle} ({reason}); contact {contact}; {bound}")]
     Unstable {
         /// Step at which the blow-up was detected.
         step: u64,
@@ -49,8 +50,13 @@ pub enum DemError {
         contact: String,
         /// What was detected.
         reason: String,
-        /// Rayleigh-time bound of the scene [s].
+        /// The smallest stable step over the particles [s], from the sum of each one's
+        /// contact stiffnesses at the detection (the Rayleigh time of the smallest particle
+        /// if no contact is closed).
         critical_dt: f64,
+        /// Which bound that is and whether the step crosses it: the particle, its stiffest
+        /// contact's partner (a particle or a wall by its scene name), the mode, ω and ζ.
+        bound: String,
     },
     /// A task of the step panicked: a defect of tephra, not of the scene. The other tasks
     /// stopped, the state is that of the step left half done, and the simulation refuses to

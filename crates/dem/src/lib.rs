@@ -20,6 +20,7 @@
 //! ```
 #![deny(unsafe_code)]
 
+mod blowup;
 pub mod contact;
 pub mod diagnostics;
 pub mod error;
