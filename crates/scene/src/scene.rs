@@ -12,8 +12,10 @@ use tephra_dem::insertion::{
     Boundaries, FractionBasis, InsertionFace, InsertionRegion, Pack, PackTarget, SizeClass,
     SizeDistribution, StreamRate, StreamSpec,
 };
+use tephra_dem::mesh::closest_point_on_triangle;
 use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
+use tephra_dem::simulation::OVERLAP_LIMIT;
 use tephra_dem::walls::{Wall, WallShape};
 
 /// Default fraction of the Rayleigh time for `step: auto`.
@@ -525,8 +527,12 @@ impl Builder<'_> {
         let (mut packs, mut streams) = (Vec::new(), Vec::new());
         let mut stream_materials = Vec::new();
         let mut max_radius: f64 = 0.0;
+        // sources placed as given (lattice, list, csv) are checked against the walls; the
+        // counts of each kind so far locate a source's line
+        let (mut lattices, mut list_entries, mut csvs) = (0, 0, 0);
         for (k, s) in sources.iter().enumerate() {
             let field = format!("particles[{k}]");
+            let first = particles.len();
             match (&s.lattice, &s.list, &s.csv, &s.pack, &s.stream) {
                 (None, None, None, Some(pk), None) => {
                     let label = format!("{field}.pack");
@@ -671,6 +677,9 @@ impl Builder<'_> {
                             }
                         }
                     }
+                    let at = |_| (format!("{field}.lattice"), "lattice", lattices);
+                    self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    lattices += 1;
                 }
                 (None, Some(list), None, None, None) => {
                     for (i, p) in list.iter().enumerate() {
@@ -682,6 +691,9 @@ impl Builder<'_> {
                         let v = p.velocity.as_ref().map_or(Vector3::zeros(), v3);
                         particles.push(v3(&p.position), v, p.radius.0, m, &table);
                     }
+                    let at = |i| (format!("{field}.list[{i}]"), "position", list_entries + i);
+                    self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    list_entries += list.len();
                 }
                 (None, None, Some(c), None, None) => {
                     let m = lookup("particles", &c.material, format!("{field}.csv.material"))?;
@@ -699,6 +711,9 @@ impl Builder<'_> {
                         let v = bed.velocity.as_ref().map_or([0.0; 3], |v| v[i]);
                         particles.push(bed.position[i].into(), v.into(), bed.radius[i], m, &table);
                     }
+                    let at = |i| (format!("{field}.csv[{i}]"), "csv", csvs);
+                    self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    csvs += 1;
                 }
                 _ => {
                     return Err(self.error(
@@ -854,6 +869,73 @@ impl Builder<'_> {
         scene.warnings.extend(w);
         scene.config.time_step = scene.time_step.step;
         Ok(scene)
+    }
+
+    /// Checks the particles from `first` on, placed as the scene gives them, against the
+    /// `walls`: a particle whose centre lies behind a wall, or that overlaps one by more than
+    /// [`OVERLAP_LIMIT`] of its radius (the run would stop at its first step), is an error
+    /// naming the wall, the particle (`at(i)` of its `i`-th particle in the source: field
+    /// path, and the token and its occurrence after `particles:` that locate its line) and
+    /// the overlap; a smaller overlap is a warning. Mesh walls are two-sided: only the overlap
+    /// counts.
+    fn clear_of_walls(
+        &self,
+        particles: &Particles,
+        first: usize,
+        walls: &WallSet,
+        at: impl Fn(usize) -> (String, &'static str, usize),
+        warnings: &mut Vec<String>,
+    ) -> Result<(), SceneError> {
+        let mut scratch = Vec::new();
+        for i in first..particles.len() {
+            let (x, r) = (particles.position[i], particles.radius[i]);
+            // per wall: name, distance from the surface to the centre [m] (negative behind)
+            let planes = walls
+                .walls
+                .iter()
+                .map(|w| (&w.name, w.shape.distance(&x).0));
+            let meshes = walls.meshes.iter().map(|m| {
+                m.mesh.candidates(&x, r, &mut scratch);
+                let d = scratch
+                    .iter()
+                    .map(|&t| {
+                        let [a, b, c] =
+                            m.mesh.triangles()[t as usize].map(|v| m.mesh.vertices()[v as usize]);
+                        (closest_point_on_triangle(&x, &a, &b, &c).0 - x).norm()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                (&m.name, d)
+            });
+            for (name, d) in planes.chain(meshes).collect::<Vec<_>>() {
+                let overlap = r - d;
+                if overlap <= 0.0 {
+                    continue;
+                }
+                let (field, token, n) = at(i - first);
+                let place = format!("the particle at {:?} (radius {r})", x.as_slice());
+                let reason = if d < 0.0 {
+                    format!(
+                        "{place} lies behind wall `{name}`: its centre is {:e} m on the far side",
+                        -d
+                    )
+                } else {
+                    format!("{place} overlaps wall `{name}` by {overlap:e} m")
+                };
+                if overlap > OVERLAP_LIMIT * r {
+                    return Err(self.error(
+                        "particles",
+                        n,
+                        token,
+                        field,
+                        format!("{reason}, more than {OVERLAP_LIMIT} of its radius: the run would stop at its first step; move it clear of the wall"),
+                    ));
+                }
+                warnings.push(format!(
+                    "{field}: {reason}: the wall pushes it out at the first step"
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The scene's `threads`, which must be at least 1.
