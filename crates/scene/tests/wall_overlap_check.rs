@@ -47,9 +47,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 /// The number printed after `before` in `message`.
 fn number_after(message: &str, before: &str) -> f64 {
     let rest = &message[message.find(before).expect(before) + before.len()..];
-    let end = rest
-        .find(|c: char| c == ' ' || c == ':')
-        .unwrap_or(rest.len());
+    let end = rest.find([' ', ':']).unwrap_or(rest.len());
     rest[..end].parse().unwrap()
 }
 
