@@ -99,7 +99,7 @@ impl LedgerForces {
     /// [s], signed as the ledger books them (dissipated, and the change of the cohesion
     /// potential).
     #[inline(always)]
-    fn correction(&self, torque: &V3, dv: &V3, dw: &V3, dt: f64) -> ContactEnergy {
+    pub(crate) fn correction(&self, torque: &V3, dv: &V3, dw: &V3, dt: f64) -> ContactEnergy {
         ContactEnergy {
             elastic: 0.0,
             damping: -dt * widen(&self.damping).dot(dv),

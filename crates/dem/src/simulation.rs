@@ -327,6 +327,11 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     dissipated_friction: f64,
     cohesion_potential: f64,
     wall_work: f64,
+    /// Power of the moving walls at the last evaluation [W] (booked with trapezoidal weights,
+    /// like the wall impulses).
+    wall_power: f64,
+    /// Power of the mesh walls at this evaluation [W], booked by `commit_walls`.
+    mesh_power: f64,
     /// Largest distance [m] a contact can close within half a step, this step.
     reach: f64,
     /// Largest wall surface speed [m/s].
@@ -340,12 +345,12 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
 type SlabHistories<'a, H> = Vec<&'a mut [H]>;
 
 /// What the wall contacts of one particle range gave: per wall the force on the wall and the
-/// normal force [N, N]; energies, wall work [J], the first blow-up.
+/// normal force [N, N]; energies [J], the power of the moving walls [W], the first blow-up.
 #[derive(Debug, Clone, Default)]
 struct WallPartial {
     per_wall: Vec<(V3, f64)>,
     energy: ContactEnergy,
-    work: f64,
+    power: f64,
     blowup: Option<Blowup>,
 }
 
@@ -409,14 +414,14 @@ struct MeshCandidates<H> {
 }
 
 /// One mesh contact's result: the contact, the law's result, force and torque on the
-/// particle and the work done by the moving wall [J].
+/// particle and the power of the moving wall [W].
 #[derive(Debug, Clone, Copy)]
 struct MeshContactOut {
     contact: MeshContact,
     law: ContactForce,
     force: V3,
     torque: V3,
-    work: f64,
+    power: f64,
 }
 
 /// Two contact normals closer than this cosine (30°) continue the same contact history.
@@ -599,6 +604,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             dissipated_friction: 0.0,
             cohesion_potential: 0.0,
             wall_work: 0.0,
+            wall_power: 0.0,
+            mesh_power: 0.0,
             reach: 0.0,
             wall_speed,
             critical_dt,
@@ -612,7 +619,29 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             let weight = engine.gravity * engine.particles.mass(k);
             engine.particles.force[k] += weight;
         }
+        engine.book_first_half_kick();
         Ok(engine)
+    }
+
+    /// Completes the dissipation of the initial forces, which act over the first half kick
+    /// only: the contact law booked their power at the initial velocities for Δt/2, this books
+    /// their work through half the kick's velocity change (together exact for a kick, as the
+    /// correction makes it for the later steps, [`LedgerForces`]).
+    fn book_first_half_kick(&mut self) {
+        if !T::LEDGER {
+            return;
+        }
+        let h = 0.5 * self.dt;
+        let p = &self.particles;
+        let mut e = ContactEnergy::default();
+        for (k, ledger) in self.ledger_forces.iter().enumerate() {
+            let dv = h / p.mass(k) * p.force[k];
+            let dw = h / p.inertia(k) * p.torque[k];
+            e += ledger.correction(&p.torque[k], &dv, &dw, 0.5 * h);
+        }
+        self.dissipated_damping += e.damping;
+        self.dissipated_friction += e.friction;
+        self.cohesion_potential += e.cohesion;
     }
 
     fn max_speed(&self) -> f64 {
@@ -1038,7 +1067,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     /// Books the wall forces of this evaluation, summed over the ranges in order, into the
-    /// wall ledgers (impulses with the trapezoidal weights of the integrator).
+    /// wall ledgers (impulses and the walls' work with the trapezoidal weights of the
+    /// integrator).
     fn commit_walls(
         &mut self,
         partials: &[WallPartial],
@@ -1060,11 +1090,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall.force = wall_force;
             wall.normal_force = wall_normal;
         }
+        let mut power = std::mem::take(&mut self.mesh_power);
         for part in partials {
             energy += part.energy;
-            self.wall_work += part.work;
+            power += part.power;
             blowup = blowup.or(part.blowup);
         }
+        if dt_history > 0.0 {
+            self.wall_work += h * (self.wall_power + power);
+        }
+        self.wall_power = power;
         (energy, blowup)
     }
 
@@ -1079,7 +1114,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             mesh_candidates,
             mesh_scratch,
             mesh_triangle_forces,
-            wall_work,
+            mesh_power,
             list,
             ledger_forces,
             ..
@@ -1147,8 +1182,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                     law: f,
                                     force,
                                     torque: ci.cross(&f.tangential) + f.rolling_torque,
-                                    work: (force.dot(&vw) + f.rolling_torque.dot(&wall_spin))
-                                        * dt_history,
+                                    power: force.dot(&vw) + f.rolling_torque.dot(&wall_spin),
                                 });
                             }
                             slots[k] = MeshSlot { normal: n, history };
@@ -1165,7 +1199,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     if T::LEDGER {
                         acc.ledger[i].add(&o.contact.normal, &law.ledger_parts(&o.law));
                         energy += o.law.energy;
-                        *wall_work += o.work;
+                        *mesh_power += o.power;
                     }
                     let owners = wall.mesh.owners(&o.contact);
                     let share = 1.0 / owners.len() as f64;
@@ -1287,8 +1321,7 @@ fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingMo
                 acc.ledger[i].add(&n, &law.ledger_parts(&c));
                 part.energy += c.energy;
                 // power of the moving surface: force and rolling torque
-                part.work +=
-                    (force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity())) * dt_history;
+                part.power += force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity());
             }
             if overlap + reach > OVERLAP_LIMIT * r && part.blowup.is_none() {
                 part.blowup = Some(Blowup {

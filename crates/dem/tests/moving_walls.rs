@@ -13,10 +13,9 @@
 //!   (1/2 of the work for ℓ = R), the rest dissipated by friction. Tolerances 1e-12 on the
 //!   acceleration, the final state and the impulse × V (measured ≤ 3e-14: the sliding force is
 //!   constant, and the final state follows from momentum balances the integrator keeps
-//!   exactly); 1e-9 on the ledger's `wall_work` and friction dissipation, which today miss
-//!   ½ F_0 V Δt (1.7e-3 and 3.4e-3 here): the force of a contact closed at t = 0 acts on the
-//!   first half-kick but its work is not booked (`conveyor_ledger_books_the_work_the_surface_did`
-//!   fails, reported).
+//!   exactly); 1e-9 on the ledger's `wall_work` and friction dissipation (measured 3.8e-14
+//!   and 2.6e-15; before the ledger booked the first half kick of a contact closed at t = 0
+//!   they missed ½ F_0 V Δt, 1.7e-3 and 3.4e-3 here).
 mod common;
 use common::*;
 use std::f64::consts::PI;

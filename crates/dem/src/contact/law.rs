@@ -141,8 +141,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
     }
 
     /// Evaluates one contact with its `roots` over a step `dt` [s]; histories advance by
-    /// `dt_history` (zero for an evaluation that must not advance them). `None`: open during
-    /// the whole step.
+    /// `dt_history` (zero for the initial evaluation, which does not advance them and books
+    /// the dissipation of the first half step, Δt/2). `None`: open during the whole step.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn resolve(
@@ -191,7 +191,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
             ..Default::default()
         };
         out.energy.elastic = r.elastic_energy;
-        out.energy.damping = out.damping * u * dt_history;
+        // the initial force acts over the first half kick only: its power for Δt/2
+        let first = if dt_history > 0.0 { 0.0 } else { 0.5 * dt };
+        out.energy.damping = out.damping * u * (dt_history + first);
         if k.overlap <= 0.0 {
             out.energy.friction = self.forget(history);
         } else {
@@ -200,7 +202,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
                 out.normal -= f_c;
                 out.cohesion = f_c;
                 // the attraction's work on the approach leaves the cohesion potential
-                out.energy.cohesion = -f_c * u * dt_history;
+                out.energy.cohesion = -f_c * u * (dt_history + first);
             }
             if T::ACTIVE {
                 let t = self.tangential.response(
@@ -214,7 +216,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
                 );
                 out.tangential = t.force;
                 out.energy.elastic += t.elastic_energy;
-                out.energy.friction = t.dissipated;
+                out.energy.friction =
+                    t.dissipated - first * t.force.dot(&trial.tangential_velocity);
             }
             if R::ACTIVE {
                 let spin = k.relative_spin - k.normal * k.relative_spin.dot(&k.normal);
@@ -231,7 +234,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Cont
                 let roll = self.rolling.torque(&mut history.1, &input, dt_history);
                 out.rolling_torque = roll.torque;
                 out.energy.elastic += roll.elastic_energy;
-                out.energy.friction += roll.dissipated;
+                out.energy.friction += roll.dissipated - first * roll.torque.dot(&spin);
             }
         }
         if !T::LEDGER {
