@@ -2,14 +2,15 @@
 //! - constant directional torque (CDT, τ_r = μ_r |F_n| R*): a sphere rolling without slip on a
 //!   plane decelerates at (5/7) μ_r g; tolerance 1e-3 (measured 3.3e-4, the normal and
 //!   tangential contact oscillations left from the start);
-//! - EPSD (Ai et al. 2011, k_r = 2.25 k_n μ_r² R*²): a sphere rocking on a plane with the
+//! - EPSD (Ai et al. 2011, k_r = 2.25 k_n μ_r² R*², with physics.md §2's secant
+//!   k_n = (4/3) Y* √(R* δ), as LIGGGHTS' `epsd2` takes it): a sphere rocking on a plane with the
 //!   spring below its limit. Coordinates x (centre) and θ (rotation about the rolling axis),
 //!   lever arm ℓ = R − δ/2 to the contact point (physics.md §2): the tangential spring k_t acts
 //!   on the slip x − ℓθ, the rolling spring on θ, so K = [[k_t, −k_t ℓ], [−k_t ℓ, k_t ℓ² + k_r]]
 //!   and M = diag(m, I), I = (2/5) m R². The slow root λ of det(K − λM) = 0 tends to
 //!   k_r / (I + m ℓ²) = k_r / I_r as k_t → ∞ (the rocking period 2π √(I_r / k_r)); here k_r /
-//!   (k_t ℓ²) = 0.03, so the exact two-mode value is the reference, and the sphere is started on
-//!   the slow eigenvector. Tolerance 2e-5 (measured 3.7e-6 at Δt = T_t/100, T_t the period
+//!   (k_t ℓ²) = 0.02, so the exact two-mode value is the reference, and the sphere is started on
+//!   the slow eigenvector. Tolerance 5e-6 (measured 1.3e-6 at Δt = T_t/100, T_t the period
 //!   of the tangential mode: leapfrog's (ωΔt)²/24 on the slow mode is 1e-6);
 //! - EPSD's torque limit μ_r R* |F_n|: a sphere at rest on an incline α holds the friction
 //!   force m g sin α at the contact point, a torque ℓ m g sin α about its centre, which the
@@ -18,12 +19,6 @@
 //!   at rest at tan α_c (1 − 2e-4) and at tan α = μ_r (lever arm R instead of ℓ: 4.8e-4 below
 //!   α_c), rolling at tan α_c (1 + 2e-4); a at tan α = 2 μ_r within 1e-10 (measured 2e-13: a
 //!   constant acceleration, which leapfrog integrates exactly).
-//!
-//! k_n in k_r is the Hertz tangent stiffness 2 Y* √(R* δ), as `contact::rolling` documents.
-//! physics.md §2 defines k_n = (4/3) Y* √(R* δ) (the secant), which is also what LIGGGHTS'
-//! `epsd2` takes (its `kn` is the normal model's 4/3 Y* √(R δ)): the two differ by 1.5 in k_r,
-//! √1.5 in the period. `epsd_rocking_with_the_secant_stiffness_of_physics_md` asserts the
-//! physics.md convention and is ignored until that choice is settled.
 mod common;
 use common::*;
 use std::f64::consts::PI;
@@ -142,9 +137,9 @@ fn elastic_plastic_rolling_brings_a_sphere_to_rest() {
     );
 }
 
-/// The rocking sphere with EPSD's k_r from the normal stiffness `k_n_factor` · Y* √(R δ):
+/// The rocking sphere with EPSD's k_r from the secant k_n = (4/3) Y* √(R δ) of physics.md §2:
 /// (analytic period of the slow mode [s], measured period [s]).
-fn rocking(k_n_factor: f64) -> (f64, f64) {
+fn rocking() -> (f64, f64) {
     let (r, mu_r) = (SPHERE.0, 0.1);
     let (y, g_eff) = rigid_floor_moduli();
     let m = mass();
@@ -154,7 +149,7 @@ fn rocking(k_n_factor: f64) -> (f64, f64) {
     let root = (r * delta).sqrt();
     let (k_t, k_r) = (
         8.0 * g_eff * root,
-        2.25 * k_n_factor * y * root * mu_r * mu_r * r * r,
+        2.25 * (4.0 / 3.0) * y * root * mu_r * mu_r * r * r,
     );
     // det(K − λM) = m I λ² − (m (k_t ℓ² + k_r) + I k_t) λ + k_t k_r = 0, slow root
     let b = m * (k_t * lever * lever + k_r) + inertia * k_t;
@@ -190,22 +185,12 @@ fn rocking(k_n_factor: f64) -> (f64, f64) {
 
 #[test]
 fn epsd_sphere_rocks_at_the_period_of_its_rolling_spring() {
-    let (period, measured) = rocking(2.0);
+    let (period, measured) = rocking();
     let err = (measured - period).abs() / period;
     println!("rocking period {measured:.8e} s, analytic {period:.8e} s, rel. error {err:.1e}");
-    // 5 × the measured 3.7e-6; with 0.5 for 2.25 in k_r the period would be 2.1 × longer
-    assert!(err < 2e-5);
-}
-
-#[test]
-#[ignore = "tephra takes the tangent stiffness 2 Y* √(R* δ) for k_n in k_r; physics.md §2 and \
-            LIGGGHTS epsd2 the secant (4/3) Y* √(R* δ): reported, to be settled"]
-fn epsd_rocking_with_the_secant_stiffness_of_physics_md() {
-    let (period, measured) = rocking(4.0 / 3.0);
-    let err = (measured - period).abs() / period;
-    println!("rocking period {measured:.8e} s, physics.md {period:.8e} s, rel. error {err:.1e}");
-    // as above; measured today 0.18 (√1.5 on the rocking part of the period)
-    assert!(err < 2e-5);
+    // 4 × the measured 1.3e-6 (leapfrog's 1e-6); the tangent stiffness 2 Y* √(R* δ) in k_r
+    // (1.5 × k_r) would be 0.18 off, 0.5 for 2.25 a factor 2.1
+    assert!(err < 5e-6);
 }
 
 /// Speed [m/s] of a sphere left at rest on an incline with tan α = `tan_alpha`, after 0.3 s.

@@ -16,7 +16,7 @@ pub struct NormalResponse {
     pub elastic_force: f64,
     /// Elastic energy stored at the current overlap [J].
     pub elastic_energy: f64,
-    /// Normal tangent stiffness dF_e/dδ [N/m] (zero if open).
+    /// Normal stiffness k_n of physics.md §2 [N/m]: the secant F_e/δ (zero if open).
     pub normal_stiffness: f64,
     /// Tangential spring stiffness k_t [N/m] (zero if open).
     pub tangential_stiffness: f64,
@@ -132,7 +132,7 @@ impl NormalModel for Hertz {
         if overlap > 0.0 {
             r.elastic_force = 4.0 / 3.0 * c.youngs_eff * q * overlap;
             r.elastic_energy = 0.4 * r.elastic_force * overlap;
-            r.normal_stiffness = 2.0 * c.youngs_eff * q;
+            r.normal_stiffness = 4.0 / 3.0 * c.youngs_eff * q;
             r.tangential_stiffness = 8.0 * c.shear_eff * q;
             r.tangential_damping =
                 2.0 * SQRT_5_6 * c.damping_ratio_tangential * root_sn_m * c.shear_ratio_root;

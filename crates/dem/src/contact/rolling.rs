@@ -17,7 +17,8 @@ pub struct RollingInput {
     pub normal: Vector3<f64>,
     /// |F_n| [N].
     pub normal_force: f64,
-    /// Normal contact stiffness k_n [N/m] (Hertz: the tangent stiffness 2 Y* √(R* δ)).
+    /// Normal contact stiffness k_n [N/m] (Hertz: the secant (4/3) Y* √(R* δ) of physics.md §2,
+    /// as LIGGGHTS' `epsd2` takes it).
     pub normal_stiffness: f64,
     /// Effective radius R* [m].
     pub r_eff: f64,
