@@ -476,6 +476,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 )));
             }
         }
+        walls.walls.iter().try_for_each(Wall::check)?;
         let mut particle_materials: Vec<MaterialId> = particles.material.clone();
         particle_materials.sort();
         particle_materials.dedup();

@@ -1,4 +1,5 @@
 //! Rigid-body walls: planes and cylinders, each with a material, and their impulse ledger.
+use crate::error::DemError;
 use crate::materials::MaterialId;
 use nalgebra::Vector3;
 
@@ -21,6 +22,15 @@ pub struct PlaneWall {
     /// Translational velocity of the wall [m/s] (the plane itself stays in place; the velocity
     /// enters damping and friction, like a conveyor surface).
     pub velocity: Vector3<f64>,
+}
+
+impl PlaneWall {
+    /// The normal part of `velocity` [m/s] if it exceeds 1e-12 of the velocity's magnitude:
+    /// the plane stays in place, so its velocity must be a surface velocity in the plane.
+    pub fn normal_velocity(&self) -> Option<f64> {
+        let v_n = self.velocity.dot(&self.normal) / self.normal.norm();
+        (v_n.abs() > 1e-12 * self.velocity.norm()).then_some(v_n)
+    }
 }
 
 /// A cylinder of given radius around an axis; particles live inside.
@@ -120,6 +130,22 @@ impl Wall {
             normal_impulse: 0.0,
             force: Vector3::zeros(),
             normal_force: 0.0,
+        }
+    }
+
+    /// An error naming the wall if it is a plane whose velocity has a normal part (see
+    /// [`PlaneWall::normal_velocity`]).
+    pub fn check(&self) -> Result<(), DemError> {
+        match self.shape {
+            WallShape::Plane(p) => match p.normal_velocity() {
+                Some(v_n) => Err(DemError::InvalidParameter(format!(
+                    "plane wall `{}`: its velocity has the normal part {v_n:e} m/s, but a plane \
+                     cannot move; give a surface velocity in the plane",
+                    self.name
+                ))),
+                None => Ok(()),
+            },
+            WallShape::Cylinder(_) => Ok(()),
         }
     }
 }

@@ -483,11 +483,26 @@ impl Builder<'_> {
                         .push(self.mesh_wall(w, m, wall_material, &field)?);
                     continue;
                 }
-                (Some(p), None, None) => WallShape::Plane(PlaneWall {
-                    point: v3(&p.point),
-                    normal: self.unit(&p.normal, &w.name, field("plane.normal"))?,
-                    velocity: w.velocity.as_ref().map_or(Vector3::zeros(), v3),
-                }),
+                (Some(p), None, None) => {
+                    let plane = PlaneWall {
+                        point: v3(&p.point),
+                        normal: self.unit(&p.normal, &w.name, field("plane.normal"))?,
+                        velocity: w.velocity.as_ref().map_or(Vector3::zeros(), v3),
+                    };
+                    if let Some(v_n) = plane.normal_velocity() {
+                        return Err(self.error(
+                            "walls",
+                            0,
+                            &w.name,
+                            field("velocity"),
+                            format!(
+                                "a plane cannot move: its velocity has the normal part {v_n} m/s; \
+                                 give a surface velocity in the plane"
+                            ),
+                        ));
+                    }
+                    WallShape::Plane(plane)
+                }
                 (None, Some(c), None) => {
                     if w.velocity.is_some() {
                         return Err(self.error(

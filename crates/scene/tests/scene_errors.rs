@@ -172,3 +172,21 @@ fn auto_step_is_step_factor_times_rayleigh_time() {
     let default = parse(&scene(TIME, GLASS, PAIR)).unwrap();
     assert!((default.time_step.step - 0.15 * tr).abs() <= 1e-12 * tr);
 }
+
+/// The floor of [`BASE`] with the wall velocity `velocity` (YAML).
+fn floor_moving_at(velocity: &str) -> Result<Scene, SceneError> {
+    parse(&scene(TIME, GLASS, PAIR).replace(
+        "normal: [0, 0, 2]}, material: steel}",
+        &format!("normal: [0, 0, 2]}}, material: steel, velocity: {velocity}}}"),
+    ))
+}
+
+#[test]
+fn plane_velocity_with_a_normal_part_is_located() {
+    // a plane stays in place: its velocity is a surface velocity (a conveyor), in the plane
+    assert!(floor_moving_at("[0.1, 0.2, 0]").is_ok());
+    let e = floor_moving_at("[0.1, 0, 1e-3]").unwrap_err();
+    assert_eq!(e.field, "walls[0].velocity", "{e}");
+    assert_eq!(e.line, Some(10), "{e}");
+    assert!(e.reason.contains("normal part 0.001 m/s"), "{e}");
+}
