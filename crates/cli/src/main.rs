@@ -1,6 +1,8 @@
-//! `tephra`: run or check a DEM scene or a plate on its own.
+//! `tephra`: run or check a DEM scene or a plate on its own, or sweep a scene's values.
 //!
-//! Exit codes: 0 success, 1 simulation failure, 2 bad input.
+//! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input.
+mod sweep;
+
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -35,23 +37,62 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Change a scene value by its YAML path, `pairs[0].restitution=0.3` (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<Override>,
     },
     /// Validate a scene and print its models, materials, walls and time step (for a plate:
     /// element, nodes, DOFs, node sets and the critical explicit step).
     Check {
         /// The scene file (YAML).
         scene: PathBuf,
+        /// Change a scene value by its YAML path, `pairs[0].restitution=0.3` (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<Override>,
+    },
+    /// Run every combination of the `--set` values, each in its own directory under `--out`,
+    /// and write `sweep.csv` (one row per run: the values, the numbers of its summary.json).
+    Sweep {
+        /// The scene file (YAML).
+        scene: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long)]
+        out: PathBuf,
+        /// A swept value, `pairs[0].restitution=0.1,0.3,0.6` (repeatable; every combination).
+        #[arg(long = "set", value_name = "PATH=V1,V2,...")]
+        set: Vec<String>,
+        /// Runs at a time (each its own process).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Worker threads of each run.
+        #[arg(long)]
+        threads: Option<usize>,
     },
 }
 
 fn main() -> ExitCode {
     tephra_io::memory::map_large_blocks();
     let cli = Cli::parse();
-    let scene_path = match &cli.command {
-        Command::Run { scene, .. } | Command::Check { scene } => scene,
+    let (scene_path, sets) = match &cli.command {
+        Command::Run { scene, set, .. } | Command::Check { scene, set } => (scene, set),
+        Command::Sweep {
+            scene,
+            out,
+            set,
+            jobs,
+            threads,
+        } => {
+            return sweep::sweep(&sweep::SweepArgs {
+                scene: scene.clone(),
+                out: out.clone(),
+                sets: set.clone(),
+                jobs: *jobs,
+                threads: *threads,
+            })
+        }
     };
-    let scene = match SceneFile::load(scene_path) {
-        Ok(s) => s,
+    let scene = match load_with_overrides(scene_path, sets) {
+        Ok((s, _)) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
@@ -66,6 +107,7 @@ fn main() -> ExitCode {
             check_plate(&plate);
             ExitCode::SUCCESS
         }
+        (Command::Sweep { .. }, _) => unreachable!("a sweep returns above"),
         (
             Command::Run {
                 out,

@@ -135,6 +135,7 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod overrides;
 pub mod plate;
 pub mod plate_run;
 pub mod run;
@@ -142,6 +143,7 @@ pub mod scene;
 pub mod schema;
 
 pub use error::SceneError;
+pub use overrides::{load_with_overrides, Override};
 pub use plate::PlateScene;
 pub use plate_run::{run_plate, PlateProgress, PlateSummary};
 pub use run::{run, Progress, RunError, RunOptions, Summary};
@@ -150,6 +152,7 @@ pub use scene::{Scene, SceneFile, TimeStep};
 /// The types a driver needs.
 pub mod prelude {
     pub use crate::error::SceneError;
+    pub use crate::overrides::{load_with_overrides, Override};
     pub use crate::plate::{Analysis, PlateScene};
     pub use crate::plate_run::{run_plate, PlateProgress, PlateSummary};
     pub use crate::run::{run, Progress, RunError, RunOptions, Summary};

@@ -235,6 +235,9 @@ fn deserialize(source: &str, file: &Path) -> Result<SceneDto, SceneError> {
                 reason = reason[i + 2..].to_string();
             }
         }
+        if let Some(hint) = crate::overrides::did_you_mean(&reason) {
+            reason.push_str(&hint);
+        }
         let mut position = inner.location().map(|l| (l.line(), l.column()));
         // yaml_serde reports a value error at its enclosing map: find the key itself.
         if let (Some((line, column)), Some(key)) = (position, last_key(&field)) {

@@ -1,0 +1,125 @@
+//! `tephra sweep` through the binary (issue 25, item 1): a 2 × 2 sweep over Young's modulus
+//! and a given time step of two glass spheres approaching each other, run with `--jobs 2`.
+//! One combination, the stiff material at the large step, fails validation because the step
+//! exceeds its Rayleigh time (physics.md §6; the limit Δt ≤ T_R): T_R = 7.57e-5 s at
+//! E = 5e7 Pa and 7.57e-6 s at E = 5e9 Pa (R = 2 mm, ν = 0.2, ρ = 2500), against steps of
+//! 1e-6 and 1e-5 s (the Hertz time at the approach speed 0.2 m/s, 4.8e-5 s or more, allows
+//! both). The sweep must still give four directories, each with its `scene.yaml`, and a
+//! `sweep.csv` of four rows, the failed one with its error. Step counts are exact
+//! (duration / step).
+#![cfg(unix)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SCENE: &str = "\
+time: {step: 1.0e-6, duration: 2.0e-3}
+gravity: [0, 0, 0]
+materials:
+  glass: {youngs_modulus: 5.0e7, poisson_ratio: 0.2, density: 2500}
+pairs:
+  - {materials: [glass, glass], restitution: 0.5, friction: 0.3}
+particles:
+  - list: [{position: [-0.0021, 0, 0], velocity: [0.1, 0, 0], radius: 0.002, material: glass},
+           {position: [0.0021, 0, 0], velocity: [-0.1, 0, 0], radius: 0.002, material: glass}]
+output: {every: 1.0e-3, vtk: false}
+threads: 1
+";
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tephra-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The rows of a CSV without quoted commas, as field lists (header first).
+fn rows(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            // The error column is last and may be quoted with commas inside.
+            let (head, tail) = match l.find(",\"") {
+                Some(i) => (&l[..i], Some(l[i + 1..].to_string())),
+                None => (l, None),
+            };
+            let mut fields: Vec<String> = head.split(',').map(String::from).collect();
+            fields.extend(tail);
+            fields
+        })
+        .collect()
+}
+
+#[test]
+fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
+    let dir = scratch();
+    let scene = dir.join("pair.yaml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let out = dir.join("sweep");
+    let status = Command::new(env!("CARGO_BIN_EXE_tephra"))
+        .arg("sweep")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .args([
+            "--set",
+            "materials.glass.youngs_modulus=5.0e7,5.0e9",
+            "--set",
+            "time.step=1.0e-6,1.0e-5",
+            "--jobs",
+            "2",
+        ])
+        .status()
+        .expect("tephra starts");
+    // A failed run makes the sweep's exit code 1, after the table is written.
+    assert_eq!(status.code(), Some(1));
+    let table = rows(&out.join("sweep.csv"));
+    assert_eq!(table.len(), 5, "{table:?}");
+    let header = &table[0];
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (e, dt, name, status, steps, error) = (
+        column("materials.glass.youngs_modulus"),
+        column("time.step"),
+        column("directory"),
+        column("status"),
+        column("steps"),
+        header.len() - 1,
+    );
+    assert_eq!(header[error], "error");
+    let expected = [
+        ("5.0e7", "1.0e-6", "ok", "2000"),
+        ("5.0e7", "1.0e-5", "ok", "200"),
+        ("5.0e9", "1.0e-6", "ok", "2000"),
+        ("5.0e9", "1.0e-5", "exit 2", ""),
+    ];
+    for (row, (y, step, st, n)) in table[1..].iter().zip(expected) {
+        assert_eq!(
+            (row[e].as_str(), row[dt].as_str(), row[status].as_str()),
+            (y, step, st),
+            "{row:?}"
+        );
+        let run = out.join(&row[name]);
+        assert!(run.is_dir(), "{}", run.display());
+        let written = std::fs::read_to_string(run.join("scene.yaml")).unwrap();
+        assert!(
+            written.contains(&format!("--set materials.glass.youngs_modulus={y}")),
+            "{written}"
+        );
+        let modulus: f64 = written
+            .split("youngs_modulus: ")
+            .nth(1)
+            .and_then(|t| t.split([',', '}', '\n']).next())
+            .and_then(|t| t.trim().parse().ok())
+            .unwrap();
+        assert_eq!(modulus, y.parse::<f64>().unwrap(), "{written}");
+        if st == "ok" {
+            assert_eq!(row[steps], n, "{row:?}");
+            assert!(row[error].is_empty(), "{row:?}");
+        } else {
+            assert!(row[error].contains("beyond stability"), "{row:?}");
+            assert!(row[error].contains("--set time.step=1.0e-5"), "{row:?}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
