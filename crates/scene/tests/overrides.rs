@@ -58,7 +58,7 @@ fn overrides_change_the_values_at_their_paths() {
     assert_eq!(s.pairs[0].properties.friction, 0.3);
     assert_eq!(<[f64; 3]>::from(s.config.gravity), [0.0, 0.0, -1.62]);
     // physics.md §6: T_R = π R √(ρ/G) / (0.1631 ν + 0.8766), G = Y / (2 (1 + ν)).
-    let (y, nu, rho, r) = (48.0e9, 0.2, 2500.0, 0.002);
+    let (y, nu, rho, r): (f64, f64, f64, f64) = (48.0e9, 0.2, 2500.0, 0.002);
     let t_r =
         std::f64::consts::PI * r * (rho / (y / (2.0 * (1.0 + nu)))).sqrt() / (0.1631 * nu + 0.8766);
     assert!((s.time_step.rayleigh_time - t_r).abs() < 1e-12 * t_r);
