@@ -165,7 +165,7 @@ fn run_one(exe: &Path, args: &SweepArgs, source: &str, sets: &[Override], dir: &
         let log = std::fs::read_to_string(&log_path).unwrap_or_default();
         log.lines()
             .filter_map(|l| l.strip_prefix("error: "))
-            .last()
+            .next_back()
             .unwrap_or("failed without a message")
             .to_string()
     };

@@ -10,7 +10,7 @@
 //! A wall built with [`MeshWall::log_contacts`] also keeps, for each evaluation, the point
 //! (triangle and barycentric coordinates) and force of every contact ([`ContactLoad`]): what a
 //! deformable structure behind the wall needs to spread each force to its own nodes. A wall
-//! moved from outside with [`MeshWall::drive`] (the surface of a finite-element plate) tells the
+//! moved from outside with [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) (the surface of a finite-element plate) tells the
 //! neighbour list how far it went. Walls that do neither pay one branch per contact.
 use crate::mesh::{MeshContact, MeshError, TriangleMesh};
 use crate::walls::WallMaterial;
@@ -74,10 +74,10 @@ pub struct MeshWall {
     pub triangle_normal_force: Vec<f64>,
     /// The contacts of the last evaluation, if logged.
     contact_log: Option<Vec<ContactLoad>>,
-    /// Largest vertex displacement by [`MeshWall::drive`] since the neighbour list last took
+    /// Largest vertex displacement by [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) since the neighbour list last took
     /// it [m].
     driven_travel: f64,
-    /// Largest vertex speed set by [`MeshWall::drive`] [m/s].
+    /// Largest vertex speed set by [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) [m/s].
     driven_speed: f64,
 }
 
@@ -165,13 +165,13 @@ impl MeshWall {
         Ok(())
     }
 
-    /// Largest vertex speed set by the last [`MeshWall::drive`] [m/s] (0 for other walls).
+    /// Largest vertex speed set by the last [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) [m/s] (0 for other walls).
     pub fn driven_speed(&self) -> f64 {
         self.driven_speed
     }
 
     /// Distance [m] the surface may have moved in the step of `dt` [s] just taken: the bound of
-    /// its prescribed motion plus the vertex displacement by [`MeshWall::drive`] since the last
+    /// its prescribed motion plus the vertex displacement by [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) since the last
     /// call.
     pub(crate) fn take_travel(&mut self, dt: f64) -> f64 {
         self.max_surface_speed() * dt + std::mem::take(&mut self.driven_travel)
