@@ -10,19 +10,44 @@
 //! contact with the rotation coupled in, which for solid spheres (I = 2/5 m R²) multiplies its
 //! inverse mass by 1 + m R²/I = 7/2. The rolling spring is not counted.
 
-/// What [`stable_omega_dt`] is the bound of.
-pub(crate) const SCHEME: &str =
-    "velocity Verlet with the damping force from the predicted velocity";
+/// The contact-velocity scheme whose bound a diagnosis quotes (`ContactVelocity`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Scheme {
+    /// Damping from the half-step velocity, as LIGGGHTS' `nve/sphere`.
+    Lagged,
+    /// Damping from the velocity predicted at the end of the step.
+    Predicted,
+}
+
+impl Scheme {
+    /// Largest stable ω Δt [-] of a damped linear contact at damping ratio ζ [-] under this
+    /// scheme: 2 (√(1 + ζ²) − ζ) lagged ([`crate::diagnostics::lagged_critical_step`]),
+    /// [`stable_omega_dt`] predicted.
+    pub(crate) fn stable_omega_dt(self, zeta: f64) -> f64 {
+        match self {
+            Scheme::Lagged => crate::diagnostics::lagged_critical_step(1.0, 1.0, 2.0 * zeta),
+            Scheme::Predicted => stable_omega_dt(zeta),
+        }
+    }
+
+    /// The scheme in words, for the diagnosis.
+    pub(crate) fn describe(self) -> &'static str {
+        match self {
+            Scheme::Lagged => "velocity Verlet with the damping force from the half-step velocity",
+            Scheme::Predicted => {
+                "velocity Verlet with the damping force from the predicted velocity"
+            }
+        }
+    }
+}
 
 /// Largest stable ω Δt of a damped linear contact m ẍ + c ẋ + k x = 0 (ω = √(k/m), damping
-/// ratio ζ = c / (2 √(k m)) [-]) under tephra's scheme, [`SCHEME`]: x ← x + Δt v + Δt²/2 a,
+/// ratio ζ = c / (2 √(k m)) [-]) under [`Scheme::Predicted`]: x ← x + Δt v + Δt²/2 a,
 /// the force at the new x with the velocity predicted as v + Δt a, v ← v + Δt/2 (a + a_new)
 /// (module docs of `simulation.rs`). Bisected to 1e-12 on Jury's test of the one-step matrix
 /// on (x, v, a); physics.md §6b tabulates it (2 at ζ = 0, 0.732 at e = 0.1). It is the
 /// linear model's bound: a resting Hertz sphere at e = 0.1 measured stable under tephra's
-/// scheme up to 1.6 × it (tests/blowup_diagnosis.rs), so it is conservative there. The one
-/// function to swap when the scheme's own bound is derived: with the lagged velocity of
-/// LIGGGHTS' `nve/sphere` the bound is 2 (√(1 + ζ²) − ζ).
+/// scheme up to 1.6 × it (tests/blowup_diagnosis.rs), so it is conservative there.
 pub(crate) fn stable_omega_dt(zeta: f64) -> f64 {
     let stable = |wh: f64| {
         // the step at Δt = 1, ω = wh: rows x', v', a' on (x, v, a)
@@ -111,14 +136,14 @@ impl Modes {
         }
     }
 
-    /// The stiffer-bounded of the two modes (None without contacts).
-    pub fn bound(&self, particle: usize) -> Option<Loaded> {
+    /// The stiffer-bounded of the two modes under `scheme` (None without contacts).
+    pub fn bound(&self, particle: usize, scheme: Scheme) -> Option<Loaded> {
         let (_, partner, overlap) = self.stiffest.clone()?;
         let mode = |m: usize| {
             let (w2, c) = self.sums[m];
             let omega = w2.sqrt();
             let zeta = if omega > 0.0 { c / (2.0 * omega) } else { 0.0 };
-            let limit = stable_omega_dt(zeta);
+            let limit = scheme.stable_omega_dt(zeta);
             (omega, zeta, limit, limit / omega)
         };
         let (normal, tangential) = (mode(0), mode(1));
@@ -156,7 +181,7 @@ pub(crate) struct Loaded {
     /// The mode's ω [rad/s] and damping ratio ζ [-].
     pub omega: f64,
     pub zeta: f64,
-    /// Stable ω Δt at that ζ ([`stable_omega_dt`]) [-].
+    /// Stable ω Δt at that ζ ([`Scheme::stable_omega_dt`]) [-].
     pub limit: f64,
     /// Largest stable step, `limit / omega` [s].
     pub stable_dt: f64,

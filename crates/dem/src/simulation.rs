@@ -17,7 +17,7 @@
 //! slab's task starts as soon as the two even slabs' tasks beside it are done, so that a step
 //! has one fork–join and a thread that has finished its even slabs goes on without waiting
 //! for the others; with mesh walls, whose contacts run between the colours, a step has two.
-use crate::blowup::{Loaded, Modes, Partner, Share, SCHEME};
+use crate::blowup::{Loaded, Modes, Partner, Scheme, Share};
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactEnergy, ContactForce, ContactHistory,
     ContactLaw, ContactVelocity, Frictionless, Hertz, Hooke, Kinematics, LawHistory, Ledger,
@@ -924,8 +924,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 let of = format!(
                     "particle {} ({} contacts, the stiffest with {partner} at overlap {:e} m): \
                      its {mode} mode, ω = {:e} rad/s at damping ratio {:.3}, is stable for \
-                     ω Δt < {:.3} ({SCHEME}, physics.md §6b)",
-                    p.id[l.particle], l.contacts, l.overlap, l.omega, l.zeta, l.limit
+                     ω Δt < {:.3} ({}, physics.md §6b)",
+                    p.id[l.particle],
+                    l.contacts,
+                    l.overlap,
+                    l.omega,
+                    l.zeta,
+                    l.limit,
+                    self.scheme().describe()
                 );
                 if self.dt > l.stable_dt {
                     format!(
@@ -960,16 +966,22 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         // one contact's share, from the law's own stiffnesses and dampings at overlap δ
         let share = |c: &PairCoefficients, overlap: f64, r_eff: f64, m_eff: f64, weight: f64| {
             let normal = &self.law.normal;
-            let roots = normal.roots(c.youngs_eff, overlap, r_eff, m_eff);
-            let at = |u: f64| normal.response(c, &roots, overlap, u, r_eff, m_eff, 0.0);
-            let (still, approaching) = (at(0.0)?, at(1.0)?);
+            let at = |d: f64, u: f64| {
+                let roots = normal.roots(c.youngs_eff, d, r_eff, m_eff);
+                normal.response(c, &roots, d, u, r_eff, m_eff, 0.0)
+            };
+            let (still, approaching) = (at(overlap, 0.0)?, at(overlap, 1.0)?);
+            // the tangent dF_e/dδ (Hertz: 3/2 of the secant k_n), by a central difference
+            const H: f64 = 1e-6;
+            let (above, below) = (at(overlap * (1.0 + H), 0.0)?, at(overlap * (1.0 - H), 0.0)?);
+            let tangent = (above.elastic_force - below.elastic_force) / (2.0 * H * overlap);
             let tangential = if T::ACTIVE {
                 (still.tangential_stiffness, still.tangential_damping)
             } else {
                 (0.0, 0.0)
             };
             Some(Share {
-                normal: (still.normal_stiffness, approaching.force - still.force),
+                normal: (tangent, approaching.force - still.force),
                 tangential,
                 weight,
                 overlap,
@@ -1020,8 +1032,17 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         modes
             .iter()
             .enumerate()
-            .filter_map(|(i, m)| m.bound(i))
+            .filter_map(|(i, m)| m.bound(i, self.scheme()))
             .min_by(|a, b| a.stable_dt.total_cmp(&b.stable_dt))
+    }
+
+    /// The contact-velocity scheme in force, whose bound a diagnosis quotes.
+    fn scheme(&self) -> Scheme {
+        if self.predict {
+            Scheme::Predicted
+        } else {
+            Scheme::Lagged
+        }
     }
 
     /// The listed partner of particle `i` with the largest overlap [m] (for diagnoses).

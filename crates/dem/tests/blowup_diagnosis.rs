@@ -4,17 +4,16 @@
 //! most loaded particle's contact stiffnesses (physics.md §6b), with the stable step it
 //! quotes below the failing one.
 //!
-//! The bound quoted is that of the linear model of physics.md §6b for the damping taken from
-//! the predicted velocity (ω Δt < 0.7841 at the linearised Hertz damping ratio √(5/6) ζ(e),
-//! §2, e = 0.1). A Hertz sphere resting on a floor at e = 0.1 is stable at 0.9 × that bound
-//! for 20 000 steps (a lower bound, as the diagnosis needs); measured today it stays stable up
-//! to 1.6 × (ω Δt = 1.25) and fails at 1.8 × (1.41), detected in flight after an ejection, so
-//! tephra's scheme is more stable for this contact than the model (left to the stability
-//! work, issue 23 item 1). A contact found 0.6 R deep is diagnosed with its stable step to the
-//! four digits of the bound.
+//! The bound quoted is that of the linear model of physics.md §6b for the contact-velocity
+//! scheme in force, at the linearised Hertz damping ratio ζ = √(5/6) ζ(e) (§2; 0.5396 at
+//! e = 0.1): ω Δt < 2 (√(1 + ζ²) − ζ) = 1.1934 with the lagged (default) velocity, ω Δt <
+//! 0.7841 with the predicted one, ω from the Hertz tangent stiffness 2 Y* √(R* δ). A Hertz
+//! sphere resting on a floor at e = 0.1 is stable at 0.9 × the lagged bound for 20 000 steps
+//! (a lower bound, as the diagnosis needs). A contact found 0.6 R deep is diagnosed, under
+//! either scheme, with its stable step to the four digits of the bound.
 mod common;
 use common::*;
-use tephra_dem::contact::{ContactChoice, TangentialChoice};
+use tephra_dem::contact::{ContactChoice, ContactVelocity, TangentialChoice};
 use tephra_dem::prelude::*;
 
 #[test]
@@ -74,7 +73,7 @@ fn oversized_step_is_diagnosed() {
 }
 
 /// Glass sphere (R = 5 mm) resting on a rigid floor `floor` under gravity, released from 1.1 ×
-/// its static Hertz overlap, frictionless, e = 0.1, at `fraction` of the predicted-velocity
+/// its static Hertz overlap, frictionless, e = 0.1, at `fraction` of the lagged (default)
 /// bound of its normal mode; runs `steps` steps. Returns the result and the stable step at
 /// rest [s].
 fn resting_sphere(fraction: f64, steps: u64) -> (Result<(), DemError>, f64) {
@@ -85,7 +84,7 @@ fn resting_sphere(fraction: f64, steps: u64) -> (Result<(), DemError>, f64) {
     let y_eff = y / (1.0 - nu * nu);
     let static_overlap = (3.0 * m * g / (4.0 * y_eff * r.sqrt())).powf(2.0 / 3.0);
     let omega = (2.0 * y_eff * (r * static_overlap).sqrt() / m).sqrt();
-    let stable_dt = BOUND_AT_ZETA / omega;
+    let stable_dt = lagged_bound() / omega;
     let (p, walls) = sphere_on_floor(&mat, r, 1.1 * static_overlap, 0.0, true);
     let cfg = SimulationConfig {
         time_step: fraction * stable_dt,
@@ -101,9 +100,21 @@ fn resting_sphere(fraction: f64, steps: u64) -> (Result<(), DemError>, f64) {
     (sim.run_steps(steps), stable_dt)
 }
 
-/// ω Δt bound of the predicted-velocity scheme at ζ = √(5/6) · 0.5912 = 0.5396 (e = 0.1),
-/// from the bisection of blowup.rs, which reproduces physics.md §6b's table to its digits.
-const BOUND_AT_ZETA: f64 = 0.7841;
+/// Linearised Hertz damping ratio √(5/6) ζ(e) at e = 0.1, ζ(e) = −ln e / √(π² + ln² e).
+fn hertz_zeta() -> f64 {
+    let l = 0.1f64.ln();
+    (5.0f64 / 6.0).sqrt() * -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+}
+
+/// ω Δt bound of the lagged (default) scheme, physics.md §6b's closed form 2 (√(1 + ζ²) − ζ).
+fn lagged_bound() -> f64 {
+    let z = hertz_zeta();
+    2.0 * ((1.0 + z * z).sqrt() - z)
+}
+
+/// ω Δt bound of the predicted-velocity scheme at ζ = 0.5396, bisected on the one-step
+/// matrix (blowup.rs, which reproduces physics.md §6b's table to its three digits).
+const PREDICTED_BOUND: f64 = 0.7841;
 
 #[test]
 fn resting_sphere_is_stable_below_the_damped_bound() {
@@ -113,16 +124,15 @@ fn resting_sphere_is_stable_below_the_damped_bound() {
 
 /// A sphere placed 0.6 R deep in the floor fails at its first evaluation, with the contact
 /// closed: the diagnosis names the floor and the normal mode, and quotes the stable step of
-/// that contact, ω = √(2 Y* √(R δ) / m) at δ = 0.6 R and ζ = √(5/6) ζ(e): BOUND_AT_ZETA / ω,
-/// to the four digits of BOUND_AT_ZETA (5e-4 relative); the step exceeds it.
-#[test]
-fn deep_wall_contact_names_the_floor_and_the_bound() {
+/// that contact under the scheme in force, ω = √(2 Y* √(R δ) / m) at δ = 0.6 R: bound / ω,
+/// to the four digits of PREDICTED_BOUND (5e-4 relative); the step exceeds it.
+fn deep_wall_contact(velocity: ContactVelocity, bound: f64) {
     let (y, nu, rho, r): (f64, f64, f64, f64) = (48e9, 0.2, 2800.0, 0.005);
     let mat = single_material(y, nu, rho, 0.1, 0.0);
     let m = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * rho;
     let overlap = 0.6 * r;
     let omega = (2.0 * y / (1.0 - nu * nu) * (r * overlap).sqrt() / m).sqrt();
-    let stable_dt = BOUND_AT_ZETA / omega;
+    let stable_dt = bound / omega;
     let (p, walls) = sphere_on_floor(&mat, r, overlap, 0.0, true);
     let cfg = SimulationConfig {
         time_step: 2.0 * stable_dt,
@@ -132,6 +142,7 @@ fn deep_wall_contact_names_the_floor_and_the_bound() {
     };
     let choice = ContactChoice {
         tangential: TangentialChoice::None,
+        velocity,
         ..ContactChoice::default()
     };
     let err = Simulation::build(cfg, choice, mat, p, walls).unwrap_err();
@@ -147,4 +158,14 @@ fn deep_wall_contact_names_the_floor_and_the_bound() {
         }
         other => panic!("expected Unstable, got {other}"),
     }
+}
+
+#[test]
+fn deep_wall_contact_names_the_floor_and_the_lagged_bound() {
+    deep_wall_contact(ContactVelocity::Lagged, lagged_bound());
+}
+
+#[test]
+fn deep_wall_contact_names_the_floor_and_the_predicted_bound() {
+    deep_wall_contact(ContactVelocity::Predicted, PREDICTED_BOUND);
 }
