@@ -26,8 +26,9 @@ output: {every: 1.0e-3, vtk: false}
 threads: 1
 ";
 
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tephra-sweep-{}", std::process::id()));
+/// A fresh scratch directory for the test `tag`.
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tephra-sweep-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -53,7 +54,7 @@ fn rows(path: &Path) -> Vec<Vec<String>> {
 
 #[test]
 fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
-    let dir = scratch();
+    let dir = scratch("grid");
     let scene = dir.join("pair.yaml");
     std::fs::write(&scene, SCENE).unwrap();
     let out = dir.join("sweep");
@@ -120,6 +121,71 @@ fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
             assert!(row[error].contains("beyond stability"), "{row:?}");
             assert!(row[error].contains("--set time.step=1.0e-5"), "{row:?}");
         }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The summary without its wall-clock fields (the only ones that differ between two
+/// invocations of the same scene).
+fn summary_without_timing(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.contains("wall_clock_seconds") && !l.contains("per_second"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Issue 25's verification: a sweep of four restitutions with `--jobs 2` gives, run for run,
+/// the outputs of four separate `tephra run --set` invocations bitwise (energy.csv and
+/// walls.csv byte for byte, summary.json but for its wall clock), and a sweep.csv of four rows.
+#[test]
+fn a_sweep_gives_the_runs_of_separate_invocations_bitwise() {
+    let dir = scratch("bitwise");
+    let scene = dir.join("pair.yaml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let values = ["0.2", "0.4", "0.6", "0.8"];
+    let out = dir.join("sweep");
+    let status = Command::new(env!("CARGO_BIN_EXE_tephra"))
+        .arg("sweep")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .args([
+            "--set",
+            &format!("pairs[0].restitution={}", values.join(",")),
+        ])
+        .args(["--jobs", "2"])
+        .status()
+        .expect("tephra starts");
+    assert_eq!(status.code(), Some(0));
+    let table = rows(&out.join("sweep.csv"));
+    assert_eq!(table.len(), 1 + values.len(), "{table:?}");
+    let name = table[0].iter().position(|h| h == "directory").unwrap();
+    for (row, value) in table[1..].iter().zip(values) {
+        let single = dir.join(format!("single_{value}"));
+        let status = Command::new(env!("CARGO_BIN_EXE_tephra"))
+            .arg("run")
+            .arg(&scene)
+            .args(["--quiet", "--out"])
+            .arg(&single)
+            .args(["--set", &format!("pairs[0].restitution={value}")])
+            .status()
+            .expect("tephra starts");
+        assert_eq!(status.code(), Some(0));
+        let swept = out.join(&row[name]);
+        for file in ["energy.csv", "walls.csv"] {
+            let (a, b) = (
+                std::fs::read(swept.join(file)).unwrap(),
+                std::fs::read(single.join(file)).unwrap(),
+            );
+            assert!(a == b, "{file} of restitution {value} differs");
+        }
+        assert_eq!(
+            summary_without_timing(&swept.join("summary.json")),
+            summary_without_timing(&single.join("summary.json")),
+            "restitution {value}"
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
