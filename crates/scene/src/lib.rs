@@ -134,6 +134,7 @@
 //! ```
 #![forbid(unsafe_code)]
 
+mod build;
 pub mod error;
 pub mod overrides;
 pub mod plate;

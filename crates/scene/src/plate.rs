@@ -1,7 +1,8 @@
 //! A plate on its own (no particles): the `plate:` section converted into an assembled
 //! [`FemModel`] with its constraints, loads, probes and analysis (physics.md §11).
+use crate::build::Builder;
 use crate::error::SceneError;
-use crate::scene::{find_key, find_line_key, find_token, line_column, Builder, OutputSchedule};
+use crate::scene::{find_key, find_line_key, find_token, line_column, OutputSchedule};
 use crate::schema::{vec3, ElementDto, NonNegative, PlateDto, SceneDto, StepDto};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -1,0 +1,163 @@
+//! The scene builder: converts the DTOs into the DEM's domain types section by section
+//! (materials and pairs, walls, particle sources, the time step; the plate in
+//! [`crate::plate`]) and reports cross-reference errors at their place in the source.
+mod materials;
+mod sources;
+mod time_step;
+mod walls;
+
+use crate::error::SceneError;
+use crate::scene::{find_line_key, find_token, line_column, OutputSchedule, Scene, TimeStep};
+use crate::schema::{self, vec3, SceneDto};
+use std::path::Path;
+use tephra_dem::prelude::*;
+
+pub(crate) use materials::MaterialNames;
+pub use materials::DEFAULT_ROLLING_DAMPING;
+pub use sources::{DEFAULT_PACK_ATTEMPTS, DEFAULT_STREAM_ATTEMPTS};
+pub use time_step::DEFAULT_STEP_FACTOR;
+
+/// Converts the DTOs and reports cross-reference errors at their place in the source.
+pub(crate) struct Builder<'a> {
+    /// The scene text.
+    pub(crate) source: &'a str,
+    /// The scene file.
+    pub(crate) file: &'a Path,
+}
+
+impl Builder<'_> {
+    /// An error at the `n`-th (0-based) whole-word occurrence of `token` after the top-level
+    /// `section:` key (or at the key, or nowhere, if not found).
+    pub(crate) fn error(
+        &self,
+        section: &str,
+        n: usize,
+        token: &str,
+        field: String,
+        reason: String,
+    ) -> SceneError {
+        let start = find_line_key(self.source, section);
+        let mut at = start;
+        if let Some(s) = start {
+            let mut from = s;
+            for _ in 0..=n {
+                match find_token(self.source, from, token) {
+                    Some(k) => {
+                        at = Some(k);
+                        from = k + token.len();
+                    }
+                    None => break,
+                }
+            }
+        }
+        SceneError::at(
+            self.file,
+            at.map(|a| line_column(self.source, a)),
+            field,
+            reason,
+        )
+    }
+
+    /// The required particle-scene section `key`, or an error naming it.
+    fn required<T: Clone>(
+        &self,
+        value: &Option<T>,
+        key: &str,
+        example: &str,
+    ) -> Result<T, SceneError> {
+        value.clone().ok_or_else(|| {
+            SceneError::at(
+                self.file,
+                None,
+                key,
+                format!("missing: a particle scene needs `{key}: {example}`"),
+            )
+        })
+    }
+
+    /// The particle scene of `dto` with its particle `sources`.
+    pub(crate) fn build(
+        &self,
+        dto: SceneDto,
+        sources: Vec<schema::SourceDto>,
+    ) -> Result<Scene, SceneError> {
+        let time = self.required(&dto.time, "time", "{step: auto, duration: …}")?;
+        let output = self.required(&dto.output, "output", "{every: …}")?;
+        let mut names = self.material_names(&dto)?;
+        let mut table = names.table(&dto);
+        let pairs = self.pairs(&dto.pairs, &mut names, &mut table)?;
+        let (walls, wall_materials) = self.walls(&dto.walls, &mut names)?;
+        let placed = self.sources(&sources, &walls, &mut names, &table, time.duration.0)?;
+        self.complete_pairs(
+            &placed.particles.material,
+            &placed.stream_materials,
+            &wall_materials,
+            &names,
+            &mut table,
+        )?;
+        let contact = self.contact(&dto.contact)?;
+        let mut warnings = placed.warnings;
+        materials::contact_warnings(&contact, &pairs, &mut warnings);
+        let gravity = dto
+            .gravity
+            .as_ref()
+            .map_or(Vector3::new(0.0, 0.0, -9.81), v3);
+        let threads = self.threads(dto.threads)?;
+
+        let mut scene = Scene {
+            file: self.file.to_path_buf(),
+            config: SimulationConfig {
+                time_step: 0.0,
+                gravity,
+                skin: dto.neighbor.skin.map(|s| s.0),
+                max_radius: Some(placed.max_radius),
+            },
+            contact,
+            materials: table,
+            material_names: names.into_names(),
+            pairs,
+            particles: placed.particles,
+            packs: placed.packs,
+            streams: placed.streams,
+            walls,
+            duration: time.duration.0,
+            output: OutputSchedule {
+                every: output.every.0,
+                vtk: output.vtk,
+            },
+            threads,
+            time_step: TimeStep {
+                step: 0.0,
+                auto: true,
+                rayleigh_time: 0.0,
+                hertz_time: None,
+                max_speed: 0.0,
+            },
+            warnings,
+        };
+        let mut w = Vec::new();
+        scene.time_step = self.time_step(&scene, &time, &mut w)?;
+        scene.warnings.extend(w);
+        scene.config.time_step = scene.time_step.step;
+        Ok(scene)
+    }
+
+    /// The scene's `threads`, which must be at least 1.
+    pub(crate) fn threads(&self, threads: Option<u32>) -> Result<Option<usize>, SceneError> {
+        if threads == Some(0) {
+            return Err(self.error(
+                "threads",
+                0,
+                "threads",
+                "threads".into(),
+                "must be at least 1".into(),
+            ));
+        }
+        Ok(threads.map(|t| t as usize))
+    }
+}
+
+/// The YAML 3-vector `v` as a nalgebra vector.
+fn v3(v: &schema::Vec3) -> Vector3<f64> {
+    Vector3::from(vec3(v))
+}
