@@ -135,6 +135,7 @@
 #![forbid(unsafe_code)]
 
 mod build;
+mod driver;
 pub mod error;
 pub mod overrides;
 pub mod plate;

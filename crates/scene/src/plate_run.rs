@@ -1,13 +1,14 @@
 //! The run of a plate on its own: a static, Newmark, explicit or modal analysis writing
 //! `plate_NNNNNN.vtu` frames, `plate.pvd`, `plate.csv` (dynamic) and `summary.json`.
+use crate::driver::{drive, Observe, Schedule, Stepped};
 use crate::plate::{node_sum, Analysis, PlateScene};
 use crate::run::{thread_pool, RunError, RunOptions};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tephra_fem::prelude::{
-    natural_frequencies_with, recover_stress, CentralDifference, ElementKind, FemModel, Newmark,
-    StaticSolver, TimeIntegrator,
+    natural_frequencies_with, recover_stress, CentralDifference, ElementKind, FemError, FemModel,
+    Newmark, StaticSolver, TimeIntegrator,
 };
 use tephra_io::prelude::*;
 
@@ -404,6 +405,7 @@ fn analyse<F: FnMut(PlateProgress)>(
             let u = solver.solve(model, &scene.load);
             seconds.solve = start.elapsed().as_secs_f64();
             out.frame(scene, 0.0, &u, None)?;
+            out.sync()?;
             finish(scene, &u, None, summary);
         }
         Analysis::Modal { count } => {
@@ -416,6 +418,7 @@ fn analyse<F: FnMut(PlateProgress)>(
             for (k, shape) in modes.shapes.iter().enumerate() {
                 out.frame(scene, (k + 1) as f64, shape, None)?;
             }
+            out.sync()?;
             summary.frequencies = Some(modes.frequencies);
         }
         Analysis::Newmark { step, damping, .. } => {
@@ -431,7 +434,6 @@ fn analyse<F: FnMut(PlateProgress)>(
             step_in_time(scene, integrator, &mut out, summary, &mut observer)?;
         }
     }
-    out.sync()?;
     summary.wall_clock_seconds.output = out.seconds;
     observer(PlateProgress {
         fraction: 1.0,
@@ -440,63 +442,94 @@ fn analyse<F: FnMut(PlateProgress)>(
     Ok(())
 }
 
+/// A dynamic plate analysis as the run loop steps it: from rest under the constant load,
+/// the peaks tracked at every step.
+struct PlateRun<'s, I> {
+    scene: &'s PlateScene,
+    integrator: I,
+    tracker: Tracker,
+    /// |Σ f| of the load (at least the smallest positive number) \[N\].
+    scale: f64,
+    steps: u64,
+}
+
+impl<I: TimeIntegrator> Stepped for PlateRun<'_, I> {
+    type Failure = FemError;
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn time(&self) -> f64 {
+        self.integrator.time()
+    }
+
+    fn advance(&mut self, n: u64) -> Result<(), FemError> {
+        for _ in 0..n {
+            self.integrator.step(&self.scene.model, &self.scene.load)?;
+            self.steps += 1;
+            let t = self.integrator.time();
+            let u = self.integrator.displacement();
+            self.tracker.update(self.scene, t, u, self.scale);
+        }
+        Ok(())
+    }
+}
+
+impl<I: TimeIntegrator> Observe<PlateRun<'_, I>> for PlateWriter {
+    fn observe(&mut self, run: &PlateRun<'_, I>) -> Result<(), IoError> {
+        let i = &run.integrator;
+        self.frame(run.scene, i.time(), i.displacement(), Some(i.velocity()))
+    }
+
+    fn sync(&mut self) -> Result<(), IoError> {
+        PlateWriter::sync(self)
+    }
+}
+
 /// Steps a dynamic analysis from rest under the constant load, on the output schedule.
 fn step_in_time<I: TimeIntegrator, F: FnMut(PlateProgress)>(
     scene: &PlateScene,
-    mut integrator: I,
+    integrator: I,
     out: &mut PlateWriter,
     summary: &mut PlateSummary,
     observer: &mut F,
 ) -> Result<(), RunError> {
-    let model = &scene.model;
     let (dt, _) = scene.analysis.stepping().expect("a dynamic analysis");
-    let total = scene.step_count();
-    let scale = norm(summary.applied_load).max(f64::MIN_POSITIVE);
-    let mut tracker = Tracker {
-        probes: vec![(0.0, 0.0); scene.probes.len()],
-        deflection: (0.0, 0.0),
-    };
-    out.frame(
+    let mut run = PlateRun {
         scene,
-        0.0,
-        integrator.displacement(),
-        Some(integrator.velocity()),
-    )?;
-    observer(PlateProgress {
-        fraction: 0.0,
-        time: 0.0,
-    });
-    let every = scene.output.every;
-    let mut next_output = every;
-    let report_every = (total / 200).max(1);
+        integrator,
+        tracker: Tracker {
+            probes: vec![(0.0, 0.0); scene.probes.len()],
+            deflection: (0.0, 0.0),
+        },
+        scale: norm(summary.applied_load).max(f64::MIN_POSITIVE),
+        steps: 0,
+    };
+    let schedule = Schedule {
+        total: scene.step_count(),
+        step: dt,
+        every: scene.output.every,
+    };
     let (start, output_before) = (Instant::now(), out.seconds);
-    for k in 1..=total {
-        integrator.step(model, &scene.load)?;
-        let t = integrator.time();
-        tracker.update(scene, t, integrator.displacement(), scale);
-        let frame = k == total || t >= next_output - 1e-6 * dt;
-        if frame {
-            while next_output <= t + 1e-6 * dt {
-                next_output += every;
-            }
-            out.frame(
-                scene,
-                t,
-                integrator.displacement(),
-                Some(integrator.velocity()),
-            )?;
-        }
-        if frame || k % report_every == 0 {
-            observer(PlateProgress {
-                fraction: k as f64 / total as f64,
-                time: t,
-            });
-        }
+    let failure = drive(&mut run, schedule, &mut [out], &mut |fraction, run| {
+        observer(PlateProgress {
+            fraction,
+            time: run.time(),
+        })
+    })?;
+    if let Some(e) = failure {
+        return Err(e.into());
     }
     summary.wall_clock_seconds.solve =
         start.elapsed().as_secs_f64() - (out.seconds - output_before);
-    summary.steps = total;
-    summary.simulated_time = integrator.time();
-    finish(scene, integrator.displacement(), Some(&tracker), summary);
+    summary.steps = run.steps;
+    summary.simulated_time = run.integrator.time();
+    finish(
+        scene,
+        run.integrator.displacement(),
+        Some(&run.tracker),
+        summary,
+    );
     Ok(())
 }

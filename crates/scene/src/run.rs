@@ -1,5 +1,6 @@
 //! The run loop: advance a scene to its duration, writing the particle series, the energy and
 //! wall CSVs on the output schedule, and `summary.json` at the end (also on failure).
+use crate::driver::{drive, Observe, Schedule, Stepped};
 use crate::scene::Scene;
 use serde::Serialize;
 use std::path::Path;
@@ -427,66 +428,44 @@ fn write_frame(path: &Path, p: &Particles) -> Result<(), IoError> {
     )
 }
 
-fn run_in_pool<F: FnMut(Progress)>(
-    scene: &Scene,
-    dir: &Path,
-    threads: usize,
-    mut observer: F,
-) -> Result<Summary, RunError> {
-    let start = Instant::now();
-    let mut sim = scene.build_simulation()?;
-    let mut out = Writers::new(scene, dir)?;
-    let initial = sim.energy();
-    out.frame(&sim)?;
-    observer(Progress {
-        fraction: 0.0,
-        simulation: &sim,
-    });
-    let total = scene.step_count();
-    let dt = scene.time_step.step;
-    let mut next_output = scene.output.every;
-    let report_every = (total / 200).max(1);
-    let mut failure = None;
-    let mut streams = scene
-        .streams
-        .iter()
-        .map(|s| Stream::new(s.spec.clone(), &scene.materials))
-        .collect::<Result<Vec<_>, _>>()?;
-    // Per stream: the last shortfall reason.
-    let mut reasons: Vec<Option<String>> = vec![None; streams.len()];
-    let shapes: Vec<WallShape> = sim.walls().walls.iter().map(|w| w.shape).collect();
-    let mut inserted_energy = 0.0;
-    let mut particle_steps = 0;
-    while sim.steps() < total {
-        // the steps up to the next event (a stream's particle due, a frame, a progress
-        // report) run in one call, so that the engine fuses each step's correction with the
-        // next step's drift; the event's step itself is found as before, step by step
-        let steps = sim.steps();
-        let to_time = |t: f64| ((t - sim.time()) / dt).floor().max(0.0) as u64;
-        let until_frame_or_report = (total - steps)
-            .min(report_every - steps % report_every)
-            .min(to_time(next_output).saturating_sub(1));
-        let chunk = streams
-            .iter_mut()
-            .map(|s| {
-                if s.backlog() > 0 {
-                    1
-                } else {
-                    to_time(s.next_due_time()).saturating_sub(1)
-                }
-            })
-            .fold(until_frame_or_report, u64::min)
-            .max(1);
-        // no particle joins within a chunk: each of its steps moves the particles present now
-        let (before, present) = (sim.steps(), sim.particles().len() as u64);
-        let stepped = sim.run_steps(chunk);
-        particle_steps += present * (sim.steps() - before);
-        if let Err(e) = stepped {
-            failure = Some(e);
-            break;
-        }
-        let t = sim.time();
-        for (k, stream) in streams.iter_mut().enumerate() {
+/// The DEM as the run loop steps it: the simulation and its stream sources.
+struct DemRun<'s> {
+    scene: &'s Scene,
+    sim: Simulation,
+    streams: Vec<Stream>,
+    /// Per stream: the last shortfall reason.
+    reasons: Vec<Option<String>>,
+    /// The plane and cylinder walls' shapes, which insertion keeps clear of.
+    shapes: Vec<WallShape>,
+    /// Kinetic plus potential energy the streams brought in \[J\].
+    inserted_energy: f64,
+    /// Σ over the steps of the particles present.
+    particle_steps: u64,
+}
+
+impl<'s> DemRun<'s> {
+    fn new(scene: &'s Scene, sim: Simulation) -> Result<Self, DemError> {
+        let streams = scene
+            .streams
+            .iter()
+            .map(|s| Stream::new(s.spec.clone(), &scene.materials))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(DemRun {
+            scene,
+            reasons: vec![None; streams.len()],
+            shapes: sim.walls().walls.iter().map(|w| w.shape).collect(),
+            sim,
+            streams,
+            inserted_energy: 0.0,
+            particle_steps: 0,
+        })
+    }
+
+    /// Inserts the particles the streams have due at the current time.
+    fn insert_due(&mut self) -> Result<(), DemError> {
+        let (scene, t) = (self.scene, self.sim.time());
+        let sim = &mut self.sim;
+        for (k, stream) in self.streams.iter_mut().enumerate() {
             if stream.due(t) == 0 && stream.backlog() == 0 {
                 continue;
             }
@@ -494,17 +473,17 @@ fn run_in_pool<F: FnMut(Progress)>(
             let meshes: Vec<&tephra_dem::mesh::TriangleMesh> =
                 sim.walls().meshes.iter().map(|m| &m.mesh).collect();
             let boundaries = Boundaries {
-                shapes: &shapes,
+                shapes: &self.shapes,
                 meshes: &meshes,
             };
             let report = stream.insert_step(t, &p.position, &p.radius, boundaries);
             if report.shortfall_reason.is_some() {
-                reasons[k] = report.shortfall_reason;
+                self.reasons[k] = report.shortfall_reason;
             }
             let kept = report.particles;
             if !kept.is_empty() {
                 let g = scene.config.gravity;
-                inserted_energy += kept
+                self.inserted_energy += kept
                     .iter()
                     .map(|t| {
                         let density = scene.materials.material(t.material).density;
@@ -513,38 +492,99 @@ fn run_in_pool<F: FnMut(Progress)>(
                         0.5 * m * t.velocity.norm_squared() - m * g.dot(&t.position)
                     })
                     .sum::<f64>();
-                if let Err(e) = sim.insert(&kept) {
-                    // name the source: the engine knows only the particles of this call
-                    failure = Some(match e {
-                        DemError::InvalidParameter(reason) => DemError::InvalidParameter(format!(
-                            "{}: {reason}",
-                            scene.streams[k].label
-                        )),
-                        e => e,
-                    });
-                    break;
-                }
+                // name the source: the engine knows only the particles of this call
+                sim.insert(&kept).map_err(|e| match e {
+                    DemError::InvalidParameter(reason) => {
+                        DemError::InvalidParameter(format!("{}: {reason}", scene.streams[k].label))
+                    }
+                    e => e,
+                })?;
             }
         }
-        if failure.is_some() {
-            break;
-        }
-        let last = sim.steps() == total;
-        let frame = last || sim.time() >= next_output - 1e-6 * dt;
-        if frame {
-            while next_output <= sim.time() + 1e-6 * dt {
-                next_output += scene.output.every;
-            }
-            out.frame(&sim)?;
-        }
-        if frame || sim.steps() % report_every == 0 {
-            observer(Progress {
-                fraction: sim.steps() as f64 / total as f64,
-                simulation: &sim,
-            });
-        }
+        Ok(())
     }
-    out.sync()?;
+}
+
+impl Stepped for DemRun<'_> {
+    type Failure = DemError;
+
+    fn steps(&self) -> u64 {
+        self.sim.steps()
+    }
+
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    fn steps_to_event(&mut self) -> u64 {
+        let dt = self.scene.time_step.step;
+        let now = self.sim.time();
+        let to_time = |t: f64| ((t - now) / dt).floor().max(0.0) as u64;
+        self.streams
+            .iter_mut()
+            .map(|s| {
+                if s.backlog() > 0 {
+                    1
+                } else {
+                    to_time(s.next_due_time()).saturating_sub(1)
+                }
+            })
+            .fold(u64::MAX, u64::min)
+    }
+
+    /// Runs the `n` steps in one call, so that the engine fuses each step's correction with
+    /// the next step's drift; no particle joins within them: each moves the particles
+    /// present now.
+    fn advance(&mut self, n: u64) -> Result<(), DemError> {
+        let (before, present) = (self.sim.steps(), self.sim.particles().len() as u64);
+        let stepped = self.sim.run_steps(n);
+        self.particle_steps += present * (self.sim.steps() - before);
+        stepped?;
+        self.insert_due()
+    }
+}
+
+impl Observe<DemRun<'_>> for Writers {
+    fn observe(&mut self, run: &DemRun) -> Result<(), IoError> {
+        self.frame(&run.sim)
+    }
+
+    fn sync(&mut self) -> Result<(), IoError> {
+        Writers::sync(self)
+    }
+}
+
+fn run_in_pool<F: FnMut(Progress)>(
+    scene: &Scene,
+    dir: &Path,
+    threads: usize,
+    mut observer: F,
+) -> Result<Summary, RunError> {
+    let start = Instant::now();
+    let sim = scene.build_simulation()?;
+    let mut out = Writers::new(scene, dir)?;
+    let initial = sim.energy();
+    let dt = scene.time_step.step;
+    let mut run = DemRun::new(scene, sim)?;
+    let schedule = Schedule {
+        total: scene.step_count(),
+        step: dt,
+        every: scene.output.every,
+    };
+    let failure = drive(&mut run, schedule, &mut [&mut out], &mut |fraction, run| {
+        observer(Progress {
+            fraction,
+            simulation: &run.sim,
+        })
+    })?;
+    let DemRun {
+        sim,
+        streams,
+        reasons,
+        inserted_energy,
+        particle_steps,
+        ..
+    } = run;
     let wall_clock_seconds = start.elapsed().as_secs_f64();
     let mut warnings = scene.warnings.clone();
     let mut sources: Vec<SourceSummary> = scene

@@ -113,7 +113,7 @@ impl Builder<'_> {
                         meshes: &meshes,
                     };
                     let report = pack
-                        .generate(&particles.position, &particles.radius, boundaries, &table)
+                        .generate(&particles.position, &particles.radius, boundaries, table)
                         .map_err(|e| {
                             self.error("particles", n, "pack", label.clone(), e.to_string())
                         })?;
@@ -124,7 +124,7 @@ impl Builder<'_> {
                         ));
                     }
                     for t in &report.particles {
-                        particles.push(t.position, t.velocity, t.radius, t.material, &table);
+                        particles.push(t.position, t.velocity, t.radius, t.material, table);
                     }
                     packs.push(PackResult {
                         label,
@@ -168,7 +168,7 @@ impl Builder<'_> {
                             as usize,
                     };
                     // The stream checks its own input (fractions, room in the extrusion, …).
-                    tephra_dem::insertion::Stream::new(spec.clone(), &table).map_err(|e| {
+                    tephra_dem::insertion::Stream::new(spec.clone(), table).map_err(|e| {
                         self.error("particles", n, "stream", label.clone(), e.to_string())
                     })?;
                     streams.push(SceneStream { label, spec });
@@ -201,12 +201,12 @@ impl Builder<'_> {
                                     p +=
                                         Vector3::from_fn(|_, _| rng.random_range(-jitter..=jitter));
                                 }
-                                particles.push(p, v, l.radius.0, m, &table);
+                                particles.push(p, v, l.radius.0, m, table);
                             }
                         }
                     }
                     let at = |_| (format!("{field}.lattice"), "lattice", lattices);
-                    self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    self.clear_of_walls(&particles, first, walls, at, &mut warnings)?;
                     lattices += 1;
                 }
                 (None, Some(list), None, None, None) => {
@@ -218,10 +218,10 @@ impl Builder<'_> {
                             format!("{field}.list[{i}].material"),
                         )?;
                         let v = p.velocity.as_ref().map_or(Vector3::zeros(), v3);
-                        particles.push(v3(&p.position), v, p.radius.0, m, &table);
+                        particles.push(v3(&p.position), v, p.radius.0, m, table);
                     }
                     let at = |i| (format!("{field}.list[{i}]"), "position", list_entries + i);
-                    self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    self.clear_of_walls(&particles, first, walls, at, &mut warnings)?;
                     list_entries += list.len();
                 }
                 (None, None, Some(c), None, None) => {
@@ -243,10 +243,10 @@ impl Builder<'_> {
                     })?;
                     for i in 0..bed.len() {
                         let v = bed.velocity.as_ref().map_or([0.0; 3], |v| v[i]);
-                        particles.push(bed.position[i].into(), v.into(), bed.radius[i], m, &table);
+                        particles.push(bed.position[i].into(), v.into(), bed.radius[i], m, table);
                     }
                     let at = |i| (format!("{field}.csv[{i}]"), "csv", csvs);
-                    self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    self.clear_of_walls(&particles, first, walls, at, &mut warnings)?;
                     csvs += 1;
                 }
                 _ => {
