@@ -107,6 +107,10 @@ fn main() -> ExitCode {
             check_plate(&plate);
             ExitCode::SUCCESS
         }
+        (Command::Check { .. }, SceneFile::Coupled(coupled)) => {
+            check(&coupled.scene);
+            ExitCode::SUCCESS
+        }
         (Command::Sweep { .. }, _) => unreachable!("a sweep returns above"),
         (
             Command::Run {
@@ -118,7 +122,11 @@ fn main() -> ExitCode {
             scene,
         ) => {
             let result = match scene {
-                SceneFile::Particles(scene) => run_scene(&scene, &out, threads, quiet),
+                SceneFile::Particles(scene) => run_scene(&scene, None, &out, threads, quiet),
+                SceneFile::Coupled(c) => {
+                    let CoupledScene { scene, plate } = *c;
+                    run_scene(&scene, Some(plate), &out, threads, quiet)
+                }
                 SceneFile::Plate(plate) => run_plate_scene(&plate, &out, threads, quiet),
             };
             match result {
@@ -132,7 +140,7 @@ fn main() -> ExitCode {
                             !matches!(d, DemError::Unstable { .. } | DemError::Panicked { .. })
                         }
                         RunError::Fem(f) => matches!(f, FemError::NotPositiveDefinite { .. }),
-                        RunError::Io(_) => false,
+                        RunError::Io(_) | RunError::Couple(_) => false,
                     };
                     ExitCode::from(if bad_input { 2 } else { 1 })
                 }
@@ -159,17 +167,30 @@ fn progress_bar(quiet: bool) -> ProgressBar {
     bar
 }
 
+/// Runs a particle scene, on `plate` (coupled) if given, and prints its summary.
 fn run_scene(
     scene: &Scene,
+    plate: Option<CoupledPlate>,
     out: &std::path::Path,
     threads: Option<usize>,
     quiet: bool,
 ) -> Result<(), RunError> {
     let bar = progress_bar(quiet);
-    let result = tephra_scene::run(scene, out, &RunOptions { threads }, |p| {
+    let progress = |p: Progress| {
         bar.set_position((p.fraction * 1000.0).round() as u64);
         bar.set_message(format!("{:.4e} s", p.simulation.time()));
-    });
+    };
+    let options = RunOptions { threads };
+    let result = match plate {
+        None => tephra_scene::run(scene, out, &options, progress),
+        Some(plate) => {
+            let coupled = CoupledScene {
+                scene: scene.clone(),
+                plate,
+            };
+            run_coupled(coupled, out, &options, progress)
+        }
+    };
     bar.finish_and_clear();
     print_warnings(scene);
     let summary = result?;
@@ -202,6 +223,16 @@ fn run_scene(
         println!(
             "mesh wall {}: normal impulse {:.4e} N s, mean normal force {:.4e} N, mean pressure {:.4e} Pa",
             m.name, m.normal_impulse, m.mean_normal_force, m.mean_pressure
+        );
+    }
+    if let Some(p) = &summary.plate {
+        println!(
+            "plate ({}): impulse from particles {:.6e} N s (z), to structure {:.6e} N s, support reaction {:.4e} N (z), max deflection {:.4e} m",
+            p.schedule,
+            p.impulse_from_particles[2],
+            p.impulse_to_structure[2],
+            p.support_reaction_final[2],
+            p.max_deflection
         );
     }
     for w in &summary.warnings[scene.warnings.len()..] {

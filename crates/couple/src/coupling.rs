@@ -17,6 +17,8 @@ use crate::surface::LoadedSurface;
 use nalgebra::Vector3;
 use tephra_dem::contact::ContactChoice;
 use tephra_dem::diagnostics::EnergyLedger;
+use tephra_dem::error::DemError;
+use tephra_dem::insertion::Template;
 use tephra_dem::materials::MaterialTable;
 use tephra_dem::particles::Particles;
 use tephra_dem::simulation::{Simulation, SimulationConfig};
@@ -457,6 +459,22 @@ impl Coupling {
             }
             _ => self.integrator().map(|i| i.displacement().to_vec()),
         }
+    }
+
+    /// Full velocity vector of the plate at its last FEM time (`None` for `rigid`) [m/s].
+    pub fn velocity(&self) -> Option<Vec<f64>> {
+        match &self.structure {
+            Structure::Modal(plate) => {
+                let n = self.model.dofs().n_dofs();
+                Some((0..n).map(|dof| plate.value(&plate.qd, dof)).collect())
+            }
+            _ => self.integrator().map(|i| i.velocity().to_vec()),
+        }
+    }
+
+    /// Inserts particles into the DEM (a stream source's, between steps).
+    pub fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
+        self.sim.insert(templates)
     }
 
     /// Kinetic and strain energy of the plate at its last FEM time (zero for `rigid`; for

@@ -28,6 +28,17 @@ pub(crate) trait Observe<S> {
     fn sync(&mut self) -> Result<(), IoError>;
 }
 
+/// No output.
+impl<S> Observe<S> for () {
+    fn observe(&mut self, _: &S) -> Result<(), IoError> {
+        Ok(())
+    }
+
+    fn sync(&mut self) -> Result<(), IoError> {
+        Ok(())
+    }
+}
+
 /// When the loop stops and writes.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Schedule {

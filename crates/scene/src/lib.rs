@@ -135,6 +135,9 @@
 #![forbid(unsafe_code)]
 
 mod build;
+pub mod coupled;
+pub mod coupled_run;
+mod dem_run;
 mod driver;
 pub mod error;
 pub mod overrides;
@@ -144,6 +147,8 @@ pub mod run;
 pub mod scene;
 pub mod schema;
 
+pub use coupled::{CoupledPlate, CoupledScene};
+pub use coupled_run::{run_coupled, PlateCouplingSummary};
 pub use error::SceneError;
 pub use overrides::{load_with_overrides, Override};
 pub use plate::PlateScene;
@@ -153,6 +158,8 @@ pub use scene::{Scene, SceneFile, TimeStep};
 
 /// The types a driver needs.
 pub mod prelude {
+    pub use crate::coupled::{CoupledPlate, CoupledScene};
+    pub use crate::coupled_run::run_coupled;
     pub use crate::error::SceneError;
     pub use crate::overrides::{load_with_overrides, Override};
     pub use crate::plate::{Analysis, PlateScene};

@@ -332,7 +332,7 @@ impl PlateWriter {
 
 /// Writes the plate (undeformed points) with displacement, velocity, nodal and element von
 /// Mises stress and the element stress components.
-fn write_plate_vtu(
+pub(crate) fn write_plate_vtu(
     path: &Path,
     model: &FemModel,
     u: &[f64],

@@ -1,14 +1,12 @@
 //! The run loop: advance a scene to its duration, writing the particle series, the energy and
 //! wall CSVs on the output schedule, and `summary.json` at the end (also on failure).
-use crate::driver::{drive, Observe, Schedule, Stepped};
+use crate::dem_run::{Dem, DemRun};
+use crate::driver::{drive, Observe, Schedule};
 use crate::scene::Scene;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
-use tephra_dem::insertion::{Boundaries, Stream};
-use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
-use tephra_dem::walls::WallShape;
 use tephra_io::prelude::*;
 
 /// Options of a run that are not part of the scene.
@@ -27,6 +25,9 @@ pub enum RunError {
     /// The FEM solver failed (e.g. an under-supported plate).
     #[error("plate analysis failed: {0}")]
     Fem(#[from] tephra_fem::prelude::FemError),
+    /// The coupled step failed.
+    #[error("coupled step failed: {0}")]
+    Couple(#[from] tephra_couple::prelude::CoupleError),
     /// Writing the output failed.
     #[error("output failed: {0}")]
     Io(#[from] IoError),
@@ -154,6 +155,8 @@ pub struct Summary {
     pub wall_clock_seconds: f64,
     /// Number of particles.
     pub particle_count: usize,
+    /// Mass of the particles present at the end \[kg\].
+    pub particle_mass: f64,
     /// Σ over the steps of the particles present at each step (a stream's particles count
     /// from the step after their insertion).
     pub particle_steps: u64,
@@ -178,6 +181,9 @@ pub struct Summary {
     pub sources: Vec<SourceSummary>,
     /// The scene's warnings, then the run's (insertion shortfalls).
     pub warnings: Vec<String>,
+    /// The plate of a coupled run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plate: Option<crate::coupled_run::PlateCouplingSummary>,
 }
 
 /// Runs `scene` to its duration, writing into `out_dir` (created if needed):
@@ -251,23 +257,24 @@ struct MeshWriter {
 }
 
 impl Writers {
-    fn new(scene: &Scene, dir: &Path) -> Result<Self, IoError> {
+    /// The outputs of `scene` with the simulation's `walls` (a coupled run's plate
+    /// included); `energy.csv` of the DEM ledger if `energy_csv` and the contacts book it.
+    fn new(scene: &Scene, walls: &WallSet, dir: &Path, energy_csv: bool) -> Result<Self, IoError> {
         let mut energy_header = vec!["time"];
         energy_header.extend(EnergyLedger::COLUMNS);
         let mut wall_header = vec!["time".to_string()];
-        for w in &scene.walls.walls {
+        for w in &walls.walls {
             for c in ["fx", "fy", "fz", "fn", "jx", "jy", "jz", "jn"] {
                 wall_header.push(format!("{}_{c}", w.name));
             }
         }
-        for m in &scene.walls.meshes {
+        for m in &walls.meshes {
             for c in ["fx", "fy", "fz", "fn", "jx", "jy", "jz", "jn"] {
                 wall_header.push(format!("{}_{c}", m.name));
             }
         }
         let wall_header: Vec<&str> = wall_header.iter().map(String::as_str).collect();
-        let meshes = scene
-            .walls
+        let meshes = walls
             .meshes
             .iter()
             .map(|m| {
@@ -297,7 +304,7 @@ impl Writers {
             } else {
                 None
             },
-            energy: if scene.contact.no_energy_ledger {
+            energy: if scene.contact.no_energy_ledger || !energy_csv {
                 None
             } else {
                 Some(CsvSeries::new(dir.join("energy.csv"), &energy_header)?)
@@ -428,125 +435,9 @@ fn write_frame(path: &Path, p: &Particles) -> Result<(), IoError> {
     )
 }
 
-/// The DEM as the run loop steps it: the simulation and its stream sources.
-struct DemRun<'s> {
-    scene: &'s Scene,
-    sim: Simulation,
-    streams: Vec<Stream>,
-    /// Per stream: the last shortfall reason.
-    reasons: Vec<Option<String>>,
-    /// The plane and cylinder walls' shapes, which insertion keeps clear of.
-    shapes: Vec<WallShape>,
-    /// Kinetic plus potential energy the streams brought in \[J\].
-    inserted_energy: f64,
-    /// Σ over the steps of the particles present.
-    particle_steps: u64,
-}
-
-impl<'s> DemRun<'s> {
-    fn new(scene: &'s Scene, sim: Simulation) -> Result<Self, DemError> {
-        let streams = scene
-            .streams
-            .iter()
-            .map(|s| Stream::new(s.spec.clone(), &scene.materials))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(DemRun {
-            scene,
-            reasons: vec![None; streams.len()],
-            shapes: sim.walls().walls.iter().map(|w| w.shape).collect(),
-            sim,
-            streams,
-            inserted_energy: 0.0,
-            particle_steps: 0,
-        })
-    }
-
-    /// Inserts the particles the streams have due at the current time.
-    fn insert_due(&mut self) -> Result<(), DemError> {
-        let (scene, t) = (self.scene, self.sim.time());
-        let sim = &mut self.sim;
-        for (k, stream) in self.streams.iter_mut().enumerate() {
-            if stream.due(t) == 0 && stream.backlog() == 0 {
-                continue;
-            }
-            let p = sim.particles();
-            let meshes: Vec<&tephra_dem::mesh::TriangleMesh> =
-                sim.walls().meshes.iter().map(|m| &m.mesh).collect();
-            let boundaries = Boundaries {
-                shapes: &self.shapes,
-                meshes: &meshes,
-            };
-            let report = stream.insert_step(t, &p.position, &p.radius, boundaries);
-            if report.shortfall_reason.is_some() {
-                self.reasons[k] = report.shortfall_reason;
-            }
-            let kept = report.particles;
-            if !kept.is_empty() {
-                let g = scene.config.gravity;
-                self.inserted_energy += kept
-                    .iter()
-                    .map(|t| {
-                        let density = scene.materials.material(t.material).density;
-                        // the particle's own mass, as the simulation forms it
-                        let m = sphere_mass(mass_coefficient(density), t.radius);
-                        0.5 * m * t.velocity.norm_squared() - m * g.dot(&t.position)
-                    })
-                    .sum::<f64>();
-                // name the source: the engine knows only the particles of this call
-                sim.insert(&kept).map_err(|e| match e {
-                    DemError::InvalidParameter(reason) => {
-                        DemError::InvalidParameter(format!("{}: {reason}", scene.streams[k].label))
-                    }
-                    e => e,
-                })?;
-            }
-        }
-        Ok(())
-    }
-}
-
-impl Stepped for DemRun<'_> {
-    type Failure = DemError;
-
-    fn steps(&self) -> u64 {
-        self.sim.steps()
-    }
-
-    fn time(&self) -> f64 {
-        self.sim.time()
-    }
-
-    fn steps_to_event(&mut self) -> u64 {
-        let dt = self.scene.time_step.step;
-        let now = self.sim.time();
-        let to_time = |t: f64| ((t - now) / dt).floor().max(0.0) as u64;
-        self.streams
-            .iter_mut()
-            .map(|s| {
-                if s.backlog() > 0 {
-                    1
-                } else {
-                    to_time(s.next_due_time()).saturating_sub(1)
-                }
-            })
-            .fold(u64::MAX, u64::min)
-    }
-
-    /// Runs the `n` steps in one call, so that the engine fuses each step's correction with
-    /// the next step's drift; no particle joins within them: each moves the particles
-    /// present now.
-    fn advance(&mut self, n: u64) -> Result<(), DemError> {
-        let (before, present) = (self.sim.steps(), self.sim.particles().len() as u64);
-        let stepped = self.sim.run_steps(n);
-        self.particle_steps += present * (self.sim.steps() - before);
-        stepped?;
-        self.insert_due()
-    }
-}
-
-impl Observe<DemRun<'_>> for Writers {
-    fn observe(&mut self, run: &DemRun) -> Result<(), IoError> {
-        self.frame(&run.sim)
+impl<D: Dem> Observe<DemRun<'_, D>> for Writers {
+    fn observe(&mut self, run: &DemRun<'_, D>) -> Result<(), IoError> {
+        self.frame(run.engine.simulation())
     }
 
     fn sync(&mut self) -> Result<(), IoError> {
@@ -558,33 +449,58 @@ fn run_in_pool<F: FnMut(Progress)>(
     scene: &Scene,
     dir: &Path,
     threads: usize,
-    mut observer: F,
+    observer: F,
 ) -> Result<Summary, RunError> {
-    let start = Instant::now();
     let sim = scene.build_simulation()?;
-    let mut out = Writers::new(scene, dir)?;
+    let (summary, _, failure) = run_dem(scene, sim, &mut (), true, dir, threads, observer)?;
+    write_json_atomic(&dir.join("summary.json"), &summary)?;
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(summary),
+    }
+}
+
+/// Runs `engine` (built from `scene`) through the run loop with the particle, energy
+/// (`energy_csv`) and wall outputs and the `extra` one (`()` for none); returns the summary (not yet
+/// written), the run's final state and the failure that stopped it, if any.
+pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>(
+    scene: &'s Scene,
+    engine: D,
+    extra: &mut E,
+    energy_csv: bool,
+    dir: &Path,
+    threads: usize,
+    mut observer: F,
+) -> Result<(Summary, DemRun<'s, D>, Option<RunError>), RunError> {
+    let start = Instant::now();
+    let sim = engine.simulation();
+    let mut out = Writers::new(scene, sim.walls(), dir, energy_csv)?;
     let initial = sim.energy();
     let dt = scene.time_step.step;
-    let mut run = DemRun::new(scene, sim)?;
+    let mut run = DemRun::new(scene, engine)?;
     let schedule = Schedule {
         total: scene.step_count(),
         step: dt,
         every: scene.output.every,
     };
-    let failure = drive(&mut run, schedule, &mut [&mut out], &mut |fraction, run| {
-        observer(Progress {
-            fraction,
-            simulation: &run.sim,
-        })
-    })?;
-    let DemRun {
-        sim,
-        streams,
-        reasons,
-        inserted_energy,
-        particle_steps,
-        ..
-    } = run;
+    let failure = drive(
+        &mut run,
+        schedule,
+        &mut [&mut out, extra],
+        &mut |fraction, run| {
+            observer(Progress {
+                fraction,
+                simulation: run.engine.simulation(),
+            })
+        },
+    )?;
+    let sim = run.engine.simulation();
+    let (streams, reasons, inserted_energy, particle_steps) = (
+        &run.streams,
+        &run.reasons,
+        run.inserted_energy,
+        run.particle_steps,
+    );
     let wall_clock_seconds = start.elapsed().as_secs_f64();
     let mut warnings = scene.warnings.clone();
     let mut sources: Vec<SourceSummary> = scene
@@ -628,7 +544,10 @@ fn run_in_pool<F: FnMut(Progress)>(
         .max(inserted_energy.abs());
     let summary = Summary {
         status: if failure.is_some() { "failed" } else { "ok" },
-        error: failure.as_ref().map(|e| e.to_string()),
+        error: failure.as_ref().map(|e| match e {
+            RunError::Dem(e) => e.to_string(),
+            e => e.to_string(),
+        }),
         steps: sim.steps(),
         simulated_time: sim.time(),
         time_step: dt,
@@ -636,6 +555,9 @@ fn run_in_pool<F: FnMut(Progress)>(
         hertz_time: scene.time_step.hertz_time,
         wall_clock_seconds,
         particle_count: sim.particles().len(),
+        particle_mass: (0..sim.particles().len())
+            .map(|i| sim.particles().mass(i))
+            .sum(),
         particle_steps,
         particle_steps_per_second: particle_steps as f64 / wall_clock_seconds.max(1e-12),
         neighbor_builds: sim.neighbor_builds(),
@@ -685,10 +607,7 @@ fn run_in_pool<F: FnMut(Progress)>(
             .collect(),
         sources,
         warnings,
+        plate: None,
     };
-    write_json_atomic(&dir.join("summary.json"), &summary)?;
-    match failure {
-        Some(e) => Err(e.into()),
-        None => Ok(summary),
-    }
+    Ok((summary, run, failure))
 }

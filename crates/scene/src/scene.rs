@@ -4,6 +4,7 @@ use crate::build::Builder;
 pub use crate::build::{
     DEFAULT_PACK_ATTEMPTS, DEFAULT_ROLLING_DAMPING, DEFAULT_STEP_FACTOR, DEFAULT_STREAM_ATTEMPTS,
 };
+use crate::coupled::CoupledScene;
 use crate::error::SceneError;
 use crate::plate::PlateScene;
 use crate::schema::SceneDto;
@@ -108,7 +109,8 @@ impl Scene {
     }
 
     /// Validates the particle scene text `source`; `file` names it in errors and anchors
-    /// relative paths. A plate scene is an error here: load it with [`SceneFile::parse`].
+    /// relative paths. A plate scene, alone or coupled, is an error here: load it with
+    /// [`SceneFile::parse`].
     pub fn parse(source: &str, file: &Path) -> Result<Scene, SceneError> {
         match SceneFile::parse(source, file)? {
             SceneFile::Particles(scene) => Ok(*scene),
@@ -118,6 +120,13 @@ impl Scene {
                 "plate",
                 "plate".into(),
                 "a plate scene without particles: load it with `SceneFile`".into(),
+            )),
+            SceneFile::Coupled(_) => Err(Builder { source, file }.error(
+                "plate",
+                0,
+                "plate",
+                "plate".into(),
+                "a plate with particles (coupled): load it with `SceneFile`".into(),
             )),
         }
     }
@@ -162,6 +171,8 @@ pub enum SceneFile {
     Particles(Box<Scene>),
     /// A plate without particles.
     Plate(Box<PlateScene>),
+    /// Particles on a plate, coupled.
+    Coupled(Box<CoupledScene>),
 }
 
 impl SceneFile {
@@ -177,17 +188,20 @@ impl SceneFile {
         let mut dto = deserialize(source, file)?;
         let builder = Builder { source, file };
         match (dto.particles.take(), dto.plate.take()) {
+            (Some(_), None) if dto.coupling.is_some() => Err(builder.error(
+                "coupling",
+                0,
+                "coupling",
+                "coupling".into(),
+                "`coupling` needs a `plate:` section to couple the particles to".into(),
+            )),
             (Some(particles), None) => Ok(SceneFile::Particles(Box::new(
                 builder.build(dto, particles)?,
             ))),
             (None, Some(plate)) => Ok(SceneFile::Plate(Box::new(builder.plate(&dto, plate)?))),
-            (Some(_), Some(_)) => Err(builder.error(
-                "plate",
-                0,
-                "plate",
-                "plate".into(),
-                "a plate with particles (coupling) is not supported yet: remove `particles` to run the plate alone".into(),
-            )),
+            (Some(particles), Some(plate)) => Ok(SceneFile::Coupled(Box::new(
+                builder.coupled(dto, particles, plate)?,
+            ))),
             (None, None) => Err(SceneError::at(
                 file,
                 None,

@@ -853,11 +853,50 @@ pub struct PlateDto {
     /// Extra named node sets.
     #[serde(default)]
     pub sets: BTreeMap<String, SetDto>,
-    /// The analysis.
-    pub analysis: AnalysisDto,
+    /// The analysis (a plate alone only).
+    pub analysis: Option<AnalysisDto>,
+    /// Node set whose boundary faces the particles touch (a plate with particles only).
+    pub loaded: Option<String>,
+    /// The DEM material of the loaded surface in `materials:` (a plate with particles only).
+    pub wall_material: Option<String>,
+    /// Rayleigh damping C = αM + βK of a plate with particles.
+    pub damping: Option<DampingDto>,
     /// Named probe points \[m\].
     #[serde(default)]
     pub probes: BTreeMap<String, Vec3>,
+}
+
+/// `plate.damping:` — Rayleigh damping C = αM + βK.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingDto {
+    /// Mass-proportional coefficient α \[1/s\], default 0.
+    pub alpha: Option<NonNegative>,
+    /// Stiffness-proportional coefficient β \[s\], default 0.
+    pub beta: Option<NonNegative>,
+}
+
+/// `coupling:` — how a plate with particles advances: `rigid`, `explicit`,
+/// `{implicit: {every: k}}` or `{modal: {modes: n, every: k}}`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum CouplingDto {
+    /// No FEM in the loop: the loaded surface is a fixed mesh wall.
+    Rigid,
+    /// Central difference with lumped mass, sub-stepped in each DEM step.
+    Explicit,
+    /// Newmark average acceleration every `every` DEM steps.
+    Implicit {
+        /// DEM steps per coupling interval.
+        every: Divisions,
+    },
+    /// The lowest `modes` natural modes, advanced every `every` DEM steps.
+    Modal {
+        /// Number of modes.
+        modes: Divisions,
+        /// DEM steps per coupling interval.
+        every: Divisions,
+    },
 }
 
 /// The whole scene file.
@@ -887,8 +926,10 @@ pub struct SceneDto {
     pub walls: Vec<WallDto>,
     /// Particle sources.
     pub particles: Option<Vec<SourceDto>>,
-    /// A plate on its own.
+    /// A plate, on its own or under the particles.
     pub plate: Option<PlateDto>,
+    /// The coupling of a plate with particles.
+    pub coupling: Option<CouplingDto>,
     /// Output schedule.
     pub output: Option<OutputDto>,
 }

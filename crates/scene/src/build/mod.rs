@@ -1,7 +1,9 @@
 //! The scene builder: converts the DTOs into the DEM's domain types section by section
 //! (materials and pairs, walls, particle sources, the time step; the plate in
 //! [`crate::plate`]) and reports cross-reference errors at their place in the source.
+mod coupling;
 mod materials;
+mod plate;
 mod sources;
 mod time_step;
 mod walls;
@@ -10,7 +12,11 @@ use crate::error::SceneError;
 use crate::scene::{find_line_key, find_token, line_column, OutputSchedule, Scene, TimeStep};
 use crate::schema::{self, vec3, SceneDto};
 use std::path::Path;
+use tephra_couple::prelude::LoadedSurface;
 use tephra_dem::prelude::*;
+
+/// Name of the plate's mesh wall in a coupled scene (as `tephra-couple` names it).
+pub const PLATE_WALL: &str = "plate";
 
 pub(crate) use materials::MaterialNames;
 pub use materials::DEFAULT_ROLLING_DAMPING;
@@ -81,12 +87,51 @@ impl Builder<'_> {
         dto: SceneDto,
         sources: Vec<schema::SourceDto>,
     ) -> Result<Scene, SceneError> {
+        Ok(self.build_on(dto, sources, None)?.0)
+    }
+
+    /// The particle scene of `dto` with its `sources`, on the loaded `plate` surface (with
+    /// the name of its DEM material) if given: the surface is a mesh wall `plate` while the
+    /// sources are placed and the time step is bounded, and is left out of the scene's walls
+    /// (the coupled run adds it); returns the plate wall's material.
+    pub(crate) fn build_on(
+        &self,
+        dto: SceneDto,
+        sources: Vec<schema::SourceDto>,
+        plate: Option<(&LoadedSurface, &str)>,
+    ) -> Result<(Scene, Option<WallMaterial>), SceneError> {
         let time = self.required(&dto.time, "time", "{step: auto, duration: …}")?;
         let output = self.required(&dto.output, "output", "{every: …}")?;
         let mut names = self.material_names(&dto)?;
         let mut table = names.table(&dto);
         let pairs = self.pairs(&dto.pairs, &mut names, &mut table)?;
-        let (walls, wall_materials) = self.walls(&dto.walls, &mut names)?;
+        let (mut walls, mut wall_materials) = self.walls(&dto.walls, &mut names)?;
+        let plate_material = match plate {
+            Some((surface, name)) => {
+                let material = WallMaterial {
+                    material: names.id(self, "plate", name, "plate.wall_material".into())?,
+                    rigid: false,
+                };
+                if walls.meshes.iter().any(|m| m.name == PLATE_WALL)
+                    || walls.walls.iter().any(|w| w.name == PLATE_WALL)
+                {
+                    return Err(self.error(
+                        "walls",
+                        0,
+                        PLATE_WALL,
+                        "walls".into(),
+                        format!("the wall name `{PLATE_WALL}` is the plate's: rename the wall"),
+                    ));
+                }
+                let wall = surface.mesh_wall(PLATE_WALL, material).map_err(|e| {
+                    self.error("plate", 0, "loaded", "plate.loaded".into(), e.to_string())
+                })?;
+                walls.meshes.push(wall);
+                wall_materials.push(material.material);
+                Some(material)
+            }
+            None => None,
+        };
         let placed = self.sources(&sources, &walls, &mut names, &table, time.duration.0)?;
         self.complete_pairs(
             &placed.particles.material,
@@ -139,7 +184,10 @@ impl Builder<'_> {
         scene.time_step = self.time_step(&scene, &time, &mut w)?;
         scene.warnings.extend(w);
         scene.config.time_step = scene.time_step.step;
-        Ok(scene)
+        if plate_material.is_some() {
+            scene.walls.meshes.pop();
+        }
+        Ok((scene, plate_material))
     }
 
     /// The scene's `threads`, which must be at least 1.

@@ -1,0 +1,289 @@
+//! The run of particles on a plate: the DEM run loop with the coupling as its engine and the
+//! plate's outputs as further observers: `energy.csv` with the plate's terms,
+//! `plate_support.csv`, `plate_NNNNNN.vtu` frames in `plate.pvd`, and a `plate` object in
+//! `summary.json`.
+use crate::coupled::{schedule_name, CoupledScene};
+use crate::dem_run::{Dem, DemRun};
+use crate::driver::Observe;
+use crate::plate::node_sum;
+use crate::plate_run::write_plate_vtu;
+use crate::run::{run_dem, thread_pool, Progress, RunError, RunOptions, Summary};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use tephra_couple::prelude::{CoupledEnergy, Coupling, Plate, Schedule};
+use tephra_dem::insertion::Template;
+use tephra_dem::prelude::*;
+use tephra_io::prelude::*;
+
+impl Dem for Coupling {
+    fn simulation(&self) -> &Simulation {
+        Coupling::simulation(self)
+    }
+
+    fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
+        Coupling::insert(self, templates)
+    }
+
+    fn run_steps(&mut self, n: u64) -> Result<(), RunError> {
+        Ok(Coupling::run_steps(self, n)?)
+    }
+}
+
+/// The `plate` object of a coupled run's `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlateCouplingSummary {
+    /// `rigid`, `explicit`, `implicit` or `modal`.
+    pub schedule: &'static str,
+    /// DEM steps per coupling interval (`implicit`, `modal`).
+    pub every: Option<u32>,
+    /// Modes of a `modal` run.
+    pub modes: Option<usize>,
+    /// FEM steps per coupling interval (0 `rigid`, the sub-steps of `explicit`).
+    pub fem_steps_per_interval: u32,
+    /// Impulse the particles gave the plate \[N s\].
+    pub impulse_from_particles: [f64; 3],
+    /// Impulse the structure received \[N s\].
+    pub impulse_to_structure: [f64; 3],
+    /// Support reaction at the end: Σ (K u − f) over the constrained DOFs (`rigid`: −Σ f)
+    /// \[N\].
+    pub support_reaction_final: [f64; 3],
+    /// Largest |support reaction| over the output frames \[N\].
+    pub support_reaction_peak: f64,
+    /// Largest nodal |u| over the output frames \[m\].
+    pub max_deflection: f64,
+    /// Plate kinetic energy at the end \[J\].
+    pub kinetic_energy: f64,
+    /// Plate strain energy at the end \[J\].
+    pub strain_energy: f64,
+    /// Work of the particles on the plate as the DEM booked it \[J\].
+    pub interface_work: f64,
+    /// |E_end − E_start − inserted| / scale of the coupled system (DEM ledger + plate).
+    pub energy_balance_error: f64,
+}
+
+/// The plate's outputs of a coupled run, observing it on the run's schedule.
+struct PlateOutputs {
+    dir: PathBuf,
+    support: CsvSeries,
+    energy: Option<CsvSeries>,
+    pvd: Option<PvdSeries>,
+    frames: usize,
+    /// Coupled energy at the start \[J\] and the scale of its balance error \[J\].
+    initial: f64,
+    scale: f64,
+    reaction: [f64; 3],
+    reaction_peak: f64,
+    max_deflection: f64,
+    balance_error: f64,
+}
+
+/// Columns the coupled `energy.csv` adds to the DEM ledger's.
+const PLATE_COLUMNS: [&str; 5] = [
+    "plate_kinetic",
+    "plate_strain",
+    "interface_work",
+    "coupled_total",
+    "balance_error",
+];
+
+impl PlateOutputs {
+    fn new(coupling: &Coupling, dir: &Path, vtk: bool, ledger: bool) -> Result<Self, IoError> {
+        let energy = if ledger {
+            let mut header = vec!["time"];
+            header.extend(EnergyLedger::COLUMNS);
+            header.extend(PLATE_COLUMNS);
+            Some(CsvSeries::new(dir.join("energy.csv"), &header)?)
+        } else {
+            None
+        };
+        let e = coupling.energy();
+        let scale = e
+            .total()
+            .abs()
+            .max(e.dem.kinetic_translational + e.dem.kinetic_rotational + e.dem.potential.abs());
+        Ok(PlateOutputs {
+            dir: dir.to_path_buf(),
+            support: CsvSeries::new(
+                dir.join("plate_support.csv"),
+                &["time", "reaction_x", "reaction_y", "reaction_z"],
+            )?,
+            energy,
+            pvd: if vtk {
+                Some(PvdSeries::new(dir.join("plate.pvd"))?)
+            } else {
+                None
+            },
+            frames: 0,
+            initial: e.total(),
+            scale,
+            reaction: [0.0; 3],
+            reaction_peak: 0.0,
+            max_deflection: 0.0,
+            balance_error: 0.0,
+        })
+    }
+
+    /// The summary's `plate` object at the end of `run`.
+    fn summary(&self, coupling: &Coupling) -> PlateCouplingSummary {
+        let schedule = coupling.schedule();
+        let (every, modes) = match schedule {
+            Schedule::Implicit { every } => (Some(every), None),
+            Schedule::Modal { modes, every } => (Some(every), Some(modes)),
+            Schedule::Rigid | Schedule::Explicit { .. } => (None, None),
+        };
+        let energy = coupling.energy();
+        PlateCouplingSummary {
+            schedule: schedule_name(schedule),
+            every,
+            modes,
+            fem_steps_per_interval: coupling.fem_steps_per_interval(),
+            impulse_from_particles: coupling.impulse_from_particles().into(),
+            impulse_to_structure: coupling.impulse_to_structure().into(),
+            support_reaction_final: self.reaction,
+            support_reaction_peak: self.reaction_peak,
+            max_deflection: self.max_deflection,
+            kinetic_energy: energy.plate.kinetic,
+            strain_energy: energy.plate.strain,
+            interface_work: energy.interface_work(),
+            energy_balance_error: self.balance_error,
+        }
+    }
+}
+
+/// The interface force on the plate now, as a full DOF vector \[N\].
+fn interface_force(coupling: &Coupling) -> Vec<f64> {
+    let surface = coupling.surface();
+    let wall = &coupling.simulation().walls().meshes[coupling.plate_wall()];
+    let mut per_vertex = vec![Vector3::zeros(); surface.nodes().len()];
+    surface.add_nodal_forces(wall.contact_loads(), &mut per_vertex);
+    let mut f = vec![0.0; coupling.model().dofs().n_dofs()];
+    for (&n, v) in surface.nodes().iter().zip(&per_vertex) {
+        for d in 0..3 {
+            f[3 * n + d] += v[d];
+        }
+    }
+    f
+}
+
+/// The support reaction of the plate now \[N\]: Σ (K u − f) over the constrained DOFs, f the
+/// interface force — the elastic force through the supports, what a stiff load cell reads
+/// (the consistent-mass inertia M a and the damping C v at the supports are left out; with
+/// lumped mass and α-only damping they are zero) — and −Σ f for `rigid`.
+fn support_reaction(coupling: &Coupling) -> [f64; 3] {
+    let f = interface_force(coupling);
+    match coupling.displacement() {
+        Some(u) => node_sum(&coupling.model().reactions(&u, &f)),
+        None => node_sum(&f).map(|x| -x),
+    }
+}
+
+impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
+    fn observe(&mut self, run: &DemRun<'_, Coupling>) -> Result<(), IoError> {
+        let coupling = &run.engine;
+        let t = coupling.simulation().time();
+        self.reaction = support_reaction(coupling);
+        let [x, y, z] = self.reaction;
+        self.reaction_peak = self.reaction_peak.max((x * x + y * y + z * z).sqrt());
+        self.support.push(&[t, x, y, z])?;
+        let n = coupling.model().dofs().n_dofs();
+        let u = coupling.displacement().unwrap_or_else(|| vec![0.0; n]);
+        let deflection = u
+            .chunks_exact(3)
+            .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
+            .fold(0.0, f64::max);
+        self.max_deflection = self.max_deflection.max(deflection);
+        let e: CoupledEnergy = coupling.energy();
+        let total = e.total();
+        self.balance_error = if self.scale > 0.0 {
+            (total - self.initial - run.inserted_energy).abs() / self.scale
+        } else {
+            0.0
+        };
+        if let Some(energy) = &mut self.energy {
+            let mut row = vec![t];
+            row.extend(e.dem.values());
+            row.extend([
+                e.plate.kinetic,
+                e.plate.strain,
+                e.interface_work(),
+                total,
+                self.balance_error,
+            ]);
+            energy.push(&row)?;
+        }
+        if let Some(pvd) = &mut self.pvd {
+            let name = format!("plate_{:06}.vtu", self.frames);
+            let v = coupling.velocity().unwrap_or_else(|| vec![0.0; n]);
+            write_plate_vtu(&self.dir.join(&name), coupling.model(), &u, Some(&v))?;
+            pvd.push(t, &name)?;
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    fn sync(&mut self) -> Result<(), IoError> {
+        self.support.sync()?;
+        if let Some(energy) = &mut self.energy {
+            energy.sync()?;
+        }
+        if let Some(pvd) = &mut self.pvd {
+            pvd.sync()?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs the coupled `scene` into `out_dir` (created if needed): the outputs of [`crate::run()`]
+/// (the plate's surface is the mesh wall `plate`: `pressure_plate.csv`, `wall_plate_*.vtu`),
+/// with `energy.csv` extended by the plate's kinetic and strain energy, the interface work,
+/// the coupled total and its balance error; `plate_support.csv` (time and the support
+/// reaction, N); `plate_NNNNNN.vtu` in `plate.pvd` (displacement, velocity, von Mises) if
+/// `output.vtk`; `summary.json` with a `plate` object ([`PlateCouplingSummary`]), also on
+/// failure.
+pub fn run_coupled<F>(
+    scene: CoupledScene,
+    out_dir: &Path,
+    options: &RunOptions,
+    observer: F,
+) -> Result<Summary, RunError>
+where
+    F: FnMut(Progress) + Send,
+{
+    let (pool, threads) = thread_pool(out_dir, options, scene.scene.threads)?;
+    pool.install(|| {
+        let CoupledScene { scene, plate } = scene;
+        let coupling = Coupling::build(
+            scene.config,
+            scene.contact,
+            scene.materials.clone(),
+            scene.particles.clone(),
+            scene.walls.clone(),
+            Plate {
+                model: plate.model,
+                loaded_nodes: plate.loaded_nodes,
+                material: plate.material,
+                damping: plate.damping,
+            },
+            plate.schedule,
+        )?;
+        let ledger = !scene.contact.no_energy_ledger;
+        let mut outputs = PlateOutputs::new(&coupling, out_dir, scene.output.vtk, ledger)?;
+        let (mut summary, run, failure) = run_dem(
+            &scene,
+            coupling,
+            &mut outputs,
+            false,
+            out_dir,
+            threads,
+            observer,
+        )?;
+        let plate = outputs.summary(&run.engine);
+        summary.energy_balance_relative_error = ledger.then_some(plate.energy_balance_error);
+        summary.plate = Some(plate);
+        write_json_atomic(&out_dir.join("summary.json"), &summary)?;
+        match failure {
+            Some(e) => Err(e),
+            None => Ok(summary),
+        }
+    })
+}

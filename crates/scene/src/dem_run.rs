@@ -1,0 +1,158 @@
+//! The DEM as the run loop steps it, alone or coupled to a plate: the engine, its stream
+//! sources and the counts the summary reports.
+use crate::driver::Stepped;
+use crate::run::RunError;
+use crate::scene::Scene;
+use tephra_dem::insertion::{Boundaries, Stream, Template};
+use tephra_dem::particles::{mass_coefficient, sphere_mass};
+use tephra_dem::prelude::*;
+use tephra_dem::walls::WallShape;
+
+/// What steps the particles: the DEM [`Simulation`] alone, or a coupling that owns one.
+pub(crate) trait Dem {
+    /// The DEM simulation.
+    fn simulation(&self) -> &Simulation;
+    /// Inserts particles between steps.
+    fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
+    /// Advances `n` steps.
+    fn run_steps(&mut self, n: u64) -> Result<(), RunError>;
+}
+
+impl Dem for Simulation {
+    fn simulation(&self) -> &Simulation {
+        self
+    }
+
+    fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {
+        Simulation::insert(self, templates)
+    }
+
+    fn run_steps(&mut self, n: u64) -> Result<(), RunError> {
+        Ok(Simulation::run_steps(self, n)?)
+    }
+}
+
+/// The DEM as the run loop steps it: the simulation and its stream sources.
+pub(crate) struct DemRun<'s, D> {
+    scene: &'s Scene,
+    /// The DEM, alone or coupled.
+    pub(crate) engine: D,
+    pub(crate) streams: Vec<Stream>,
+    /// Per stream: the last shortfall reason.
+    pub(crate) reasons: Vec<Option<String>>,
+    /// The plane and cylinder walls' shapes, which insertion keeps clear of.
+    shapes: Vec<WallShape>,
+    /// Kinetic plus potential energy the streams brought in \[J\].
+    pub(crate) inserted_energy: f64,
+    /// Σ over the steps of the particles present.
+    pub(crate) particle_steps: u64,
+}
+
+impl<'s, D: Dem> DemRun<'s, D> {
+    /// The run of `engine`, built from `scene`, with the scene's streams.
+    pub(crate) fn new(scene: &'s Scene, engine: D) -> Result<Self, DemError> {
+        let streams = scene
+            .streams
+            .iter()
+            .map(|s| Stream::new(s.spec.clone(), &scene.materials))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(DemRun {
+            scene,
+            reasons: vec![None; streams.len()],
+            shapes: engine
+                .simulation()
+                .walls()
+                .walls
+                .iter()
+                .map(|w| w.shape)
+                .collect(),
+            engine,
+            streams,
+            inserted_energy: 0.0,
+            particle_steps: 0,
+        })
+    }
+
+    /// Inserts the particles the streams have due at the current time.
+    fn insert_due(&mut self) -> Result<(), RunError> {
+        let (scene, t) = (self.scene, self.engine.simulation().time());
+        for (k, stream) in self.streams.iter_mut().enumerate() {
+            if stream.due(t) == 0 && stream.backlog() == 0 {
+                continue;
+            }
+            let sim = self.engine.simulation();
+            let p = sim.particles();
+            let meshes: Vec<&tephra_dem::mesh::TriangleMesh> =
+                sim.walls().meshes.iter().map(|m| &m.mesh).collect();
+            let boundaries = Boundaries {
+                shapes: &self.shapes,
+                meshes: &meshes,
+            };
+            let report = stream.insert_step(t, &p.position, &p.radius, boundaries);
+            if report.shortfall_reason.is_some() {
+                self.reasons[k] = report.shortfall_reason;
+            }
+            let kept = report.particles;
+            if !kept.is_empty() {
+                let g = scene.config.gravity;
+                self.inserted_energy += kept
+                    .iter()
+                    .map(|t| {
+                        let density = scene.materials.material(t.material).density;
+                        // the particle's own mass, as the simulation forms it
+                        let m = sphere_mass(mass_coefficient(density), t.radius);
+                        0.5 * m * t.velocity.norm_squared() - m * g.dot(&t.position)
+                    })
+                    .sum::<f64>();
+                // name the source: the engine knows only the particles of this call
+                self.engine.insert(&kept).map_err(|e| match e {
+                    DemError::InvalidParameter(reason) => {
+                        DemError::InvalidParameter(format!("{}: {reason}", scene.streams[k].label))
+                    }
+                    e => e,
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<D: Dem> Stepped for DemRun<'_, D> {
+    type Failure = RunError;
+
+    fn steps(&self) -> u64 {
+        self.engine.simulation().steps()
+    }
+
+    fn time(&self) -> f64 {
+        self.engine.simulation().time()
+    }
+
+    fn steps_to_event(&mut self) -> u64 {
+        let dt = self.scene.time_step.step;
+        let now = self.engine.simulation().time();
+        let to_time = |t: f64| ((t - now) / dt).floor().max(0.0) as u64;
+        self.streams
+            .iter_mut()
+            .map(|s| {
+                if s.backlog() > 0 {
+                    1
+                } else {
+                    to_time(s.next_due_time()).saturating_sub(1)
+                }
+            })
+            .fold(u64::MAX, u64::min)
+    }
+
+    /// Runs the `n` steps in one call, so that the engine fuses each step's correction with
+    /// the next step's drift; no particle joins within them: each moves the particles
+    /// present now.
+    fn advance(&mut self, n: u64) -> Result<(), RunError> {
+        let sim = self.engine.simulation();
+        let (before, present) = (sim.steps(), sim.particles().len() as u64);
+        let stepped = self.engine.run_steps(n);
+        self.particle_steps += present * (self.engine.simulation().steps() - before);
+        stepped?;
+        self.insert_due()
+    }
+}
