@@ -106,6 +106,19 @@
 //! (default 0.9) × the critical step of central difference; a given step above it is an error
 //! that prints it.
 //!
+//! # Particles on a plate (coupled)
+//! A scene with `particles` and `plate:` loads as [`SceneFile::Coupled`] and runs with
+//! [`run_coupled`]; its `plate:` takes no `loads` or `analysis` but names the node set the
+//! particles touch and the DEM material of that surface, and the top-level `coupling:` key
+//! names the schedule:
+//! ```yaml
+//! plate: {material: {…}, mesh: {…}, fixed: […], loaded: z_max, wall_material: aluminium,
+//!         damping: {alpha: 0, beta: 0}}   # Rayleigh C = αM + βK, optional
+//! coupling: rigid        # or explicit, {implicit: {every: 10}}, {modal: {modes: 20, every: 10}}
+//! ```
+//! The loaded surface is the mesh wall `plate` (also at load time: insertion keeps clear of
+//! it and the time-step bounds count it).
+//!
 //! # Time step (physics.md §6)
 //! T_R is the smallest Rayleigh time over the smallest particle of each material (streamed
 //! ones included); T_H the smallest Hertz time over the particle pairs and particle–wall pairs

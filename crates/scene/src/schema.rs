@@ -879,24 +879,48 @@ pub struct DampingDto {
 /// `coupling:` — how a plate with particles advances: `rigid`, `explicit`,
 /// `{implicit: {every: k}}` or `{modal: {modes: n, every: k}}`.
 #[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[serde(untagged)]
 pub enum CouplingDto {
+    /// `rigid` or `explicit`.
+    Named(CouplingName),
+    /// `{implicit: {every: k}}`.
+    Implicit {
+        /// Newmark average acceleration every `every` DEM steps.
+        implicit: ImplicitCouplingDto,
+    },
+    /// `{modal: {modes: n, every: k}}`.
+    Modal {
+        /// The lowest `modes` natural modes, advanced every `every` DEM steps.
+        modal: ModalCouplingDto,
+    },
+}
+
+/// The schedules without parameters.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CouplingName {
     /// No FEM in the loop: the loaded surface is a fixed mesh wall.
     Rigid,
     /// Central difference with lumped mass, sub-stepped in each DEM step.
     Explicit,
-    /// Newmark average acceleration every `every` DEM steps.
-    Implicit {
-        /// DEM steps per coupling interval.
-        every: Divisions,
-    },
-    /// The lowest `modes` natural modes, advanced every `every` DEM steps.
-    Modal {
-        /// Number of modes.
-        modes: Divisions,
-        /// DEM steps per coupling interval.
-        every: Divisions,
-    },
+}
+
+/// `implicit:` of `coupling:`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImplicitCouplingDto {
+    /// DEM steps per coupling interval.
+    pub every: Divisions,
+}
+
+/// `modal:` of `coupling:`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalCouplingDto {
+    /// Number of modes.
+    pub modes: Divisions,
+    /// DEM steps per coupling interval.
+    pub every: Divisions,
 }
 
 /// The whole scene file.

@@ -4,7 +4,7 @@ use super::Builder;
 use crate::coupled::{CoupledPlate, CoupledScene};
 use crate::error::SceneError;
 use crate::plate::DEFAULT_SAFETY;
-use crate::schema::{self, CouplingDto, PlateDto, SceneDto};
+use crate::schema::{self, CouplingDto, CouplingName, PlateDto, SceneDto};
 use tephra_couple::prelude::{LoadedSurface, Schedule};
 use tephra_fem::prelude::RayleighDamping;
 
@@ -69,16 +69,16 @@ impl Builder<'_> {
                 beta: d.beta.map_or(0.0, |b| b.0),
             });
         let schedule = match coupling {
-            CouplingDto::Rigid => Schedule::Rigid,
-            CouplingDto::Explicit => Schedule::Explicit {
+            CouplingDto::Named(CouplingName::Rigid) => Schedule::Rigid,
+            CouplingDto::Named(CouplingName::Explicit) => Schedule::Explicit {
                 safety: DEFAULT_SAFETY,
             },
-            CouplingDto::Implicit { every } => Schedule::Implicit {
-                every: every.0 as u32,
+            CouplingDto::Implicit { implicit } => Schedule::Implicit {
+                every: implicit.every.0 as u32,
             },
-            CouplingDto::Modal { modes, every } => Schedule::Modal {
-                modes: modes.0,
-                every: every.0 as u32,
+            CouplingDto::Modal { modal } => Schedule::Modal {
+                modes: modal.modes.0,
+                every: modal.every.0 as u32,
             },
         };
         let (scene, material) = self.build_on(dto, sources, Some((&surface, &wall_material)))?;
