@@ -37,7 +37,7 @@ fn sets(args: &[&str]) -> Vec<Override> {
 fn load(tag: &str, text: &str, args: &[&str]) -> Result<Scene, SceneError> {
     match load_with_overrides(&scene_file(tag, text), &sets(args))?.0 {
         SceneFile::Particles(s) => Ok(*s),
-        SceneFile::Plate(_) => unreachable!("a particle scene"),
+        SceneFile::Plate(_) | SceneFile::Coupled(_) => unreachable!("a particle scene"),
     }
 }
 

@@ -13,7 +13,7 @@ use tephra_scene::prelude::*;
 fn plate(file: &Path, text: &str) -> Box<PlateScene> {
     match SceneFile::parse(text, file).unwrap() {
         SceneFile::Plate(p) => p,
-        SceneFile::Particles(_) => panic!("a plate scene"),
+        SceneFile::Particles(_) | SceneFile::Coupled(_) => panic!("a plate scene"),
     }
 }
 

@@ -12,7 +12,7 @@ use tephra_scene::prelude::*;
 fn plate(text: &str, name: &str) -> Box<PlateScene> {
     match SceneFile::parse(text, Path::new(name)).unwrap() {
         SceneFile::Plate(p) => p,
-        SceneFile::Particles(_) => panic!("a plate scene"),
+        SceneFile::Particles(_) | SceneFile::Coupled(_) => panic!("a plate scene"),
     }
 }
 
