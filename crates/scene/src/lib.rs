@@ -106,6 +106,19 @@
 //! (default 0.9) × the critical step of central difference; a given step above it is an error
 //! that prints it.
 //!
+//! # Particles on a plate (coupled)
+//! A scene with `particles` and `plate:` loads as [`SceneFile::Coupled`] and runs with
+//! [`run_coupled`]; its `plate:` takes no `loads` or `analysis` but names the node set the
+//! particles touch and the DEM material of that surface, and the top-level `coupling:` key
+//! names the schedule:
+//! ```yaml
+//! plate: {material: {…}, mesh: {…}, fixed: […], loaded: z_max, wall_material: aluminium,
+//!         damping: {alpha: 0, beta: 0}}   # Rayleigh C = αM + βK, optional
+//! coupling: rigid        # or explicit, {implicit: {every: 10}}, {modal: {modes: 20, every: 10}}
+//! ```
+//! The loaded surface is the mesh wall `plate` (also at load time: insertion keeps clear of
+//! it and the time-step bounds count it).
+//!
 //! # Time step (physics.md §6)
 //! T_R is the smallest Rayleigh time over the smallest particle of each material (streamed
 //! ones included); T_H the smallest Hertz time over the particle pairs and particle–wall pairs
@@ -134,6 +147,11 @@
 //! ```
 #![forbid(unsafe_code)]
 
+mod build;
+pub mod coupled;
+pub mod coupled_run;
+mod dem_run;
+mod driver;
 pub mod error;
 pub mod overrides;
 pub mod plate;
@@ -142,6 +160,8 @@ pub mod run;
 pub mod scene;
 pub mod schema;
 
+pub use coupled::{CoupledPlate, CoupledScene};
+pub use coupled_run::{run_coupled, PlateCouplingSummary};
 pub use error::SceneError;
 pub use overrides::{load_with_overrides, Override};
 pub use plate::PlateScene;
@@ -151,6 +171,8 @@ pub use scene::{Scene, SceneFile, TimeStep};
 
 /// The types a driver needs.
 pub mod prelude {
+    pub use crate::coupled::{CoupledPlate, CoupledScene};
+    pub use crate::coupled_run::run_coupled;
     pub use crate::error::SceneError;
     pub use crate::overrides::{load_with_overrides, Override};
     pub use crate::plate::{Analysis, PlateScene};
