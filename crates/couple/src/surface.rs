@@ -15,9 +15,8 @@
 //! the nodal forces have the moment of F about any point.
 use crate::error::CoupleError;
 use nalgebra::Vector3;
-use tephra_dem::mesh::TriangleMesh;
-use tephra_dem::mesh_wall::{ContactLoad, MeshMotion, MeshWall};
-use tephra_dem::walls::WallMaterial;
+use tephra_dem::walls::mesh::TriangleMesh;
+use tephra_dem::walls::{ContactLoad, MeshMotion, MeshWall, WallMaterial};
 use tephra_fem::model::FemModel;
 
 type V3 = Vector3<f64>;

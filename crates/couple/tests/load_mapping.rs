@@ -12,7 +12,7 @@
 //!   *The Finite Element Method*, vol. 1, the 6-node triangle). Tolerance 1e-14 relative to |t| A.
 use nalgebra::Vector3;
 use tephra_couple::prelude::*;
-use tephra_dem::mesh_wall::ContactLoad;
+use tephra_dem::walls::ContactLoad;
 use tephra_fem::prelude::*;
 
 type V3 = Vector3<f64>;

@@ -27,13 +27,16 @@ pub mod error;
 pub mod insertion;
 mod integrator;
 pub mod materials;
-pub mod mesh;
-pub mod mesh_wall;
 pub mod neighbor;
 mod pair_kernel;
 pub mod particles;
+mod schedule;
 pub mod simulation;
 pub mod walls;
+/// The triangle-mesh geometry, at its path before walls became one module.
+pub use walls::mesh;
+/// Mesh walls, at their path before walls became one module.
+pub use walls::mesh_wall;
 
 /// The types most scenes need.
 pub mod prelude {
@@ -44,10 +47,11 @@ pub mod prelude {
     pub use crate::diagnostics::{hertz_time, rayleigh_time, EnergyLedger};
     pub use crate::error::DemError;
     pub use crate::materials::{Material, MaterialId, MaterialTable, PairProperties};
-    pub use crate::mesh::TriangleMesh;
-    pub use crate::mesh_wall::{ContactLoad, MeshMotion, MeshWall};
     pub use crate::particles::Particles;
     pub use crate::simulation::{Simulation, SimulationConfig};
-    pub use crate::walls::{CylinderWall, PlaneWall, WallMaterial, WallSet};
+    pub use crate::walls::mesh::TriangleMesh;
+    pub use crate::walls::{
+        ContactLoad, CylinderWall, MeshMotion, MeshWall, PlaneWall, WallMaterial, WallSet,
+    };
     pub use nalgebra::Vector3;
 }

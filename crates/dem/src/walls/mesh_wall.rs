@@ -12,33 +12,13 @@
 //! deformable structure behind the wall needs to spread each force to its own nodes. A wall
 //! moved from outside with [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) (the surface of a finite-element plate) tells the
 //! neighbour list how far it went. Walls that do neither pay one branch per contact.
-use crate::mesh::{MeshContact, MeshError, TriangleMesh};
-use crate::walls::WallMaterial;
+use super::mesh::{MeshContact, MeshError, TriangleMesh};
+/// The motion of a mesh wall, also at its path before walls became one module.
+pub use super::MeshMotion;
+use super::WallMaterial;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
-
-/// Prescribed motion of a mesh wall.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum MeshMotion {
-    /// The mesh stays in place (it may still carry a surface velocity, a conveyor belt).
-    #[default]
-    Static,
-    /// Rigid translation at a constant velocity [m/s].
-    Translation {
-        /// Velocity [m/s].
-        velocity: V3,
-    },
-    /// Rigid rotation about an axis at a constant rate (a rotating drum).
-    Rotation {
-        /// A point on the axis [m].
-        point: V3,
-        /// Unit axis direction (right-hand rule).
-        axis: V3,
-        /// Angular velocity [rad/s].
-        angular_velocity: f64,
-    },
-}
 
 /// One particle contact on a mesh wall at the last force evaluation (walls built with
 /// [`MeshWall::log_contacts`]).
@@ -224,37 +204,13 @@ impl MeshWall {
 
     /// Angular velocity of the prescribed motion [rad/s] (zero unless rotating).
     pub fn angular_velocity(&self) -> V3 {
-        match self.motion {
-            MeshMotion::Rotation {
-                axis,
-                angular_velocity,
-                ..
-            } => axis * angular_velocity,
-            _ => V3::zeros(),
-        }
+        self.motion.angular_velocity()
     }
 
     /// Largest surface speed of the prescribed motion plus the surface velocity [m/s] (a driven
     /// wall's own speed is [`MeshWall::driven_speed`]).
     pub fn max_surface_speed(&self) -> f64 {
-        let motion = match self.motion {
-            MeshMotion::Static => 0.0,
-            MeshMotion::Translation { velocity } => velocity.norm(),
-            MeshMotion::Rotation {
-                point,
-                axis,
-                angular_velocity,
-            } => {
-                let r = self
-                    .mesh
-                    .vertices()
-                    .iter()
-                    .map(|x| ((x - point) - axis * (x - point).dot(&axis)).norm())
-                    .fold(0.0, f64::max);
-                angular_velocity.abs() * r
-            }
-        };
-        motion + self.mesh.surface_velocity().norm()
+        self.motion.max_speed(self.mesh.vertices()) + self.mesh.surface_velocity().norm()
     }
 
     /// Moves the mesh by its prescribed motion over `dt` [s].
@@ -275,24 +231,10 @@ impl MeshWall {
     }
 
     fn set_motion_velocities(&mut self) {
-        let velocities: Vec<V3> = match self.motion {
-            MeshMotion::Static => return,
-            MeshMotion::Translation { velocity } => vec![velocity; self.mesh.vertices().len()],
-            MeshMotion::Rotation {
-                point,
-                axis,
-                angular_velocity,
-            } => {
-                let w = axis * angular_velocity;
-                self.mesh
-                    .vertices()
-                    .iter()
-                    .map(|x| w.cross(&(x - point)))
-                    .collect()
-            }
-        };
-        self.mesh
-            .set_vertex_velocities(&velocities)
-            .expect("one velocity per vertex");
+        if let Some(velocities) = self.motion.vertex_velocities(self.mesh.vertices()) {
+            self.mesh
+                .set_vertex_velocities(&velocities)
+                .expect("one velocity per vertex");
+        }
     }
 }

@@ -1,0 +1,165 @@
+//! The diagnosis of an unstable step: the particle, its contact, and the stiffest contact
+//! mode against the stable step (see [`crate::blowup`]).
+use super::EngineImpl;
+use crate::blowup::{Loaded, Modes, Partner, Share, SCHEME};
+use crate::contact::{CohesionModel, NormalModel, PairCoefficients, RollingModel, TangentialModel};
+use crate::error::DemError;
+
+impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> EngineImpl<N, T, C, R> {
+    pub(super) fn unstable(
+        &self,
+        i: usize,
+        j: Option<usize>,
+        overlap: f64,
+        reason: &str,
+    ) -> DemError {
+        let contact = match j {
+            Some(j) => format!(
+                "with particle {} at overlap {overlap:e} m",
+                self.particles.id[j]
+            ),
+            None if overlap > 0.0 => format!("with a wall at overlap {overlap:e} m"),
+            None => match self.deepest_pair(i) {
+                Some((j, d)) => format!(
+                    "deepest with particle {} at overlap {d:e} m",
+                    self.particles.id[j]
+                ),
+                None => "none".into(),
+            },
+        };
+        let loaded = self.most_loaded();
+        let rayleigh = format!("Rayleigh time {:e} s", self.critical_dt);
+        let bound = match &loaded {
+            None => format!("no contacts bound the step; {rayleigh}"),
+            Some(l) => {
+                let p = &self.particles;
+                let partner = match &l.partner {
+                    Partner::Particle(j) => format!("particle {}", p.id[*j]),
+                    Partner::Wall(name) => format!("wall `{name}`"),
+                };
+                let mode = if l.tangential_mode {
+                    "tangential–rotational"
+                } else {
+                    "normal"
+                };
+                let of = format!(
+                    "particle {} ({} contacts, the stiffest with {partner} at overlap {:e} m): \
+                     its {mode} mode, ω = {:e} rad/s at damping ratio {:.3}, is stable for \
+                     ω Δt < {:.3} ({SCHEME}, physics.md §6b)",
+                    p.id[l.particle], l.contacts, l.overlap, l.omega, l.zeta, l.limit
+                );
+                if self.dt > l.stable_dt {
+                    format!(
+                        "the step {:e} s exceeds the stable step {:e} s of {of}; {rayleigh}",
+                        self.dt, l.stable_dt
+                    )
+                } else {
+                    format!(
+                        "no contact bound is crossed: the smallest stable step, {:e} s, is that \
+                         of {of}; {rayleigh}",
+                        l.stable_dt
+                    )
+                }
+            }
+        };
+        DemError::Unstable {
+            step: self.step,
+            particle: self.particles.id[i],
+            contact,
+            reason: reason.into(),
+            critical_dt: loaded.map_or(self.critical_dt, |l| l.stable_dt),
+            bound,
+        }
+    }
+
+    /// The particle whose contacts, at the current overlaps, bound the step the most (see
+    /// [`crate::blowup`]), for a diagnosis: one pass over the pairs and walls.
+    fn most_loaded(&self) -> Option<Loaded> {
+        let (p, l) = (&self.particles, &self.list);
+        let n = p.len();
+        let mut modes = vec![Modes::default(); n];
+        // one contact's share, from the law's own stiffnesses and dampings at overlap δ
+        let share = |c: &PairCoefficients, overlap: f64, r_eff: f64, m_eff: f64, weight: f64| {
+            let normal = &self.law.normal;
+            let roots = normal.roots(c.youngs_eff, overlap, r_eff, m_eff);
+            let at = |u: f64| normal.response(c, &roots, overlap, u, r_eff, m_eff, 0.0);
+            let (still, approaching) = (at(0.0)?, at(1.0)?);
+            let tangential = if T::ACTIVE {
+                (still.tangential_stiffness, still.tangential_damping)
+            } else {
+                (0.0, 0.0)
+            };
+            Some(Share {
+                normal: (still.normal_stiffness, approaching.force - still.force),
+                tangential,
+                weight,
+                overlap,
+            })
+        };
+        for a in 0..l.row_start.len().saturating_sub(1) {
+            for k in l.row_start[a] as usize..l.row_start[a + 1] as usize {
+                let b = l.partner[k] as usize;
+                let overlap = p.radius[a] + p.radius[b] - (p.position[a] - p.position[b]).norm();
+                // open, or not finite
+                if overlap.is_nan() || overlap <= 0.0 {
+                    continue;
+                }
+                let c = self.pairs.get(p.material[a].0, p.material[b].0);
+                let (ma, mb) = (p.mass(a), p.mass(b));
+                let r_eff = p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]);
+                let m_eff = ma * mb / (ma + mb);
+                let cross = 1.0 / (ma * mb).sqrt();
+                for (i, j, m) in [(a, b, ma), (b, a, mb)] {
+                    if let Some(s) = share(c, overlap, r_eff, m_eff, 1.0 / m + cross) {
+                        modes[i].add(s, Partner::Particle(j));
+                    }
+                }
+            }
+        }
+        let mut scratch = (Vec::new(), Vec::new());
+        for i in 0..n {
+            let (x, r, m) = (&p.position[i], p.radius[i], p.mass(i));
+            let material = p.material[i].0 as usize;
+            for (w, wall) in self.walls.walls.iter().enumerate() {
+                let overlap = r - wall.shape.distance(x).0;
+                let c = &self.wall_coeffs[w][material];
+                if let Some(s) = share(c, overlap, r, m, 1.0 / m).filter(|_| overlap > 0.0) {
+                    modes[i].add(s, Partner::Wall(wall.name.clone()));
+                }
+            }
+            for (w, wall) in self.walls.meshes.iter().enumerate() {
+                let (candidates, contacts) = &mut scratch;
+                wall.mesh.sphere_contacts(x, r, 0.0, candidates, contacts);
+                let c = &self.mesh_coeffs[w][material];
+                for contact in contacts.iter().filter(|c| c.overlap > 0.0) {
+                    if let Some(s) = share(c, contact.overlap, r, m, 1.0 / m) {
+                        modes[i].add(s, Partner::Wall(wall.name.clone()));
+                    }
+                }
+            }
+        }
+        modes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, m)| m.bound(i))
+            .min_by(|a, b| a.stable_dt.total_cmp(&b.stable_dt))
+    }
+
+    /// The listed partner of particle `i` with the largest overlap [m] (for diagnoses).
+    fn deepest_pair(&self, i: usize) -> Option<(usize, f64)> {
+        let (l, p) = (&self.list, &self.particles);
+        let overlap =
+            |a: usize, b: usize| p.radius[a] + p.radius[b] - (p.position[a] - p.position[b]).norm();
+        (0..l.row_start.len().saturating_sub(1))
+            .flat_map(|a| {
+                (l.row_start[a] as usize..l.row_start[a + 1] as usize)
+                    .map(move |k| (a, l.partner[k] as usize))
+            })
+            .filter_map(|(a, b)| match (a == i, b == i) {
+                (true, _) => Some((b, overlap(a, b))),
+                (_, true) => Some((a, overlap(a, b))),
+                _ => None,
+            })
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+    }
+}
