@@ -13,6 +13,7 @@
 //! central difference the mean of its half-step velocities). The wall lags the plate by one
 //! interval: the staggering error of a partitioned scheme, O(kΔt) in the energy exchanged.
 use crate::error::CoupleError;
+use crate::reaction::{momentum_weights, SupportRows};
 use crate::surface::LoadedSurface;
 use nalgebra::Vector3;
 use tephra_dem::contact::ContactChoice;
@@ -21,10 +22,11 @@ use tephra_dem::materials::MaterialTable;
 use tephra_dem::particles::Particles;
 use tephra_dem::simulation::{Simulation, SimulationConfig};
 use tephra_dem::walls::{WallMaterial, WallSet};
+use tephra_fem::boundary::add_nodal_force;
 use tephra_fem::modal::natural_frequencies;
 use tephra_fem::model::FemModel;
 use tephra_fem::solver::{
-    critical_time_step, CentralDifference, Newmark, RayleighDamping, TimeIntegrator,
+    critical_time_step, CentralDifference, Newmark, RayleighDamping, StaticSolver, TimeIntegrator,
 };
 
 type V3 = Vector3<f64>;
@@ -53,6 +55,13 @@ pub enum Schedule {
     Modal {
         /// Number of modes n ≥ 1.
         modes: usize,
+        /// DEM steps per coupling interval, k ≥ 1.
+        every: u32,
+    },
+    /// A static solve K u = f̄ with the factorisation of K reused, every `every` DEM steps
+    /// under their impulse as the mean force: no inertia or damping in the plate, for slow
+    /// filling (silos) where the plate's transients do not matter.
+    QuasiStatic {
         /// DEM steps per coupling interval, k ≥ 1.
         every: u32,
     },
@@ -95,6 +104,8 @@ enum Structure {
     Explicit(CentralDifference),
     Implicit(Newmark),
     Modal(ModalPlate),
+    /// The factorised stiffness and the full displacement of the last solve [m].
+    QuasiStatic(StaticSolver, Vec<f64>),
 }
 
 /// Modal coordinates of the plate's lowest modes, each a damped oscillator
@@ -110,6 +121,9 @@ struct ModalPlate {
     /// Modal displacements q [√kg m] and velocities q̇ [√kg m/s].
     q: Vec<f64>,
     qd: Vec<f64>,
+    /// Momentum of each mode per unit q̇, Γᵢ = (m_x · φᵢ)_x with the full consistent mass
+    /// ([`momentum_weights`]) [√kg].
+    participation: Vec<V3>,
 }
 
 impl ModalPlate {
@@ -134,13 +148,32 @@ impl ModalPlate {
                 "modal coupling needs underdamped modes, got a damping ratio {z}"
             )));
         }
+        let weights = momentum_weights(model);
+        let participation = modes
+            .shapes
+            .iter()
+            .map(|phi| V3::from_fn(|x, _| weights[x].iter().zip(phi).map(|(m, p)| m * p).sum()))
+            .collect();
         Ok(Self {
             omega,
             zeta,
             shapes: modes.shapes,
             q: vec![0.0; count],
             qd: vec![0.0; count],
+            participation,
         })
+    }
+
+    /// Mean over an interval of `tau` [s] that started at modal state (`q0`, `qd0`) of the
+    /// plate's momentum balance dP/dt + αP [N] (P = Σ Γᵢ q̇ᵢ, α the mass-proportional
+    /// Rayleigh coefficient): exact for the modes' exact motion.
+    fn mean_momentum_rate(&self, q0: &[f64], qd0: &[f64], tau: f64, alpha: f64) -> V3 {
+        (0..self.q.len())
+            .map(|i| {
+                let rate = (self.qd[i] - qd0[i]) / tau + alpha * (self.q[i] - q0[i]) / tau;
+                self.participation[i] * rate
+            })
+            .sum()
     }
 
     /// Advances every mode over `tau` [s] under the constant nodal forces `forces` [N] on
@@ -226,6 +259,17 @@ pub struct Coupling {
     zero_load: Vec<f64>,
     /// Wall vertex positions [m] and velocities [m/s] handed to the DEM.
     drive: (Vec<V3>, Vec<V3>),
+    /// Rayleigh damping of the plate.
+    damping: RayleighDamping,
+    /// The constrained rows of K and M, summed per direction.
+    supports: SupportRows,
+    /// Full-DOF nodal force of the last interval [N] (Newmark's equation holds with it at the
+    /// interval's start).
+    last_load: Vec<f64>,
+    /// Mean support reaction over the last interval [N].
+    support_reaction: V3,
+    /// Impulse of the support reactions since the start [N s].
+    support_impulse: V3,
 }
 
 impl Coupling {
@@ -281,12 +325,27 @@ impl Coupling {
                 let plate = ModalPlate::try_new(&model, modes, damping)?;
                 (Structure::Modal(plate), every, 1)
             }
+            Schedule::QuasiStatic { every } => {
+                if every == 0 {
+                    return Err(CoupleError::InvalidInput(
+                        "quasi-static coupling needs every ≥ 1".into(),
+                    ));
+                }
+                let u = model.expand_displacement(&vec![0.0; model.dofs().n_free()]);
+                (
+                    Structure::QuasiStatic(StaticSolver::try_new(&model)?, u),
+                    every,
+                    1,
+                )
+            }
         };
+        let supports = SupportRows::new(&model);
+        let n_dofs = model.dofs().n_dofs();
         let nv = surface.nodes().len();
         let mut force = vec![V3::zeros(); nv];
         surface.add_nodal_forces(sim.walls().meshes[wall].contact_loads(), &mut force);
         Ok(Coupling {
-            zero_load: vec![0.0; model.dofs().n_dofs()],
+            zero_load: vec![0.0; n_dofs],
             sim,
             wall,
             surface,
@@ -304,6 +363,11 @@ impl Coupling {
             previous: vec![V3::zeros(); nv],
             current: vec![V3::zeros(); nv],
             drive: (vec![V3::zeros(); nv], vec![V3::zeros(); nv]),
+            damping,
+            supports,
+            last_load: vec![0.0; n_dofs],
+            support_reaction: V3::zeros(),
+            support_impulse: V3::zeros(),
         })
     }
 
@@ -355,8 +419,8 @@ impl Coupling {
         std::mem::swap(&mut self.force, &mut self.next_force);
     }
 
-    /// Advances the plate over the interval under its mean nodal force and takes the new
-    /// surface state.
+    /// Advances the plate over the interval under its mean nodal force, takes the new
+    /// surface state and books the interval's mean support reaction.
     fn advance_structure(&mut self) -> Result<(), CoupleError> {
         let interval = self.every as f64 * self.sim.time_step();
         let forces: Vec<[f64; 3]> = self
@@ -365,13 +429,23 @@ impl Coupling {
             .map(|j| (j / interval).into())
             .collect();
         let nodes = self.surface.nodes();
+        let mut load = vec![0.0; self.model.dofs().n_dofs()];
+        for (&n, f) in nodes.iter().zip(&forces) {
+            add_nodal_force(&mut load, &[n], *f);
+        }
+        let total_force: V3 = forces.iter().map(|f| V3::from(*f)).sum();
+        let damping = self.damping;
+        let explicit = matches!(self.structure, Structure::Explicit(_));
         let integrator: &mut dyn TimeIntegrator = match &mut self.structure {
             Structure::Rigid => {
                 self.impulse_to_structure += self.interval_impulse.iter().sum::<V3>();
                 self.interval_impulse.fill(V3::zeros());
+                // a rigid plate rests on its supports: they take the whole load
+                self.book_reaction(-total_force, interval, load);
                 return Ok(());
             }
             Structure::Modal(plate) => {
+                let (q0, qd0) = (plate.q.clone(), plate.qd.clone());
                 plate.advance(nodes, &forces, interval);
                 self.impulse_to_structure +=
                     forces.iter().map(|f| V3::from(*f) * interval).sum::<V3>();
@@ -380,24 +454,68 @@ impl Coupling {
                 for (k, &n) in nodes.iter().enumerate() {
                     self.current[k] = V3::from_fn(|d, _| plate.value(&plate.q, 3 * n + d));
                 }
+                let rate = plate.mean_momentum_rate(&q0, &qd0, interval, damping.alpha);
+                self.book_reaction(rate - total_force, interval, load);
+                return Ok(());
+            }
+            Structure::QuasiStatic(solver, u) => {
+                *u = solver.solve(&self.model, &load);
+                self.impulse_to_structure +=
+                    forces.iter().map(|f| V3::from(*f) * interval).sum::<V3>();
+                self.interval_impulse.fill(V3::zeros());
+                std::mem::swap(&mut self.previous, &mut self.current);
+                for (k, &n) in nodes.iter().enumerate() {
+                    self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
+                }
+                let reaction = self.supports.static_reaction(u, &load);
+                self.book_reaction(reaction, interval, load);
                 return Ok(());
             }
             Structure::Explicit(cd) => cd,
             Structure::Implicit(nm) => nm,
         };
+        let (u0, v0) = (
+            integrator.displacement().to_vec(),
+            integrator.velocity().to_vec(),
+        );
+        let mut u_mean = vec![0.0; u0.len()];
         for _ in 0..self.substeps {
             integrator.apply_nodal_forces(nodes, &forces);
             integrator.step(&self.model, &self.zero_load)?;
             let dt = integrator.dt();
             self.impulse_to_structure += forces.iter().map(|f| V3::from(*f) * dt).sum::<V3>();
+            let w = 1.0 / self.substeps as f64;
+            u_mean
+                .iter_mut()
+                .zip(integrator.displacement())
+                .for_each(|(m, u)| *m += w * u);
         }
         self.interval_impulse.fill(V3::zeros());
         std::mem::swap(&mut self.previous, &mut self.current);
-        let u = integrator.displacement();
+        let (u, v) = (integrator.displacement(), integrator.velocity());
         for (k, &n) in nodes.iter().enumerate() {
             self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
         }
+        let reaction = if explicit {
+            let ends = (&u0[..], u);
+            let supports = &self.supports;
+            supports.central_difference_mean(&u_mean, ends, interval, &load, damping)
+        } else {
+            let (start, end) = ((&u0[..], &v0[..]), (u, v));
+            let loads = (&self.last_load[..], &load[..]);
+            self.supports
+                .newmark_mean(start, end, interval, loads, damping)
+        };
+        self.book_reaction(reaction, interval, load);
         Ok(())
+    }
+
+    /// Books the mean support `reaction` [N] of an interval of `interval` [s] under the full
+    /// nodal `load` [N].
+    fn book_reaction(&mut self, reaction: V3, interval: f64, load: Vec<f64>) {
+        self.support_reaction = reaction;
+        self.support_impulse += reaction * interval;
+        self.last_load = load;
     }
 
     /// The DEM simulation (the plate's wall is `walls().meshes[plate_wall()]`).
@@ -425,7 +543,8 @@ impl Coupling {
         self.schedule
     }
 
-    /// FEM steps per coupling interval (0 for `rigid`, 1 for `implicit` and `modal`).
+    /// FEM steps per coupling interval (0 for `rigid`, 1 for `implicit`, `modal` and
+    /// `quasi_static`).
     pub fn fem_steps_per_interval(&self) -> u32 {
         self.substeps
     }
@@ -448,6 +567,31 @@ impl Coupling {
         self.impulse_to_structure
     }
 
+    /// Mean support reaction over the last coupling interval [N]: the total force the
+    /// constrained nodes exert on the plate (a load cell under the supports reads its
+    /// negative), from the equation of motion at the constrained DOFs,
+    /// Σ_c ((K u + C v + M a)_c − f_c) ([`crate::reaction`]), each term the interval's mean:
+    /// - `implicit`: the trapezoidal mean over the Newmark step, ū = (u₀ + u₁)/2,
+    ///   v̄ = (v₀ + v₁)/2, ā = (v₁ − v₀)/τ, f̄ = (f_last + f)/2, as average acceleration holds
+    ///   the equation at both ends;
+    /// - `explicit`: central difference with lumped mass (no M a or α M v at the constrained
+    ///   rows), ū the mean of the sub-step displacements, v̄ = (u_end − u_start)/τ; the
+    ///   kicks' reaction to O(Δt_FEM/τ);
+    /// - `quasi_static`: (K u − f)_c of the static solve;
+    /// - `modal`: the momentum balance of the modal plate, R̄ = Σᵢ Γᵢ ((q̇ᵢ − q̇ᵢ⁰)/τ +
+    ///   α (qᵢ − qᵢ⁰)/τ) − F̄ (Γᵢ the modes' momentum per unit q̇ᵢ): exact for the modes'
+    ///   motion, and −F̄ at rest, which the constrained rows of truncated modes would miss;
+    /// - `rigid`: −F̄, the supports take the whole load.
+    pub fn support_reaction(&self) -> V3 {
+        self.support_reaction
+    }
+
+    /// Impulse of the support reactions on the plate since the start [N s]: the sum of
+    /// [`Coupling::support_reaction`] × interval.
+    pub fn support_impulse(&self) -> V3 {
+        self.support_impulse
+    }
+
     /// Full displacement vector of the plate at its last FEM time (`None` for `rigid`) [m].
     pub fn displacement(&self) -> Option<Vec<f64>> {
         match &self.structure {
@@ -455,12 +599,14 @@ impl Coupling {
                 let n = self.model.dofs().n_dofs();
                 Some((0..n).map(|dof| plate.value(&plate.q, dof)).collect())
             }
+            Structure::QuasiStatic(_, u) => Some(u.clone()),
             _ => self.integrator().map(|i| i.displacement().to_vec()),
         }
     }
 
     /// Kinetic and strain energy of the plate at its last FEM time (zero for `rigid`; for
-    /// `modal` that of the modes, ½ Σ q̇² and ½ Σ ω² q²) [J].
+    /// `modal` that of the modes, ½ Σ q̇² and ½ Σ ω² q²; for `quasi_static` the strain energy
+    /// of the last solve and no kinetic energy) [J].
     pub fn plate_energy(&self) -> PlateEnergy {
         if let Structure::Modal(plate) = &self.structure {
             let sum = |f: &dyn Fn(usize) -> f64| (0..plate.q.len()).map(f).sum::<f64>();
@@ -469,15 +615,22 @@ impl Coupling {
                 strain: 0.5 * sum(&|i| (plate.omega[i] * plate.q[i]).powi(2)),
             };
         }
+        let dofs = self.model.dofs();
+        let pattern = self.model.pattern();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let strain = |u: &[f64]| 0.5 * dot(u, &pattern.sym_mul(self.model.stiffness_values(), u));
+        if let Structure::QuasiStatic(_, u) = &self.structure {
+            return PlateEnergy {
+                kinetic: 0.0,
+                strain: strain(&dofs.restrict(u)),
+            };
+        }
         let Some(integrator) = self.integrator() else {
             return PlateEnergy::default();
         };
-        let dofs = self.model.dofs();
-        let pattern = self.model.pattern();
         let u = dofs.restrict(integrator.displacement());
         let v = dofs.restrict(integrator.velocity());
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let strain = 0.5 * dot(&u, &pattern.sym_mul(self.model.stiffness_values(), &u));
+        let strain = strain(&u);
         let kinetic = match self.structure {
             Structure::Explicit(_) => {
                 let m = self.model.lumped_mass();
@@ -498,7 +651,7 @@ impl Coupling {
 
     fn integrator(&self) -> Option<&dyn TimeIntegrator> {
         match &self.structure {
-            Structure::Rigid | Structure::Modal(_) => None,
+            Structure::Rigid | Structure::Modal(_) | Structure::QuasiStatic(..) => None,
             Structure::Explicit(cd) => Some(cd),
             Structure::Implicit(nm) => Some(nm),
         }

@@ -4,7 +4,8 @@
 //! each contact force goes to the face nodes through the face's shape functions at the contact
 //! point, booked as impulse with the DEM integrator's own weights; the plate's surface motion
 //! moves the wall back. [`coupling::Coupling`] advances both under a [`coupling::Schedule`]
-//! (`Rigid`, `Explicit`, `Implicit { every }`, `Modal { modes, every }`).
+//! (`Rigid`, `Explicit`, `Implicit { every }`, `Modal { modes, every }`,
+//! `QuasiStatic { every }`) and reports the support reactions ([`reaction`]).
 //!
 //! ```
 //! use tephra_couple::prelude::*;
@@ -23,6 +24,7 @@
 
 pub mod coupling;
 pub mod error;
+pub mod reaction;
 pub mod surface;
 
 /// The types a coupled run needs.

@@ -2,7 +2,8 @@
 //! the particles gave the plate (booked node by node with the DEM integrator's trapezoidal
 //! weights) equals the particles' momentum change (no gravity, no other wall), the DEM's own
 //! per-triangle ledger, and the impulse handed to the structure, for every schedule (`rigid`,
-//! `explicit`, `implicit` k = 1 and 10, `modal` with 10 modes at k = 1 and 10).
+//! `explicit`, `implicit` k = 1 and 10, `modal` with 10 modes at k = 1 and 10, `quasi_static`
+//! k = 1 and 10).
 //!
 //! A glass sphere (R = 5 mm, e = 0.5, μ = 0.3) hits the clamped TET4 or TET10 plate
 //! obliquely inside a face, off every node, so that all of the face's shape functions carry
@@ -32,6 +33,8 @@ fn particles_plate_and_structure_exchange_the_same_impulse() {
             modes: 10,
             every: 10,
         },
+        Schedule::QuasiStatic { every: 1 },
+        Schedule::QuasiStatic { every: 10 },
     ];
     let cases = [ElementKind::Tet4, ElementKind::Tet10]
         .into_iter()

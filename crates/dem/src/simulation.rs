@@ -17,6 +17,15 @@
 //! slab's task starts as soon as the two even slabs' tasks beside it are done, so that a step
 //! has one fork–join and a thread that has finished its even slabs goes on without waiting
 //! for the others; with mesh walls, whose contacts run between the colours, a step has two.
+//!
+//! Where to read: the step is `Engine::run` here (`prepare_step`, which moves the mesh walls
+//! and rebuilds the neighbour list, then `contacts`); `simulation/pair_colours.rs` builds the
+//! colour tasks and hands them to the scheduler (`schedule.rs`, `map_balanced`);
+//! `simulation/wall_contacts.rs` evaluates the plane and cylinder walls per particle range and
+//! the mesh walls between the colours (`mesh_forces`: a deformable wall driven by
+//! [`Simulation::drive_mesh_wall`] is one of these, its per-triangle ledger and contact log
+//! filled there) and books the wall ledgers; `simulation/build.rs` checks the inputs and
+//! dispatches the sub-model choice to types; `simulation/diagnosis.rs` explains a blow-up.
 use crate::contact::{
     CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw, Hertz, Hooke,
     LawHistory, NormalChoice, NormalModel, PairCoefficients, PairTable, RollingModel,

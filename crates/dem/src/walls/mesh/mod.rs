@@ -41,14 +41,14 @@
 //! the centre lies on the surface). Meshes must be welded (shared vertices indexed once, as
 //! `stl_io` delivers them): the adjacency is what rule 2 consults.
 //!
-//! Files: [`closest_point`] (the closest point on one triangle and its feature), `csr.rs` (the
+//! Files: `closest_point.rs` (the closest point on one triangle and its feature), `csr.rs` (the
 //! compressed adjacency rows), `bin_index.rs` (the bin index and its candidate queries),
 //! `sphere_contacts.rs` (the contact rules above); this file holds the mesh and its motion.
 use nalgebra::{Rotation3, Unit, Vector3};
 use std::collections::HashMap;
 
 mod bin_index;
-pub mod closest_point;
+mod closest_point;
 mod csr;
 mod sphere_contacts;
 #[cfg(test)]
