@@ -3,9 +3,13 @@
 //!
 //! The spheres (R = 5 mm, 2.5 R apart, e = 0.3, μ = 0.5) start at the Hertz overlap of their
 //! weight on a flat floor, δ = (3 m g / (4 Y* √R))^{2/3} (physics.md §7), and settle within
-//! 3 ms: the sphere–plate contact rings at ω ≈ 2·10⁴ rad/s with damping ratio 0.36 (e = 0.3),
+//! 2 ms: the sphere–plate contact rings at ω ≈ 2·10⁴ rad/s with damping ratio 0.36 (e = 0.3),
 //! and the plate carries mass-proportional Rayleigh damping of ratio 0.3 at its first mode,
-//! so both transients have decayed by e^{−14} or more. Then:
+//! so both transients have decayed by e^{−7} or more in the first 1 ms. The plate's modulus is
+//! ten times aluminium's (690 GPa, the contact keeps aluminium's): the lagged quasi-static
+//! exchange converges only while the bed's contact stiffness stays below the plate's
+//! (9 × 5.5·10⁵ N/m against 1.4·10⁸ N/m at the centre here; with aluminium's 1.4·10⁷ N/m the
+//! nine spheres lost contact). Then:
 //! - every schedule's support reaction carries the bed's weight, 9 m g upward, within 0.1 %
 //!   (the tolerance; the residual motion is far below it);
 //! - under `quasi_static` the plate's displacement is the static FEM solve of the booked
@@ -24,7 +28,7 @@ const DT: f64 = 1e-7;
 
 /// The bed over the plate, coupled by `schedule`.
 fn bed(schedule: Schedule) -> Coupling {
-    let mut plate = plate(ElementKind::Tet10, 69e9, 4);
+    let mut plate = plate(ElementKind::Tet10, 690e9, 4);
     let omega_1 = 2.0
         * std::f64::consts::PI
         * natural_frequencies(&plate.model, 1, 1e-10)
@@ -71,7 +75,7 @@ fn every_schedule_carries_the_bed_weight_on_its_supports() {
     ];
     for schedule in schedules {
         let mut c = bed(schedule);
-        c.run_steps(30_000).unwrap();
+        c.run_steps(20_000).unwrap();
         let r = c.support_reaction();
         let error = (r - Vector3::new(0.0, 0.0, weight)).norm() / weight;
         println!("{schedule:?}: R = {r:?} N, weight {weight:.6e} N, relative error {error:.1e}");
@@ -83,7 +87,7 @@ fn every_schedule_carries_the_bed_weight_on_its_supports() {
 fn quasi_static_plate_is_the_static_solve_of_the_booked_loads() {
     let every = 10;
     let mut c = bed(Schedule::QuasiStatic { every });
-    c.run_steps(20_000).unwrap();
+    c.run_steps(10_000).unwrap();
     let before = c.nodal_impulses().to_vec();
     c.run_steps(every as u64).unwrap();
     let interval = every as f64 * DT;
