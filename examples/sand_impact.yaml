@@ -8,7 +8,7 @@
 # Release wall clock: 14.7 s on 2 threads without VTK frames (2026-12-14; 100 000 steps, 2000
 # particles, all inserted by t = 0.25 s). At rest (t ≥ 0.5 s) the floor carries 1607 N of the 1775 N weight (the side
 # walls take the rest by friction): mean pressure 10.0 kPa against the weight per area 11.1 kPa.
-time: {step: 1.0e-5, duration: 1.0}
+time: {step: 1.0e-5, duration: 1.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
 materials:
@@ -24,14 +24,16 @@ walls:
   - {name: x_max, plane: {point: [0.2, 0, 0], normal: [-1, 0, 0]}, material: aluminium}
   - {name: y_min, plane: {point: [0, -0.2, 0], normal: [0, 1, 0]}, material: aluminium}
   - {name: y_max, plane: {point: [0, 0.2, 0], normal: [0, -1, 0]}, material: aluminium}
+  - {name: roof, plane: {point: [0, 0, 1.5], normal: [0, 0, -1]}, material: sand}
 particles:
   - stream:
-      face: {rectangle: {center: [0, 0, 1.4], u: [0.2, 0, 0], v: [0, 0.2, 0], normal: [0, 0, 1]}}
-      extrusion: 0.08
-      rate: {particles_per_second: 8000}
+      face: {rectangle: {center: [0, 0, 1.03], u: [0.17, 0, 0], v: [0, 0.17, 0], normal: [0, 0, 1]}}
+      extrusion: 0.44
+      rate: {kilograms_per_second: 300}
+      every: 0.05
       velocity: [0, 0, -8]
       distribution: {radius: 0.02, material: sand}
       seed: 1
-      end: 0.25
+      end: 0.6032
       max_attempts: 200
 output: {every: 0.01, vtk: true}

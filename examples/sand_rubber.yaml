@@ -11,7 +11,7 @@
 # Run: tephra run examples/sand_rubber.yaml --out out/sand_rubber
 # Release wall clock: 31.1 s on 2 threads (100 000 steps). At rest the floor carries 1196 N of
 # the 1282 N weight: 7.5 kPa against the weight per area 8.0 kPa.
-time: {step: 1.0e-5, duration: 1.0}
+time: {step: 1.0e-5, duration: 1.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
 materials:
@@ -31,16 +31,18 @@ walls:
   - {name: x_max, plane: {point: [0.2, 0, 0], normal: [-1, 0, 0]}, material: aluminium}
   - {name: y_min, plane: {point: [0, -0.2, 0], normal: [0, 1, 0]}, material: aluminium}
   - {name: y_max, plane: {point: [0, 0.2, 0], normal: [0, -1, 0]}, material: aluminium}
+  - {name: roof, plane: {point: [0, 0, 1.5], normal: [0, 0, -1]}, material: sand}
 particles:
   - stream:
-      face: {rectangle: {center: [0, 0, 1.4], u: [0.2, 0, 0], v: [0, 0.2, 0], normal: [0, 0, 1]}}
-      extrusion: 0.08
-      rate: {particles_per_second: 8000}
+      face: {rectangle: {center: [0, 0, 1.03], u: [0.17, 0, 0], v: [0, 0.17, 0], normal: [0, 0, 1]}}
+      extrusion: 0.44
+      rate: {particles_per_second: 3316}
+      every: 0.05
       velocity: [0, 0, -8]
       distribution:
         discrete: {classes: [{radius: 0.02, material: sand, fraction: 0.5},
                              {radius: 0.02, material: rubber, fraction: 0.5}], by: number}
       seed: 1
-      end: 0.25
+      end: 0.6032
       max_attempts: 200
 output: {every: 0.01, vtk: true}

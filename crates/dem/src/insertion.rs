@@ -26,6 +26,10 @@ use std::f64::consts::{PI, SQRT_2};
 /// (bounds the expected rejections per sample to 1000).
 const MIN_WINDOW_PROBABILITY: f64 = 1e-3;
 
+/// Fraction of a batch interval by which a time short of a batch's start still belongs to it
+/// (a run's time, a sum of steps, can fall a rounding short).
+const BATCH_ROUNDING: f64 = 1e-9;
+
 /// Relative tolerance of geometric orthogonality checks and of the fraction sum.
 const TOLERANCE: f64 = 1e-9;
 
@@ -994,6 +998,10 @@ pub struct StreamSpec {
     pub end: f64,
     /// Position trials per particle and step before it is carried over.
     pub max_attempts_per_particle: usize,
+    /// Interval between insertions [s], as LIGGGHTS' `insert_every`: at start + k × interval
+    /// the particles due by start + (k + 1) × interval (or the end) are placed at once. `None`
+    /// places each particle at the step it becomes due.
+    pub batch_interval: Option<f64>,
 }
 
 /// A continuous inflow through an extruded face; particles that find no room are carried
@@ -1039,6 +1047,9 @@ impl Stream {
                 "stream max_attempts_per_particle must be at least 1".into(),
             ));
         }
+        if let Some(interval) = spec.batch_interval {
+            positive(interval, "stream batch interval")?;
+        }
         let (sizes, positions) = generators(spec.seed);
         Ok(Stream {
             spec,
@@ -1071,8 +1082,7 @@ impl Stream {
             t.is_finite(),
             "insertion: stream time must be finite, got {t}"
         );
-        let active = t.clamp(self.spec.start, self.spec.end) - self.spec.start;
-        let allowance = self.rate() * active;
+        let allowance = self.rate() * self.active_time(t);
         let mut count = 0;
         loop {
             let (next, cost) = self.peek();
@@ -1091,11 +1101,38 @@ impl Stream {
     /// takes next, so that the particles are the same).
     pub fn next_due_time(&mut self) -> f64 {
         let (_, cost) = self.peek();
-        let t = self.spec.start + (self.consumed + cost - TOLERANCE * cost) / self.rate();
+        // the active time after which the next particle is due
+        let needed = (self.consumed + cost - TOLERANCE * cost) / self.rate();
+        let t = match self.spec.batch_interval {
+            None => self.spec.start + needed,
+            Some(interval) => {
+                // the first batch whose allowance reaches it, unless the end comes first
+                let batch = ((needed / interval).ceil() - 1.0).max(0.0);
+                if needed > self.spec.end - self.spec.start {
+                    return f64::INFINITY;
+                }
+                self.spec.start + batch * interval
+            }
+        };
         if t > self.spec.end {
             f64::INFINITY
         } else {
             t
+        }
+    }
+
+    /// The time [s] whose share of the rate has accrued by time `t` [s]: min(t, end) − start,
+    /// or with batches the end of the batch interval `t` lies in (capped at the end).
+    fn active_time(&self, t: f64) -> f64 {
+        let (start, end) = (self.spec.start, self.spec.end);
+        match self.spec.batch_interval {
+            _ if t < start => 0.0,
+            None => t.min(end) - start,
+            Some(interval) => {
+                // a time a rounding short of a batch's start belongs to that batch
+                let batch = ((t - start) / interval + BATCH_ROUNDING).floor();
+                ((batch + 1.0) * interval).min(end - start)
+            }
         }
     }
 
@@ -1483,6 +1520,7 @@ mod tests {
             start: 0.0,
             end: 1.0,
             max_attempts_per_particle: 1000,
+            batch_interval: None,
         };
         Stream::new(spec, &glass()).unwrap()
     }

@@ -24,6 +24,8 @@ use crate::walls::WallShape;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
+mod join;
+
 /// Rows per task of the rebuild's and the split's parallel passes (fewer in the unit tests,
 /// so that their lists span several tasks).
 const ROWS_PER_TASK: usize = if cfg!(test) { 64 } else { 1024 };

@@ -782,6 +782,49 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         }
     }
 
+    /// Lists the particles appended since the last rebuild or join: without a rebuild if the
+    /// neighbour list can take them ([`NeighborList::join`]), with them as candidates of the
+    /// walls and meshes they are within the skin of (appended, so that the candidate lists stay
+    /// ascending); else by a rebuild.
+    fn join_or_rebuild(&mut self) {
+        let listed = self.list.row_start.len().saturating_sub(1);
+        let p = &self.particles;
+        if !self.list.join(&p.position, &p.radius) {
+            self.rebuild();
+            return;
+        }
+        let skin = self.list.skin;
+        let within =
+            |i: usize, shape: &WallShape| shape.distance(&p.position[i]).0 < p.radius[i] + skin;
+        for (shape, cand) in self.shapes.iter().zip(&mut self.wall_candidates) {
+            for i in (listed..p.len()).filter(|&i| within(i, shape)) {
+                cand.particle.push(i as u32);
+                cand.history.push(Default::default());
+            }
+        }
+        let mut scratch = Vec::new();
+        for ((wall, cand), s) in self
+            .walls
+            .meshes
+            .iter()
+            .zip(&mut self.mesh_candidates)
+            .zip(&mut self.mesh_scratch)
+        {
+            for i in listed..p.len() {
+                wall.mesh
+                    .candidates(&p.position[i], p.radius[i] + skin, &mut scratch);
+                if !scratch.is_empty() {
+                    cand.particle.push(i as u32);
+                    cand.slots.push(Default::default());
+                    s.push([None; MAX_MESH_CONTACTS]);
+                }
+            }
+        }
+        if T::LEDGER {
+            self.ledger_forces.resize(p.len(), LedgerForces::default());
+        }
+    }
+
     /// The particle update `u` on all particles, slab by slab in parallel (see
     /// [`ParticleRange::integrate`]).
     fn integrate(&mut self, u: &Update) -> RangeOutcome {
@@ -1971,7 +2014,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     .map(|t| rayleigh_time(t.radius, self.materials.material(t.material)))
                     .fold(f64::INFINITY, f64::min),
             );
-            self.rebuild();
+            self.join_or_rebuild();
         }
         Ok(())
     }

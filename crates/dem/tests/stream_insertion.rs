@@ -35,6 +35,7 @@ fn run(seed: u64) -> (usize, Vec<[u64; 3]>, usize) {
         start: 0.0,
         end: 0.1,
         max_attempts_per_particle: 200,
+        batch_interval: None,
     };
     let mut stream = Stream::new(spec, &mat).unwrap();
     let cfg = SimulationConfig {

@@ -66,6 +66,8 @@
 //!       seed: 2                    # default 0; start default 0, end default the duration;
 //!       start: 0.0                 # max_attempts (per particle and step) default 100
 //!       end: 0.1
+//!       every: 0.05                # optional [s]: batches at start + k·every of the particles
+//!                                  # due by the batch's end (LIGGGHTS' insert_every)
 //! output: {every: 0.01, vtk: true} # simulated seconds between frames and CSV rows; vtk default true
 //! ```
 //! Insertion (physics-free, seeded): a pack or stream places whole spheres in its region

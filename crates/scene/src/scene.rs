@@ -657,6 +657,7 @@ impl Builder<'_> {
                             .max_attempts
                             .unwrap_or(DEFAULT_STREAM_ATTEMPTS)
                             as usize,
+                        batch_interval: st.every.map(|e| e.0),
                     };
                     // The stream checks its own input (fractions, room in the extrusion, …).
                     tephra_dem::insertion::Stream::new(spec.clone(), &table).map_err(|e| {

@@ -610,6 +610,9 @@ pub struct StreamDto {
     pub end: Option<NonNegative>,
     /// Position trials per particle and step, default 100.
     pub max_attempts: Option<u64>,
+    /// Interval between batch insertions \[s\] (LIGGGHTS' `insert_every`), default none: each
+    /// particle joins at the step it becomes due.
+    pub every: Option<Positive>,
 }
 
 /// One entry of `particles:`; exactly one of `lattice`, `list`, `csv`, `pack` and `stream`.
