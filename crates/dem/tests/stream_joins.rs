@@ -186,11 +186,12 @@ fn a_stream_onto_a_floor_is_bitwise_identical_with_one_and_two_threads() {
             walls.push(plane("floor", [0.0; 3], [0.0, 0.0, 1.0], 0, false));
             let mut sim = simulation(Particles::default(), walls, 9.81);
             let mut stream = Stream::new(
-                stream_spec(0.06, 0.05, 0.03, 20_000.0, 0.01, -1.0),
+                stream_spec(0.1, 0.05, 0.03, 4_000.0, 0.01, -1.0),
                 &single_material(1e8, 0.3, 2500.0, 0.5, 0.5),
             )
             .unwrap();
-            let n = feed(&mut sim, &mut stream, 4_000);
+            // 40 spheres over the first 1000 steps, all on the floor by step 2000
+            let n = feed(&mut sim, &mut stream, 2_000);
             let p = sim.particles();
             let mut state: Vec<(u32, [u64; 6])> = (0..p.len())
                 .map(|k| {
@@ -209,8 +210,13 @@ fn a_stream_onto_a_floor_is_bitwise_identical_with_one_and_two_threads() {
     };
     let (one, two) = (run(1), run(2));
     println!("{} inserted, {} rebuilds", one.0, one.2);
-    assert!(one.0 >= 150, "{} inserted", one.0);
-    assert!(one.2 > 2, "the run must cross rebuilds");
+    assert_eq!(one.0, 40, "all fit");
+    // the old rule (a rebuild per insertion) alone would give 41 builds
+    assert!(
+        one.2 > 2 && one.2 < 41,
+        "{} rebuilds: joins and rebuilds both",
+        one.2
+    );
     assert_eq!(one, two);
 }
 
