@@ -1,13 +1,14 @@
-# The sand-impact scene of physics.md §12: 2000 sand spheres (r = 20 mm) streamed at 8 m/s
-# downward from a face near the top of a 0.4 m × 0.4 m box onto an aluminium floor given as a
-# two-triangle STL mesh; the floor's per-triangle pressure (impulse-based, windowed over each
-# output interval) is the result: pressure_bottom.csv and the `pressure` cell field of
-# wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history.
+# The sand-impact scene of physics.md §12 as the LIGGGHTS deck bench/liggghts/sand_impact/
+# in.sand_impact runs it: 2000 sand spheres (r = 20 mm) at 8 m/s downward, 300 kg/s in batches
+# every 0.05 s (LIGGGHTS' insert_every 5000) placed in the 0.3 m × 0.3 m face at z = 1.05 m
+# extruded 0.4 m upward, in a 0.4 m × 0.4 m box with a sand roof at z = 1.5 m, onto an aluminium
+# floor given as a two-triangle STL mesh; the floor's per-triangle pressure (impulse-based,
+# windowed over each output interval) is the result: pressure_bottom.csv and the `pressure` cell
+# field of wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history, 1.5 s.
 # Δt = 1e-5 s as in the study (0.47 T_R: above the customary 0.2 T_R, a warning).
 # Run: tephra run examples/sand_impact.yaml --out out/sand_impact
-# Release wall clock: 14.7 s on 2 threads without VTK frames (2026-12-14; 100 000 steps, 2000
-# particles, all inserted by t = 0.25 s). At rest (t ≥ 0.5 s) the floor carries 1607 N of the 1775 N weight (the side
-# walls take the rest by friction): mean pressure 10.0 kPa against the weight per area 11.1 kPa.
+# The 16-case sweep of restitution and friction against LIGGGHTS: scripts/thesis_sweep.sh and
+# docs/stability.md §7.
 time: {step: 1.0e-5, duration: 1.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}

@@ -4,12 +4,10 @@
 # two-triangle STL mesh; the floor's per-triangle pressure (impulse-based, windowed over each
 # output interval) is the result: pressure_bottom.csv and the `pressure` cell field of
 # wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history.
-# Δt = 4e-6 s: the study's 1e-5 s is 0.62 T_R of the 15 mm spheres (T_R = 1.6e-5 s) and blows
-# up at t ≈ 0.17 s (an overlap beyond half a radius in the pile); 4e-6 s is 0.25 T_R (a
-# warning) and 0.08 T_H at v_max = 21.4 m/s, 2.5 times the steps of sand_impact.yaml.
+# Inserted as in sand_impact.yaml (the LIGGGHTS deck's batches: 3316 particles/s, i.e. 165.8
+# every 0.05 s, in the 0.3 m face at z = 1.05 m extruded 0.4 m; 2000 particles); sand roof;
+# Δt = 1e-5 s as in the study, 1.5 s.
 # Run: tephra run examples/sand_impact_two_sizes.yaml --out out/sand_impact_two_sizes
-# Release wall clock: 75.9 s on 2 threads (250 000 steps). At rest the floor carries 1280 N of
-# the 1331 N weight: 8.0 kPa against the weight per area 8.3 kPa.
 time: {step: 1.0e-5, duration: 1.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}

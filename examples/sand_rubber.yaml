@@ -5,12 +5,10 @@
 # two-triangle STL mesh; the floor's per-triangle pressure (impulse-based, windowed over each
 # output interval) is the result: pressure_bottom.csv and the `pressure` cell field of
 # wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history.
-# Δt = 1e-5 s as in the study. Rubber is soft, so its Rayleigh time (1.2e-3 s) and Hertz time
-# are longer than sand's: sand still sets the bound (T_R = 2.1e-5 s, Δt = 0.47 T_R, a warning)
-# and rubber costs no smaller step; its larger overlaps (≈ 5 mm at 8 m/s) cost more contacts.
+# Inserted as in sand_impact.yaml (the LIGGGHTS deck's batches: 3316 particles/s, i.e. 165.8
+# every 0.05 s, in the 0.3 m face at z = 1.05 m extruded 0.4 m; 2000 particles); sand roof;
+# Δt = 1e-5 s as in the study, 1.5 s.
 # Run: tephra run examples/sand_rubber.yaml --out out/sand_rubber
-# Release wall clock: 31.1 s on 2 threads (100 000 steps). At rest the floor carries 1196 N of
-# the 1282 N weight: 7.5 kPa against the weight per area 8.0 kPa.
 time: {step: 1.0e-5, duration: 1.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
