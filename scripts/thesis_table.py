@@ -9,7 +9,8 @@ from bench/liggghts/sand_impact/run_liggghts.sh. For each tephra run at its last
 the largest particle speed, and the vertical balance over [t_end - window, t_end]:
 (sum over walls of the vertical impulse they gave the particles) / window against
 weight + (P_z(t_end) - P_z(t_end - window)) / window, relative to the weight. The particle
-masses come from the frames' radius and material (densities by material index, --density).
+masses come from the frames' radius and material (densities by material index, --density;
+the materials are numbered in the order of their names).
 LIGGGHTS' largest speed is the last row of its force.txt (column Vmax).
 """
 import base64
@@ -94,7 +95,7 @@ def liggghts_vmax(force_txt):
 
 def main():
     args = sys.argv[1:]
-    density = [2700.0]
+    density = [2700.0, 2700.0]  # aluminium, sand: materials are numbered by name
     window = 0.2
     if "--density" in args:
         k = args.index("--density")
