@@ -5,13 +5,11 @@
 # two-triangle STL mesh; the floor's per-triangle pressure (impulse-based, windowed over each
 # output interval) is the result: pressure_bottom.csv and the `pressure` cell field of
 # wall_bottom_NNNNNN.vtu. Side walls are planes. Hertz–Mindlin with history.
-# Δt = 1e-5 s as in the study. Rubber is soft, so its Rayleigh time (1.2e-3 s) and Hertz time
-# are longer than sand's: sand still sets the bound (T_R = 2.1e-5 s, Δt = 0.47 T_R, a warning)
-# and rubber costs no smaller step; its larger overlaps (≈ 5 mm at 8 m/s) cost more contacts.
+# Inserted as in sand_impact.yaml (the LIGGGHTS deck's batches: 3316 particles/s, i.e. 165.8
+# every 0.05 s, in the 0.3 m face at z = 1.05 m extruded 0.4 m; 2000 particles); sand roof;
+# Δt = 1e-5 s as in the study, 1.5 s.
 # Run: tephra run examples/sand_rubber.yaml --out out/sand_rubber
-# Release wall clock: 31.1 s on 2 threads (100 000 steps). At rest the floor carries 1196 N of
-# the 1282 N weight: 7.5 kPa against the weight per area 8.0 kPa.
-time: {step: 1.0e-5, duration: 1.0}
+time: {step: 1.0e-5, duration: 1.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
 materials:
@@ -31,16 +29,18 @@ walls:
   - {name: x_max, plane: {point: [0.2, 0, 0], normal: [-1, 0, 0]}, material: aluminium}
   - {name: y_min, plane: {point: [0, -0.2, 0], normal: [0, 1, 0]}, material: aluminium}
   - {name: y_max, plane: {point: [0, 0.2, 0], normal: [0, -1, 0]}, material: aluminium}
+  - {name: roof, plane: {point: [0, 0, 1.5], normal: [0, 0, -1]}, material: sand}
 particles:
   - stream:
-      face: {rectangle: {center: [0, 0, 1.4], u: [0.2, 0, 0], v: [0, 0.2, 0], normal: [0, 0, 1]}}
-      extrusion: 0.08
-      rate: {particles_per_second: 8000}
+      face: {rectangle: {center: [0, 0, 1.03], u: [0.17, 0, 0], v: [0, 0.17, 0], normal: [0, 0, 1]}}
+      extrusion: 0.44
+      rate: {particles_per_second: 3316}
+      every: 0.05
       velocity: [0, 0, -8]
       distribution:
         discrete: {classes: [{radius: 0.02, material: sand, fraction: 0.5},
                              {radius: 0.02, material: rubber, fraction: 0.5}], by: number}
       seed: 1
-      end: 0.25
+      end: 0.6032
       max_attempts: 200
 output: {every: 0.01, vtk: true}
