@@ -5,7 +5,9 @@
 //!   amplitude exactly kept), over 100 steps to 1e-12 of u₀;
 //! - Rayleigh damped (α only, β only, ζ = 0.05): the closed form of the three-term
 //!   recurrence of Newmark's updates for general β, γ (spectral radius and phase of its
-//!   roots), to 1e-12 of u₀.
+//!   roots), to 1e-12 of u₀;
+//! - a damped start with velocity (u₀ = 0, v₀ ≠ 0), whose initial acceleration carries the
+//!   damping force −c v₀: the same closed form started from (0, v₀), to 1e-12 of u₀.
 //!
 //! The tolerance is round-off: the largest deviation measured is 6e-14 of u₀ (undamped,
 //! from the round-off of the phase nθ), and the margin is 20× that. β scaled by 0.95 moves the closed form by 0.5 of u₀ (asserted
@@ -105,5 +107,52 @@ fn rayleigh_damped_response_matches_the_closed_form() {
             expect[STEPS] / U0
         );
         assert!(dev < TOL, "{damping:?}: {dev}");
+    }
+}
+
+/// A start with velocity and Rayleigh damping: `set_initial_state` must take the initial
+/// acceleration a₀ = −(c v₀ + k u₀)/m with c = α m + β k (the damping force of v₀). From
+/// u₀ = 0, v₀ = ω u₀ (amplitude u₀), each damping term alone at ζ = 0.05, against the
+/// closed form of the same recurrence started from (0, v₀), to 1e-12 of u₀ (round-off, as
+/// above). The check's power: leaving the damping out of a₀ moves the response by the
+/// deviation printed, asserted above 1e6 × the tolerance.
+#[test]
+fn start_with_velocity_takes_the_damping_force_into_the_initial_acceleration() {
+    let sdof = single_dof_tet4();
+    let (m, k) = (sdof.m_consistent, sdof.k);
+    let omega = (k / m).sqrt();
+    let dt = OMEGA_DT / omega;
+    let model = &sdof.model;
+    let zero = vec![0.0; model.dofs().n_dofs()];
+    let v0 = omega * U0;
+    let zeta = 0.05;
+    for damping in [
+        RayleighDamping {
+            alpha: 2.0 * zeta * omega,
+            beta: 0.0,
+        },
+        RayleighDamping {
+            alpha: 0.0,
+            beta: 2.0 * zeta / omega,
+        },
+    ] {
+        let mut nm = Newmark::try_new(model, dt, damping).unwrap();
+        nm.set_initial_state(model, &zero, &single_dof_state(model, v0), &zero)
+            .unwrap();
+        let mut u = vec![0.0];
+        for _ in 0..STEPS {
+            nm.step(model, &zero).unwrap();
+            u.push(nm.displacement()[3]);
+        }
+        let c = damping.alpha * m + damping.beta * k;
+        let expect = newmark_closed_form_from([0.25, 0.5], [m, c, k], dt, [0.0, v0], STEPS);
+        let dev = max_deviation(&u, &expect);
+        // a₀ = 0 instead of −c v₀/m: the same recurrence from a first step without damping
+        let lead = m + 0.5 * dt * c + 0.25 * dt * dt * k;
+        let u1_undamped_start = dt * v0 - 0.25 * dt * dt * (c * v0 + k * dt * v0) / lead;
+        let off = (u1_undamped_start - expect[1]).abs() / U0;
+        println!("{damping:?}: max deviation {dev:.1e} u₀; a₀ without damping: {off:.1e} u₀");
+        assert!(dev < TOL, "{damping:?}: {dev}");
+        assert!(off > 1e6 * TOL, "{off}");
     }
 }

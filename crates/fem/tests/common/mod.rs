@@ -95,17 +95,30 @@ pub fn single_dof_state(model: &FemModel, u: f64) -> Vec<f64> {
 
 /// Displacements u_n \[m\], n = 0..=steps, that Newmark `[β, γ]` gives for
 /// m ü + c u̇ + k u = 0 (`[m, c, k]` in \[kg\], \[N s/m\], \[N/m\]) from `u0` \[m\] at rest,
-/// with step h \[s\]. Eliminating v and a from
+/// with step h \[s\] (see [`newmark_closed_form_from`]).
+pub fn newmark_closed_form(
+    beta_gamma: [f64; 2],
+    mck: [f64; 3],
+    h: f64,
+    u0: f64,
+    steps: usize,
+) -> Vec<f64> {
+    newmark_closed_form_from(beta_gamma, mck, h, [u0, 0.0], steps)
+}
+
+/// Displacements u_n \[m\], n = 0..=steps, that Newmark `[β, γ]` gives for
+/// m ü + c u̇ + k u = 0 (`[m, c, k]` in \[kg\], \[N s/m\], \[N/m\]) from the state
+/// `[u0, v0]` (\[m\], \[m/s\]) with step h \[s\]. Eliminating v and a from
 /// u_{n+1} = u_n + h v_n + h²((½ − β) a_n + β a_{n+1}),
 /// v_{n+1} = v_n + h((1 − γ) a_n + γ a_{n+1}) and m a + c v + k u = 0 gives the recurrence
 /// (m + γhc + βh²k) u_{n+1} + (−2m + (1 − 2γ)hc + (½ − 2β + γ)h²k) u_n
 /// = −(m − (1 − γ)hc + (½ + β − γ)h²k) u_{n−1}, whose roots ρ e^{±iθ} give
 /// u_n = ρⁿ (u₀ cos nθ + q sin nθ), with q from the first step.
-pub fn newmark_closed_form(
+pub fn newmark_closed_form_from(
     [beta, gamma]: [f64; 2],
     [m, c, k]: [f64; 3],
     h: f64,
-    u0: f64,
+    [u0, v0]: [f64; 2],
     steps: usize,
 ) -> Vec<f64> {
     let lead = m + gamma * h * c + beta * h * h * k;
@@ -115,9 +128,10 @@ pub fn newmark_closed_form(
     assert!(trace * trace < 4.0 * det, "the roots must be complex");
     let rho = det.sqrt();
     let theta = (trace / (2.0 * rho)).acos();
-    // first step from rest: a₀ = −k u₀/m, predictors, then equilibrium at t₁
-    let a0 = -k * u0 / m;
-    let (u_pred, v_pred) = (u0 + (0.5 - beta) * h * h * a0, (1.0 - gamma) * h * a0);
+    // first step: a₀ from equilibrium, predictors, then equilibrium at t₁
+    let a0 = -(c * v0 + k * u0) / m;
+    let u_pred = u0 + h * v0 + (0.5 - beta) * h * h * a0;
+    let v_pred = v0 + (1.0 - gamma) * h * a0;
     let u1 = u_pred - beta * h * h * (c * v_pred + k * u_pred) / lead;
     let q = (u1 / rho - u0 * theta.cos()) / theta.sin();
     (0..=steps)
