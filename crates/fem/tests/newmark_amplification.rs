@@ -7,7 +7,9 @@
 //!   recurrence of Newmark's updates for general β, γ (spectral radius and phase of its
 //!   roots), to 1e-12 of u₀;
 //! - a damped start with velocity (u₀ = 0, v₀ ≠ 0), whose initial acceleration carries the
-//!   damping force −c v₀: the same closed form started from (0, v₀), to 1e-12 of u₀.
+//!   damping force −c v₀: the same closed form started from (0, v₀), to 1e-12 of u₀;
+//! - nodal forces queued as the DEM coupling does (`apply_nodal_forces`): a suddenly applied
+//!   constant force, u_s plus the free oscillation from −u_s, to 1e-12 of u_s.
 //!
 //! The tolerance is round-off: the largest deviation measured is 6e-14 of u₀ (undamped,
 //! from the round-off of the phase nθ), and the margin is 20× that. β scaled by 0.95 moves the closed form by 0.5 of u₀ (asserted
@@ -155,4 +157,42 @@ fn start_with_velocity_takes_the_damping_force_into_the_initial_acceleration() {
         assert!(dev < TOL, "{damping:?}: {dev}");
         assert!(off > 1e6 * TOL, "{off}");
     }
+}
+
+/// Nodal forces queued with `apply_nodal_forces` (the DEM coupling's path) act as load at
+/// the end of Newmark's next step. A constant force F on the free DOF, given as load at t = 0
+/// and queued before every step, is a suddenly applied load: u_n = u_s + w_n with the static
+/// u_s = F/k and w the free oscillation from w₀ = −u_s at rest (the closed form above), which
+/// peaks at 2 u_s. Tolerance 1e-12 of u_s (round-off, as above; measured 6e-14). The sampled
+/// peak is 2 − (Δφ)²/2 with Δφ = 0.04 rad the closest step to the crest (1.99921): within 1e-3.
+/// The per-node views agree with the full vectors exactly.
+#[test]
+fn queued_nodal_forces_give_the_suddenly_applied_load_response() {
+    let sdof = single_dof_tet4();
+    let (m, k) = (sdof.m_consistent, sdof.k);
+    let dt = OMEGA_DT / (k / m).sqrt();
+    let model = &sdof.model;
+    let zero = vec![0.0; model.dofs().n_dofs()];
+    let force = 1.0e3;
+    let u_s = force / k;
+    let mut nm = Newmark::try_new(model, dt, RayleighDamping::default()).unwrap();
+    let mut f0 = zero.clone();
+    f0[3] = force;
+    nm.set_initial_state(model, &zero, &zero, &f0).unwrap();
+    let w = newmark_closed_form([0.25, 0.5], [m, 0.0, k], dt, -u_s, STEPS);
+    let mut dev: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for w_n in &w[1..] {
+        // node 1's x is the free DOF; its y and z are fixed, so their forces are dropped
+        nm.apply_nodal_forces(&[1], &[[force, 0.5 * force, -force]]);
+        nm.step(model, &zero).unwrap();
+        let u = nm.displacement()[3];
+        dev = dev.max((u - (u_s + w_n)).abs() / u_s);
+        peak = peak.max(u / u_s);
+        assert_eq!(nm.nodal_displacements()[1], [u, 0.0, 0.0]);
+        assert_eq!(nm.nodal_velocities()[1], [nm.velocity()[3], 0.0, 0.0]);
+    }
+    println!("max deviation {dev:.1e} u_s, peak {peak:.6} u_s");
+    assert!(dev < TOL, "{dev}");
+    assert!((peak - 2.0).abs() < 1e-3, "{peak}");
 }
