@@ -9,7 +9,9 @@
 //! - a damped start with velocity (u₀ = 0, v₀ ≠ 0), whose initial acceleration carries the
 //!   damping force −c v₀: the same closed form started from (0, v₀), to 1e-12 of u₀;
 //! - nodal forces queued as the DEM coupling does (`apply_nodal_forces`): a suddenly applied
-//!   constant force, u_s plus the free oscillation from −u_s, to 1e-12 of u_s.
+//!   constant force, u_s plus the free oscillation from −u_s, to 1e-12 of u_s; and, a
+//!   consistency check, forces queued in three directions on several nodes equal the same
+//!   load bitwise.
 //!
 //! The tolerance is round-off: the largest deviation measured is 6e-14 of u₀ (undamped,
 //! from the round-off of the phase nθ), and the margin is 20× that. β scaled by 0.95 moves the closed form by 0.5 of u₀ (asserted
@@ -192,7 +194,41 @@ fn queued_nodal_forces_give_the_suddenly_applied_load_response() {
         assert_eq!(nm.nodal_displacements()[1], [u, 0.0, 0.0]);
         assert_eq!(nm.nodal_velocities()[1], [nm.velocity()[3], 0.0, 0.0]);
     }
+    assert_eq!(nm.dt(), dt);
+    assert!((nm.time() / (STEPS as f64 * dt) - 1.0).abs() < 1e-13);
     println!("max deviation {dev:.1e} u_s, peak {peak:.6} u_s");
     assert!(dev < TOL, "{dev}");
     assert!((peak - 2.0).abs() < 1e-3, "{peak}");
+}
+
+/// The queue's node and direction indexing, a consistency check named as such: forces in all
+/// three directions queued on the free tip nodes of a clamped TET4 beam give bitwise the
+/// response of the same forces given as load (the load path is the one checked against the
+/// closed forms above).
+#[test]
+fn queued_forces_in_three_directions_match_the_same_load() {
+    let mesh = box_mesh(ElementKind::Tet4, [1.0, 0.2, 0.1], [5, 1, 1]).unwrap();
+    let mut bc = Constraints::new();
+    bc.fix(mesh.node_set("x_min").unwrap(), [true; 3]);
+    let tip = mesh.node_set("x_max").unwrap().to_vec();
+    let material = ElasticMaterial::try_new(1e9, 0.3, 1000.0).unwrap();
+    let model = FemModel::try_new(mesh, material, &bc).unwrap();
+    let forces: Vec<[f64; 3]> = (0..tip.len())
+        .map(|i| [1.0 + i as f64, -2.0 + 0.5 * i as f64, 0.25 * i as f64 - 3.0])
+        .collect();
+    let mut load = vec![0.0; model.dofs().n_dofs()];
+    for (&n, f) in tip.iter().zip(&forces) {
+        add_nodal_force(&mut load, &[n], *f);
+    }
+    let zero = vec![0.0; model.dofs().n_dofs()];
+    let none = RayleighDamping::default();
+    let mut by_load = Newmark::try_new(&model, 1e-4, none).unwrap();
+    let mut by_queue = Newmark::try_new(&model, 1e-4, none).unwrap();
+    for _ in 0..5 {
+        by_load.step(&model, &load).unwrap();
+        by_queue.apply_nodal_forces(&tip, &forces);
+        by_queue.step(&model, &zero).unwrap();
+    }
+    assert!(by_load.displacement().iter().any(|u| *u != 0.0));
+    assert_eq!(by_load.displacement(), by_queue.displacement());
 }
