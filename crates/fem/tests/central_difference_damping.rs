@@ -13,6 +13,9 @@
 //! Tolerance 1e-13 of u₀: round-off, measured 5e-15, margin 20×. A damping force of the
 //! wrong sign makes the amplitude grow by √(1 + 2ζΩ) per step (×7.4 of the expected decayed
 //! amplitude after 200 steps), far outside it.
+//!
+//! The full-step velocity the integrator reports is checked against the undamped closed form
+//! v_n = −u₀ sin θ sin nθ / Δt (below).
 
 mod common;
 
@@ -94,4 +97,31 @@ fn rayleigh_damped_decay_matches_the_schemes_amplification() {
         .fold(0.0, f64::max);
     println!("reversed damping would deviate by {off:.2} u₀");
     assert!(off > 1e10 * TOL);
+}
+
+/// The full-step velocity the integrator reports (and the DEM coupling reads as the wall's
+/// velocity), v_n = v_{n−½} + Δt/2 a_n, is the centred difference (u_{n+1} − u_{n−1})/(2Δt).
+/// Undamped from u₀ at rest the scheme gives u_n = u₀ cos nθ, cos θ = 1 − Ω²/2, so
+/// v_n = −u₀ sin θ sin nθ / Δt: asserted to 2e-13 of the amplitude u₀ sin θ / Δt (round-off of
+/// the phase nθ: measured 3.6e-14). The reported velocity at the start is the initial one, 0.
+#[test]
+fn reported_velocity_is_the_centred_difference_of_the_displacements() {
+    let sdof = single_dof_tet4();
+    let model = &sdof.model;
+    let omega = (sdof.k / sdof.m_lumped).sqrt();
+    let dt = OMEGA_DT / omega;
+    let theta = (1.0 - 0.5 * OMEGA_DT * OMEGA_DT).acos();
+    let zero = vec![0.0; model.dofs().n_dofs()];
+    let mut cd = CentralDifference::new(model, dt, RayleighDamping::default());
+    cd.set_initial_state(model, &single_dof_state(model, U0), &zero, &zero);
+    assert_eq!(cd.velocity()[3], 0.0);
+    let amplitude = U0 * theta.sin() / dt;
+    let mut dev: f64 = 0.0;
+    for n in 1..=STEPS {
+        cd.step(model, &zero).unwrap();
+        let expect = -amplitude * (n as f64 * theta).sin();
+        dev = dev.max((cd.velocity()[3] - expect).abs() / amplitude);
+    }
+    println!("max |v_n − closed form| = {dev:.1e} of u₀ sin θ/Δt");
+    assert!(dev < 2e-13, "{dev}");
 }
