@@ -1,4 +1,4 @@
-//! The admissible ranges of material, pair and wall input, at their boundaries (killing the
+//! The admissible ranges of material and pair input, at their boundaries (killing the
 //! cargo-mutants survivors of `materials.rs`, `docs/mutants.md`):
 //! - an isotropic elastic solid is stable only for Y > 0 and −1 < ν < 1/2 (positive shear
 //!   modulus G = Y/(2(1 + ν)) and bulk modulus K = Y/(3(1 − 2ν)); at ν = 1/2 the solid is
