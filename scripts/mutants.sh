@@ -35,10 +35,10 @@ case "$AREA" in
       plane_wall_velocity" ;;
   fem-element)
     package=tephra-fem; files=("crates/fem/src/element/**/*.rs")
-    tests="patch_test gmsh_reader clamped_plate_tet10 calculix_plate" ;;
+    tests="patch_test gmsh_reader clamped_plate_tet10 calculix_plate tet_mass" ;;
   fem-assembly)
     package=tephra-fem; files=(crates/fem/src/assembly.rs)
-    tests="patch_test calculix_plate clamped_plate_tet10 suddenly_applied_pressure
+    tests="patch_test calculix_plate clamped_plate_tet10 suddenly_applied_pressure tet_mass
       explicit_critical_time_step" ;;
   fem-solver)
     package=tephra-fem; files=("crates/fem/src/solver/**/*.rs")
