@@ -1,4 +1,5 @@
-//! `tephra`: run or check a DEM scene or a plate on its own, or sweep a scene's values.
+//! `tephra`: run or check a DEM scene or a plate on its own, sweep a scene's values, or plot
+//! a run's outputs.
 //!
 //! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input.
 mod sweep;
@@ -40,6 +41,9 @@ enum Command {
         /// Change a scene value by its YAML path, `pairs[0].restitution=0.3` (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<Override>,
+        /// Plot the outputs at the end (as `tephra plot OUT`).
+        #[arg(long)]
+        plot: bool,
     },
     /// Validate a scene and print its models, materials, walls and time step (for a plate:
     /// element, nodes, DOFs, node sets and the critical explicit step).
@@ -68,6 +72,19 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Draw PNG plots of a run or sweep directory into DIR/plots (energy ledger, wall forces
+    /// and pressures, speed histograms, plate deflection and support, sweep numbers).
+    Plot {
+        /// The output directory of `tephra run` or `tephra sweep`.
+        dir: PathBuf,
+        /// Times of the speed histograms [s], comma-separated (default: four frames spread
+        /// over the run).
+        #[arg(long, value_delimiter = ',')]
+        times: Vec<f64>,
+        /// Bins of each speed histogram.
+        #[arg(long, default_value_t = 30)]
+        bins: usize,
+    },
 }
 
 fn main() -> ExitCode {
@@ -75,6 +92,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let (scene_path, sets) = match &cli.command {
         Command::Run { scene, set, .. } | Command::Check { scene, set } => (scene, set),
+        Command::Plot { dir, times, bins } => {
+            let options = tephra_plot::PlotOptions {
+                histogram_times: times.clone(),
+                bins: *bins,
+            };
+            return plot(dir, &options);
+        }
         Command::Sweep {
             scene,
             out,
@@ -107,12 +131,15 @@ fn main() -> ExitCode {
             check_plate(&plate);
             ExitCode::SUCCESS
         }
-        (Command::Sweep { .. }, _) => unreachable!("a sweep returns above"),
+        (Command::Sweep { .. } | Command::Plot { .. }, _) => {
+            unreachable!("a sweep or plot returns above")
+        }
         (
             Command::Run {
                 out,
                 threads,
                 quiet,
+                plot: with_plot,
                 ..
             },
             scene,
@@ -122,6 +149,7 @@ fn main() -> ExitCode {
                 SceneFile::Plate(plate) => run_plate_scene(&plate, &out, threads, quiet),
             };
             match result {
+                Ok(()) if with_plot => plot(&out, &tephra_plot::PlotOptions::default()),
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: {e}");
@@ -137,6 +165,26 @@ fn main() -> ExitCode {
                     ExitCode::from(if bad_input { 2 } else { 1 })
                 }
             }
+        }
+    }
+}
+
+/// `tephra plot`: the PNGs of `dir`, one line each, and the plots left out; exit code 2 if a
+/// file is missing or malformed.
+fn plot(dir: &std::path::Path, options: &tephra_plot::PlotOptions) -> ExitCode {
+    match tephra_plot::plot_dir(dir, options) {
+        Ok(report) => {
+            for p in &report.written {
+                println!("plot: {}", p.display());
+            }
+            for s in &report.skipped {
+                println!("not plotted: {s}");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
         }
     }
 }

@@ -1,7 +1,7 @@
 //! tephra-io: the data files of tephra, written atomically and read with precise errors.
 //!
 //! It knows no physics and no other tephra crate: every function takes plain slices.
-//! [`vtk`] writes ParaView files (`.vtp`, `.vtu`, `.pvd`), [`csv`] time series, tables and
+//! [`vtk`] writes ParaView files (`.vtp`, `.vtu`, `.pvd`) and [`vtk_read`] reads them back, [`csv`] time series, tables and
 //! particle beds, [`stl`] triangle meshes, [`json`] summaries. Whole files go through
 //! [`atomic::write_atomic`], so no partially written one is ever visible; the series that
 //! grow with a run ([`csv::CsvSeries`], [`vtk::PvdSeries`]) are appended in place, in whole
@@ -36,6 +36,7 @@ pub mod stl;
 #[cfg(test)]
 mod test_util;
 pub mod vtk;
+pub mod vtk_read;
 
 pub use error::{IoError, Result};
 
@@ -48,5 +49,6 @@ pub mod prelude {
     pub use crate::vtk::{
         write_points_vtp, write_unstructured_vtu, Cells, Field, NamedField, PvdSeries,
     };
+    pub use crate::vtk_read::{read_pvd, read_vtp_point_vectors, PvdEntry};
     pub use crate::{IoError, Result};
 }
