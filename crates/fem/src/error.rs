@@ -20,6 +20,18 @@ pub enum FemError {
         /// Smallest Jacobian determinant found in the element \[m^3\].
         jacobian: f64,
     },
+    /// An element of a Gmsh `.msh` file is unusable (inverted or degenerate, a node repeated,
+    /// a node the file does not define); `place` is its line (`line 2171`) or, in a binary
+    /// file, its byte offset.
+    #[error("Gmsh element {tag} ({place} of the .msh): {reason}")]
+    MshElement {
+        /// The element's tag in the file (not its index).
+        tag: i64,
+        /// `line N` (ASCII) or `byte N` (binary).
+        place: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// Malformed or unsupported mesh input.
     #[error("mesh format error: {0}")]
     MeshFormat(String),

@@ -15,8 +15,7 @@
 //! # Ok::<(), tephra_io::IoError>(())
 //! ```
 
-use std::fs::File;
-use std::io::BufReader;
+use std::collections::HashMap;
 use std::path::Path;
 
 use crate::atomic::write_atomic;
@@ -36,26 +35,34 @@ pub struct TriangleMesh {
 /// Reads an ASCII or binary STL file, merging bitwise-coincident vertices (in order of first
 /// appearance).
 ///
-/// Fails on a file with no triangles, and on a degenerate triangle (repeated vertex, or area
-/// below 1e-12 times its longest edge squared), naming its 0-based index. Stored facet
+/// A file is binary if its size is exactly 84 + 50 n bytes for the n triangles its header
+/// counts, else ASCII if it starts with `solid`. Fails, saying which, on an empty file, a
+/// binary header that claims more (or fewer) triangles than the file holds, a file that is
+/// neither form, an ASCII line that is not the STL grammar (naming the line), a non-finite
+/// coordinate, a file with no triangles, and a degenerate triangle (repeated vertex, or
+/// area below 1e-12 times its longest edge squared), naming its 0-based index. Stored facet
 /// normals are ignored.
 pub fn read_stl(path: &Path) -> Result<TriangleMesh> {
-    let file = File::open(path).map_err(|e| IoError::os(path, e))?;
-    let indexed = stl_io::read_stl(&mut BufReader::new(file))
-        .map_err(|e| IoError::format(path, format!("not a valid STL file: {e}")))?;
-    if indexed.faces.is_empty() {
+    let bytes = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let facets = stl_facets(&bytes).map_err(|reason| IoError::format(path, reason))?;
+    if facets.is_empty() {
         return Err(IoError::format(path, "the STL file has no triangles"));
     }
-    let vertices: Vec<[f64; 3]> = indexed
-        .vertices
-        .iter()
-        .map(|v| v.0.map(f64::from))
-        .collect();
     let index =
         |i: usize| u32::try_from(i).map_err(|_| IoError::format(path, "more than 2^32 vertices"));
-    let mut triangles = Vec::with_capacity(indexed.faces.len());
-    for (t, face) in indexed.faces.iter().enumerate() {
-        let [a, b, c] = face.vertices;
+    let mut vertices: Vec<[f64; 3]> = Vec::new();
+    let mut by_bits: HashMap<[u32; 3], usize> = HashMap::new();
+    let mut triangles = Vec::with_capacity(facets.len());
+    for (t, facet) in facets.iter().enumerate() {
+        let mut corners = [0; 3];
+        for (corner, v) in corners.iter_mut().zip(facet) {
+            let i = *by_bits.entry(v.map(f32::to_bits)).or_insert(vertices.len());
+            if i == vertices.len() {
+                vertices.push(v.map(f64::from));
+            }
+            *corner = i;
+        }
+        let [a, b, c] = corners;
         if is_degenerate(vertices[a], vertices[b], vertices[c]) {
             return Err(IoError::DegenerateTriangle {
                 path: path.to_path_buf(),
@@ -68,6 +75,135 @@ pub fn read_stl(path: &Path) -> Result<TriangleMesh> {
         vertices,
         triangles,
     })
+}
+
+/// The corners of each facet of an STL file's bytes, or what is wrong with them.
+fn stl_facets(bytes: &[u8]) -> std::result::Result<Vec<[[f32; 3]; 3]>, String> {
+    if bytes.is_empty() {
+        return Err("the file is empty (0 bytes), not an STL mesh".into());
+    }
+    let claimed = (bytes.len() >= 84)
+        .then(|| u32::from_le_bytes(bytes[80..84].try_into().expect("4 bytes")) as u64);
+    let binary_size = claimed.map(|n| 84 + 50 * n);
+    if binary_size == Some(bytes.len() as u64) {
+        return binary_facets(&bytes[84..]);
+    }
+    let text_start = bytes
+        .iter()
+        .position(|b| !b.is_ascii_whitespace())
+        .unwrap_or(0);
+    if bytes[text_start..].starts_with(b"solid") {
+        return match std::str::from_utf8(bytes) {
+            Ok(text) => ascii_facets(text),
+            Err(e) => Err(format!(
+                "starts like an ASCII STL (`solid`) but byte {} is not text, and as a binary STL \
+                 its size {} bytes does not match {}",
+                e.valid_up_to(),
+                bytes.len(),
+                claimed.map_or("the 84-byte header it lacks".into(), |n| format!(
+                    "the {n} triangles its header claims"
+                ))
+            )),
+        };
+    }
+    match (claimed, binary_size) {
+        (Some(n), Some(size)) if size > bytes.len() as u64 => Err(format!(
+            "a binary STL whose header claims {n} triangles ({size} bytes) but the file holds \
+             {} bytes: {} whole triangles (cut short, or not an STL file)",
+            bytes.len(),
+            (bytes.len() - 84) / 50
+        )),
+        (Some(n), Some(size)) => Err(format!(
+            "a binary STL whose header claims {n} triangles ({size} bytes) but the file holds \
+             {} bytes, {} more (not an STL file?)",
+            bytes.len(),
+            bytes.len() as u64 - size
+        )),
+        _ => Err(format!(
+            "{} bytes: too short for a binary STL (an 80-byte header and a 4-byte triangle \
+             count) and not an ASCII STL (no `solid` at the start)",
+            bytes.len()
+        )),
+    }
+}
+
+/// The facets of a binary STL's body: 50 bytes each (normal, three corners, attribute).
+fn binary_facets(body: &[u8]) -> std::result::Result<Vec<[[f32; 3]; 3]>, String> {
+    body.chunks_exact(50)
+        .enumerate()
+        .map(|(t, chunk)| {
+            let f = |k: usize| f32::from_le_bytes(chunk[k..k + 4].try_into().expect("4 bytes"));
+            let corners = [0, 1, 2].map(|c| [0, 1, 2].map(|x| f(12 + 12 * c + 4 * x)));
+            match corners.iter().flatten().find(|x| !x.is_finite()) {
+                Some(x) => Err(format!("triangle {t}: coordinate {x} is not finite")),
+                None => Ok(corners),
+            }
+        })
+        .collect()
+}
+
+/// The facets of an ASCII STL (`solid`, then `facet normal`, `outer loop`, three `vertex x y
+/// z`, `endloop`, `endfacet` per facet, then `endsolid`); an error names the line.
+fn ascii_facets(text: &str) -> std::result::Result<Vec<[[f32; 3]; 3]>, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.split_whitespace().collect::<Vec<_>>()))
+        .filter(|(_, words)| !words.is_empty());
+    let last = text.lines().count();
+    let mut next = |what: &str| -> std::result::Result<(usize, Vec<&str>), String> {
+        lines.next().ok_or_else(|| {
+            format!("line {last}: the file ends where `{what}` is expected (cut short?)")
+        })
+    };
+    let expect = |(line, words): (usize, Vec<&str>), what: &str| {
+        if words.join(" ") == what {
+            Ok(())
+        } else {
+            Err(format!(
+                "line {line}: expected `{what}`, found `{}`",
+                words.join(" ")
+            ))
+        }
+    };
+    next("solid")?;
+    let mut facets = Vec::new();
+    loop {
+        let (line, words) = next("facet normal")?;
+        match words[0] {
+            "endsolid" => return Ok(facets),
+            "facet" if words.get(1) == Some(&"normal") => {}
+            _ => {
+                return Err(format!(
+                    "line {line}: expected `facet normal nx ny nz` or `endsolid`, found `{}`",
+                    words.join(" ")
+                ))
+            }
+        }
+        expect(next("outer loop")?, "outer loop")?;
+        let mut corners = [[0.0f32; 3]; 3];
+        for corner in &mut corners {
+            let (line, words) = next("vertex x y z")?;
+            if words.len() != 4 || words[0] != "vertex" {
+                return Err(format!(
+                    "line {line}: expected `vertex x y z`, found `{}`",
+                    words.join(" ")
+                ));
+            }
+            for (x, word) in corner.iter_mut().zip(&words[1..]) {
+                *x = word
+                    .parse::<f32>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        format!("line {line}: vertex coordinate `{word}` is not a finite number")
+                    })?;
+            }
+        }
+        expect(next("endloop")?, "endloop")?;
+        expect(next("endfacet")?, "endfacet")?;
+        facets.push(corners);
+    }
 }
 
 /// Whether triangle `abc` has zero area relative to its size.
@@ -231,6 +367,39 @@ mod tests {
             "{err}"
         );
         assert!(err.to_string().contains("bad.stl: triangle 12"), "{err}");
+    }
+
+    #[test]
+    fn empty_random_and_short_binary_files_say_which() {
+        let dir = TempDir::new("stl-which");
+        let read = |name: &str, bytes: &[u8]| {
+            let path = dir.path().join(name);
+            std::fs::write(&path, bytes).unwrap();
+            read_stl(&path).unwrap_err().to_string()
+        };
+        let empty = read("empty.stl", b"");
+        assert!(
+            empty.ends_with("the file is empty (0 bytes), not an STL mesh"),
+            "{empty}"
+        );
+        // 200 bytes whose count field (bytes 80..84) reads 0x53525150 triangles.
+        let random: Vec<u8> = (0..200u32).map(|i| (i % 256) as u8).collect();
+        let random = read("random.stl", &random);
+        assert!(
+            random.contains("header claims 1397903696 triangles"),
+            "{random}"
+        );
+        // A header counting 12 triangles over a body of 2: 84 + 100 bytes, not 684.
+        let mut short = vec![b' '; 80];
+        short.extend(12u32.to_le_bytes());
+        short.extend([0u8; 100]);
+        let short = read("short.stl", &short);
+        assert!(
+            short.contains(
+                "claims 12 triangles (684 bytes) but the file holds 184 bytes: 2 whole triangles"
+            ),
+            "{short}"
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use crate::error::SceneError;
 use crate::scene::{find_key, find_line_key, find_token, line_column, Builder, OutputSchedule};
 use crate::schema::{vec3, ElementDto, NonNegative, PlateDto, SceneDto, StepDto};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 use tephra_fem::prelude::{
     add_nodal_force, box_mesh, critical_time_step, read_msh_file, BoxFace, Constraints,
@@ -229,7 +229,14 @@ impl Builder<'_> {
                 })?
             }
             (None, Some(file)) => {
-                let path = self.file.parent().unwrap_or(Path::new("")).join(file);
+                let path = crate::paths::resolve(self.file, file).map_err(|reason| {
+                    SceneError::at(
+                        self.file,
+                        self.plate_token("mesh", file),
+                        "plate.mesh.file",
+                        reason,
+                    )
+                })?;
                 let mut mesh = read_msh_file(&path).map_err(|e| {
                     SceneError::at(
                         self.file,
@@ -372,6 +379,15 @@ impl Builder<'_> {
         };
         let a = &plate.analysis;
         let analysis = match (&a.static_analysis, &a.newmark, &a.explicit, &a.modal) {
+            (Some(_), None, None, None) if fixed.is_empty() => {
+                return Err(SceneError::at(
+                    self.file,
+                    self.plate_token("analysis", "static"),
+                    "plate.analysis.static",
+                    "the plate has no `fixed` node set: its stiffness is singular (free \
+                     rigid-body motion) and a static solve has no solution; fix a set",
+                ))
+            }
             (Some(_), None, None, None) => Analysis::Static,
             (None, Some(n), None, None) => Analysis::Newmark {
                 step: n.step.0,

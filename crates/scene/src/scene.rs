@@ -1,6 +1,7 @@
 //! Loading a scene: parse, cross-check and convert the DTOs into the DEM's domain types, and
 //! choose and check the time step (physics.md §6).
 use crate::error::SceneError;
+use crate::overlap::deep_overlap;
 use crate::plate::PlateScene;
 use crate::schema::{
     self, vec3, CohesionDto, DistributionDto, FractionBasisDto, NormalDto, RollingDto, SceneDto,
@@ -222,6 +223,7 @@ impl SceneFile {
 
 /// Deserialises the DTOs, turning serde errors into [`SceneError`]s with path and position.
 fn deserialize(source: &str, file: &Path) -> Result<SceneDto, SceneError> {
+    crate::yaml_check::precheck(source, file)?;
     let de = yaml_serde::Deserializer::from_str(source);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let field = e.path().to_string();
@@ -711,11 +713,24 @@ impl Builder<'_> {
                     }
                     let at = |i| (format!("{field}.list[{i}]"), "position", list_entries + i);
                     self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    let centres: Vec<[f64; 3]> = list.iter().map(|p| vec3(&p.position)).collect();
+                    let radii: Vec<f64> = list.iter().map(|p| p.radius.0).collect();
+                    if let Some((i, j, overlap)) = deep_overlap(&centres, &radii, OVERLAP_LIMIT) {
+                        return Err(self.error(
+                            "particles",
+                            list_entries + j,
+                            "position",
+                            format!("{field}.list[{j}]"),
+                            format!("overlaps list[{i}] by {overlap:.4e} m, more than {OVERLAP_LIMIT} of the smaller radius (the run would stop at its first step)"),
+                        ));
+                    }
                     list_entries += list.len();
                 }
                 (None, None, Some(c), None, None) => {
                     let m = lookup("particles", &c.material, format!("{field}.csv.material"))?;
-                    let path = self.file.parent().unwrap_or(Path::new("")).join(&c.file);
+                    let path = crate::paths::resolve(self.file, &c.file).map_err(|reason| {
+                        self.error("particles", 0, &c.file, format!("{field}.csv.file"), reason)
+                    })?;
                     let bed = tephra_io::csv::read_particle_csv(&path).map_err(|e| {
                         self.error(
                             "particles",
@@ -731,6 +746,17 @@ impl Builder<'_> {
                     }
                     let at = |i| (format!("{field}.csv[{i}]"), "csv", csvs);
                     self.clear_of_walls(&particles, first, &walls, at, &mut warnings)?;
+                    if let Some((i, j, overlap)) =
+                        deep_overlap(&bed.position, &bed.radius, OVERLAP_LIMIT)
+                    {
+                        return Err(self.error(
+                            "particles",
+                            csvs,
+                            "csv",
+                            format!("{field}.csv.file"),
+                            format!("{}: the spheres of data rows {} and {} overlap by {overlap:.4e} m, more than {OVERLAP_LIMIT} of the smaller radius (the run would stop at its first step)", path.display(), i + 1, j + 1),
+                        ));
+                    }
                     csvs += 1;
                 }
                 _ => {
@@ -980,7 +1006,8 @@ impl Builder<'_> {
         translate: Option<&schema::Vec3>,
         field: String,
     ) -> Result<Surface, SceneError> {
-        let path = self.file.parent().unwrap_or(Path::new("")).join(file);
+        let path = crate::paths::resolve(self.file, file)
+            .map_err(|reason| self.error(section, 0, file, field.clone(), reason))?;
         let mesh = tephra_io::stl::read_stl(&path).map_err(|e| {
             self.error(
                 section,

@@ -31,7 +31,7 @@ fn err(msg: impl Into<String>) -> FemError {
 }
 
 /// (dimension, node count) of a Gmsh element type.
-fn element_info(ty: i64) -> Result<(i32, usize)> {
+fn element_info(ty: i64) -> std::result::Result<(i32, usize), String> {
     Ok(match ty {
         15 => (0, 1),
         1 => (1, 2),
@@ -54,7 +54,7 @@ fn element_info(ty: i64) -> Result<(i32, usize)> {
         17 => (3, 20),
         18 => (3, 15),
         19 => (3, 13),
-        _ => return Err(err(format!("unsupported Gmsh element type {ty}"))),
+        _ => return Err(format!("unsupported Gmsh element type {ty}")),
     })
 }
 
@@ -70,12 +70,42 @@ struct Raw {
     nodes: HashMap<u64, [f64; 3]>,
     node_order: Vec<u64>,
     tets: Vec<(ElementKind, Vec<u64>)>,
+    /// Per tetrahedron: its Gmsh tag and the byte offset of its record.
+    origins: Vec<(i64, usize)>,
     names: HashMap<(i32, i32), String>,
     entity_physicals: HashMap<(i32, i32), Vec<i32>>,
     group_nodes: BTreeMap<(i32, i32), Vec<u64>>,
 }
 
 impl<'a> Parser<'a> {
+    /// `line N` of byte offset `at` (ASCII) or `byte N` (binary).
+    fn place(&self, at: usize) -> String {
+        if self.binary {
+            format!("byte {at}")
+        } else {
+            let at = at.min(self.data.len());
+            format!(
+                "line {}",
+                self.data[..at].iter().filter(|&&b| b == b'\n').count() + 1
+            )
+        }
+    }
+
+    /// A format error at the current position.
+    fn fail(&self, msg: impl std::fmt::Display) -> FemError {
+        err(format!("{}: {msg}", self.place(self.pos)))
+    }
+
+    /// Skips whitespace (ASCII files), so that `pos` is where the next record starts.
+    fn skip_space(&mut self) {
+        while !self.binary
+            && self.pos < self.data.len()
+            && self.data[self.pos].is_ascii_whitespace()
+        {
+            self.pos += 1;
+        }
+    }
+
     fn line(&mut self) -> Option<&'a str> {
         if self.pos >= self.data.len() {
             return None;
@@ -95,16 +125,15 @@ impl<'a> Parser<'a> {
             self.pos += 1;
         }
         if start == self.pos {
-            return Err(err("unexpected end of file"));
+            return Err(self.fail("the file ends in the middle of a section (cut short?)"));
         }
-        std::str::from_utf8(&self.data[start..self.pos]).map_err(|_| err("invalid UTF-8"))
+        std::str::from_utf8(&self.data[start..self.pos]).map_err(|_| self.fail("invalid UTF-8"))
     }
 
     fn bytes<const N: usize>(&mut self) -> Result<[u8; N]> {
-        let b = self
-            .data
-            .get(self.pos..self.pos + N)
-            .ok_or_else(|| err("truncated binary data"))?;
+        let b = self.data.get(self.pos..self.pos + N).ok_or_else(|| {
+            self.fail("the binary data ends in the middle of a section (cut short?)")
+        })?;
         self.pos += N;
         Ok(b.try_into().expect("length N"))
     }
@@ -112,10 +141,10 @@ impl<'a> Parser<'a> {
     /// An integer: ASCII token, or a binary value of `width` bytes (4 = int, 8 = size_t).
     fn int(&mut self, width: usize) -> Result<i64> {
         if !self.binary {
-            return self
-                .token()?
+            let t = self.token()?;
+            return t
                 .parse()
-                .map_err(|_| err("expected an integer"));
+                .map_err(|_| self.fail(format!("expected an integer, found `{t}`")));
         }
         Ok(if width == 4 {
             i64::from(i32::from_le_bytes(self.bytes()?))
@@ -128,12 +157,26 @@ impl<'a> Parser<'a> {
         if self.binary {
             Ok(f64::from_le_bytes(self.bytes()?))
         } else {
-            self.token()?.parse().map_err(|_| err("expected a number"))
+            let t = self.token()?;
+            t.parse()
+                .map_err(|_| self.fail(format!("expected a number, found `{t}`")))
+        }
+    }
+
+    /// The coordinates of node `tag` \[m\], which must be finite.
+    fn point(&mut self, tag: u64) -> Result<[f64; 3]> {
+        let x = [self.float()?, self.float()?, self.float()?];
+        match x.iter().find(|c| !c.is_finite()) {
+            Some(c) => Err(self.fail(format!(
+                "node {tag} has a coordinate {c}, not a finite number"
+            ))),
+            None => Ok(x),
         }
     }
 
     fn count(&mut self, width: usize) -> Result<usize> {
-        usize::try_from(self.int(width)?).map_err(|_| err("negative count"))
+        let n = self.int(width)?;
+        usize::try_from(n).map_err(|_| self.fail(format!("negative count {n}")))
     }
 
     fn skip_to_end(&mut self, section: &str) -> Result<()> {
@@ -143,7 +186,7 @@ impl<'a> Parser<'a> {
                 return Ok(());
             }
         }
-        Err(err(format!("missing {end}")))
+        Err(self.fail(format!("the file ends before {end} (cut short?)")))
     }
 
     fn parse(mut self) -> Result<TetMesh> {
@@ -155,7 +198,9 @@ impl<'a> Parser<'a> {
             };
             match section {
                 "MeshFormat" => {
-                    let header = self.line().ok_or_else(|| err("missing format line"))?;
+                    let header = self
+                        .line()
+                        .ok_or_else(|| self.fail("missing format line"))?;
                     let mut it = header.split_whitespace();
                     let v = it.next().unwrap_or("");
                     self.binary = it.next() == Some("1");
@@ -163,29 +208,31 @@ impl<'a> Parser<'a> {
                         "2.2" => 2,
                         "4.1" => 4,
                         _ => {
-                            return Err(err(format!(
-                                "unsupported msh version {v} (need 2.2 or 4.1)"
-                            )))
+                            return Err(
+                                self.fail(format!("unsupported msh version {v} (need 2.2 or 4.1)"))
+                            )
                         }
                     });
                     if self.binary && i32::from_le_bytes(self.bytes()?) != 1 {
-                        return Err(err("big-endian binary msh is not supported"));
+                        return Err(self.fail("big-endian binary msh is not supported"));
                     }
                 }
                 "PhysicalNames" => {
                     let n: usize = self
                         .line()
                         .and_then(|s| s.parse().ok())
-                        .ok_or_else(|| err("bad $PhysicalNames"))?;
+                        .ok_or_else(|| self.fail("bad $PhysicalNames"))?;
                     for _ in 0..n {
-                        let l = self.line().ok_or_else(|| err("truncated $PhysicalNames"))?;
+                        let l = self
+                            .line()
+                            .ok_or_else(|| self.fail("truncated $PhysicalNames"))?;
                         let mut it = l.splitn(3, char::is_whitespace);
                         let dim = it.next().and_then(|s| s.parse().ok());
                         let tag = it.next().and_then(|s| s.parse().ok());
                         let name = it.next().map(|s| s.trim().trim_matches('"').to_owned());
                         match (dim, tag, name) {
                             (Some(d), Some(t), Some(nm)) => raw.names.insert((d, t), nm),
-                            _ => return Err(err(format!("bad physical name line `{l}`"))),
+                            _ => return Err(self.fail(format!("bad physical name line `{l}`"))),
                         };
                     }
                 }
@@ -193,19 +240,22 @@ impl<'a> Parser<'a> {
                 "Nodes" => match version {
                     Some(2) => self.nodes_v2(&mut raw)?,
                     Some(4) => self.nodes_v4(&mut raw)?,
-                    _ => return Err(err("$Nodes before $MeshFormat")),
+                    _ => return Err(self.fail("$Nodes before $MeshFormat")),
                 },
                 "Elements" => match version {
                     Some(2) => self.elements_v2(&mut raw)?,
                     Some(4) => self.elements_v4(&mut raw)?,
-                    _ => return Err(err("$Elements before $MeshFormat")),
+                    _ => return Err(self.fail("$Elements before $MeshFormat")),
                 },
                 s if s.starts_with("End") => continue,
                 _ => {}
             }
             self.skip_to_end(section)?;
         }
-        build(raw)
+        if version.is_none() {
+            return Err(err("no $MeshFormat section: not a Gmsh .msh file"));
+        }
+        build(raw, &|at| self.place(at))
     }
 
     fn entities(&mut self, raw: &mut Raw) -> Result<()> {
@@ -238,13 +288,16 @@ impl<'a> Parser<'a> {
     }
 
     fn nodes_v2(&mut self, raw: &mut Raw) -> Result<()> {
-        let n: usize = self.token()?.parse().map_err(|_| err("bad node count"))?;
+        let n: usize = self
+            .token()?
+            .parse()
+            .map_err(|_| self.fail("bad node count"))?;
         if self.binary {
             self.line();
         }
         for _ in 0..n {
             let tag = self.int(4)? as u64;
-            let x = [self.float()?, self.float()?, self.float()?];
+            let x = self.point(tag)?;
             raw.nodes.insert(tag, x);
             raw.node_order.push(tag);
         }
@@ -266,7 +319,7 @@ impl<'a> Parser<'a> {
                 .collect::<Result<Vec<_>>>()?;
             let extra = if parametric { dim as usize } else { 0 };
             for tag in tags {
-                let x = [self.float()?, self.float()?, self.float()?];
+                let x = self.point(tag)?;
                 for _ in 0..extra {
                     self.float()?;
                 }
@@ -281,27 +334,27 @@ impl<'a> Parser<'a> {
         let n: usize = self
             .token()?
             .parse()
-            .map_err(|_| err("bad element count"))?;
+            .map_err(|_| self.fail("bad element count"))?;
         if self.binary {
             self.line();
         }
         let mut read = 0;
         while read < n {
-            let (ty, count, ntags) = if self.binary {
-                (self.int(4)?, self.count(4)?, Some(self.count(4)?))
+            self.skip_space();
+            let start = self.pos;
+            let (id, ty, count, ntags) = if self.binary {
+                (0, self.int(4)?, self.count(4)?, Some(self.count(4)?))
             } else {
-                self.int(4)?; // element id
-                (self.int(4)?, 1, None)
+                (self.int(4)?, self.int(4)?, 1, None)
             };
             let ntags = match ntags {
                 Some(t) => t,
                 None => self.count(4)?,
             };
-            let (dim, nn) = element_info(ty)?;
+            let (dim, nn) = element_info(ty).map_err(|e| self.fail(e))?;
             for _ in 0..count {
-                if self.binary {
-                    self.int(4)?; // element id
-                }
+                let record = if self.binary { self.pos } else { start };
+                let id = if self.binary { self.int(4)? } else { id };
                 let tags = (0..ntags)
                     .map(|_| self.int(4))
                     .collect::<Result<Vec<_>>>()?;
@@ -315,7 +368,7 @@ impl<'a> Parser<'a> {
                         .or_default()
                         .extend_from_slice(&nodes);
                 }
-                push_tet(raw, ty, nodes);
+                push_tet(raw, ty, nodes, (id, record));
             }
             read += count;
         }
@@ -332,14 +385,16 @@ impl<'a> Parser<'a> {
             let entity = self.int(4)? as i32;
             let ty = self.int(4)?;
             let n = self.count(8)?;
-            let (_, nn) = element_info(ty)?;
+            let (_, nn) = element_info(ty).map_err(|e| self.fail(e))?;
             let phys = raw
                 .entity_physicals
                 .get(&(dim, entity))
                 .cloned()
                 .unwrap_or_default();
             for _ in 0..n {
-                self.int(8)?; // element id
+                self.skip_space();
+                let record = self.pos;
+                let id = self.int(8)?;
                 let nodes = (0..nn)
                     .map(|_| self.int(8).map(|t| t as u64))
                     .collect::<Result<Vec<_>>>()?;
@@ -349,33 +404,60 @@ impl<'a> Parser<'a> {
                         .or_default()
                         .extend_from_slice(&nodes);
                 }
-                push_tet(raw, ty, nodes);
+                push_tet(raw, ty, nodes, (id, record));
             }
         }
         Ok(())
     }
 }
 
-fn push_tet(raw: &mut Raw, ty: i64, mut nodes: Vec<u64>) {
-    match ty {
-        4 => raw.tets.push((ElementKind::Tet4, nodes)),
+/// Keeps a tetra4 or tetra10 element (others are skipped) with its (tag, record offset).
+fn push_tet(raw: &mut Raw, ty: i64, mut nodes: Vec<u64>, origin: (i64, usize)) {
+    let kind = match ty {
+        4 => ElementKind::Tet4,
         11 => {
             // Gmsh tetra10 lists edges 01, 12, 20, 03, 23, 13; VTK wants ..., 13, 23.
             nodes.swap(8, 9);
-            raw.tets.push((ElementKind::Tet10, nodes));
+            ElementKind::Tet10
         }
-        _ => {}
-    }
+        _ => return,
+    };
+    raw.tets.push((kind, nodes));
+    raw.origins.push(origin);
 }
 
-fn build(raw: Raw) -> Result<TetMesh> {
+/// The mesh of the collected tetrahedra; `place` gives the line (or byte) of a record's
+/// offset, for errors naming an element by its Gmsh tag.
+fn build(raw: Raw, place: &dyn Fn(usize) -> String) -> Result<TetMesh> {
     let kind = raw
         .tets
         .first()
         .map(|t| t.0)
         .ok_or_else(|| err("no tetra4 or tetra10 elements"))?;
-    if raw.tets.iter().any(|t| t.0 != kind) {
-        return Err(err("mixed tetra4 and tetra10 elements"));
+    let element_error = |e: usize, reason: String| FemError::MshElement {
+        tag: raw.origins[e].0,
+        place: place(raw.origins[e].1),
+        reason,
+    };
+    if let Some(e) = raw.tets.iter().position(|t| t.0 != kind) {
+        return Err(element_error(
+            e,
+            format!(
+                "a {:?} among {kind:?} elements: one element type per mesh",
+                raw.tets[e].0
+            ),
+        ));
+    }
+    for (e, (_, nodes)) in raw.tets.iter().enumerate() {
+        if let Some(k) = (1..nodes.len()).find(|&k| nodes[..k].contains(&nodes[k])) {
+            return Err(element_error(e, format!("node {} appears twice", nodes[k])));
+        }
+        if let Some(n) = nodes.iter().find(|n| !raw.nodes.contains_key(n)) {
+            return Err(element_error(
+                e,
+                format!("node {n} is not defined in $Nodes"),
+            ));
+        }
     }
     // keep only nodes used by tetrahedra, numbered in file order
     let mut used: HashMap<u64, usize> = raw
@@ -392,19 +474,23 @@ fn build(raw: Raw) -> Result<TetMesh> {
             }
         }
     }
-    let lookup = |tag: &u64| -> Result<usize> {
-        match used.get(tag) {
-            Some(&i) if i != usize::MAX => Ok(i),
-            _ => Err(err(format!("element references unknown node {tag}"))),
-        }
-    };
-    let conn = raw
+    // Every node of a tetrahedron is defined (checked above), so found in file order.
+    let conn: Vec<usize> = raw
         .tets
         .iter()
         .flat_map(|t| t.1.iter())
-        .map(lookup)
-        .collect::<Result<Vec<_>>>()?;
-    let mut mesh = TetMesh::try_new(kind, points, conn)?;
+        .map(|n| used[n])
+        .collect();
+    let mut mesh = TetMesh::try_new(kind, points, conn).map_err(|e| match e {
+        FemError::InvertedElement { element, jacobian } => element_error(
+            element,
+            format!(
+                "inverted or degenerate (Jacobian determinant {jacobian:e} m^3): its nodes are \
+                 numbered inside out, or lie in one plane"
+            ),
+        ),
+        e => e,
+    })?;
     for ((dim, tag), nodes) in raw.group_nodes {
         let name = raw
             .names

@@ -1,0 +1,5 @@
+plate:
+  material: {youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}
+  mesh: {file: no_tets.msh}
+  fixed: [{set: x_min}]
+  analysis: {static: {}}
