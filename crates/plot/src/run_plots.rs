@@ -13,17 +13,7 @@ pub(crate) fn energy(dir: &Path, out: &Path, report: &mut Report) -> Result<(), 
     let Some(table) = optional_table(&dir.join("energy.csv"), report, "no energy ledger")? else {
         return Ok(());
     };
-    let time = table.require("time")?;
-    let series: Vec<Series> = table.header[1..]
-        .iter()
-        .map(|c| {
-            Series::new(
-                c.as_str(),
-                &time,
-                &table.require(c).expect("a header column"),
-            )
-        })
-        .collect();
+    let series = every_column_against_time(&table)?;
     let axes = Axes {
         title: "energy ledger",
         x: "time [s]",
@@ -264,17 +254,7 @@ pub(crate) fn plate(dir: &Path, out: &Path, report: &mut Report) -> Result<(), P
     let support = dir.join("plate_support.csv");
     if support.exists() {
         let table = Table::read(&support)?;
-        let time = table.require("time")?;
-        let series: Vec<Series> = table.header[1..]
-            .iter()
-            .map(|c| {
-                Series::new(
-                    c.as_str(),
-                    &time,
-                    &table.require(c).expect("a header column"),
-                )
-            })
-            .collect();
+        let series = every_column_against_time(&table)?;
         let axes = Axes {
             title: "plate: support reaction",
             x: "time [s]",
@@ -292,6 +272,21 @@ pub(crate) fn plate(dir: &Path, out: &Path, report: &mut Report) -> Result<(), P
             .push("plate support reaction: no plate_support.csv in this run".into());
     }
     Ok(())
+}
+
+/// Every column of `table` but `time`, against `time`.
+fn every_column_against_time(table: &Table) -> Result<Vec<Series>, PlotError> {
+    let time = table.require("time")?;
+    Ok(table
+        .header
+        .iter()
+        .zip(0..)
+        .filter(|(c, _)| *c != "time")
+        .map(|(c, i)| {
+            let y: Vec<f64> = table.rows.iter().map(|r| r[i]).collect();
+            Series::new(c.as_str(), &time, &y)
+        })
+        .collect())
 }
 
 /// The table at `path`, or `None` (noting `why` in the report) if there is no such file.
