@@ -84,12 +84,12 @@ fn single_tet10_in_gmsh_order() {
 fn inverted_gmsh_element_is_rejected() {
     let msh = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n\
         $Elements\n1\n7 4 2 0 1 1 3 2 4\n$EndElements\n";
-    // Named by its Gmsh tag (7) and the line of its record (12), not its index (0).
+    // Named by its Gmsh tag (7) and the line of its record (13), not its index (0).
     let e = read_msh(msh.as_bytes()).unwrap_err();
     assert!(matches!(e, FemError::MshElement { tag: 7, .. }), "{e}");
     assert!(
         e.to_string()
-            .starts_with("Gmsh element 7 (line 12 of the .msh): inverted"),
+            .starts_with("Gmsh element 7 (line 13 of the .msh): inverted"),
         "{e}"
     );
 }
