@@ -214,6 +214,7 @@ impl SceneFile {
 
 /// Deserialises the DTOs, turning serde errors into [`SceneError`]s with path and position.
 fn deserialize(source: &str, file: &Path) -> Result<SceneDto, SceneError> {
+    crate::yaml_check::precheck(source, file)?;
     let de = yaml_serde::Deserializer::from_str(source);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let field = e.path().to_string();

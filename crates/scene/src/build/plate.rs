@@ -142,6 +142,15 @@ impl Builder<'_> {
             beta: beta.map_or(0.0, |b| b.0),
         };
         let analysis = match (&a.static_analysis, &a.newmark, &a.explicit, &a.modal) {
+            (Some(_), None, None, None) if fixed.is_empty() => {
+                return Err(SceneError::at(
+                    self.file,
+                    self.plate_token("analysis", "static"),
+                    "plate.analysis.static",
+                    "the plate has no `fixed` node set: its stiffness is singular (free \
+                     rigid-body motion) and a static solve has no solution; fix a set",
+                ))
+            }
             (Some(_), None, None, None) => Analysis::Static,
             (None, Some(n), None, None) => Analysis::Newmark {
                 step: n.step.0,
@@ -256,7 +265,14 @@ self.file,
                 })?
             }
             (None, Some(file)) => {
-                let path = self.file.parent().unwrap_or(Path::new("")).join(file);
+                let path = crate::paths::resolve(self.file, file).map_err(|reason| {
+                    SceneError::at(
+                        self.file,
+                        self.plate_token("mesh", file),
+                        "plate.mesh.file",
+                        reason,
+                    )
+                })?;
                 let mut mesh = read_msh_file(&path).map_err(|e| {
                     SceneError::at(
                         self.file,

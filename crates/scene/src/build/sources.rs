@@ -2,6 +2,7 @@
 //! insertion faces, and the check of placed particles against the walls.
 use super::{v3, Builder, MaterialNames};
 use crate::error::SceneError;
+use crate::overlap::deep_overlap;
 use crate::scene::{PackResult, SceneStream};
 use crate::schema::{self, DistributionDto, FractionBasisDto};
 use rand::{Rng, SeedableRng};
@@ -223,6 +224,18 @@ impl Builder<'_> {
                     }
                     let at = |i| (format!("{field}.list[{i}]"), "position", list_entries + i);
                     self.clear_of_walls(&particles, first, walls, at, &mut warnings)?;
+                    let centres: Vec<[f64; 3]> =
+                        list.iter().map(|p| schema::vec3(&p.position)).collect();
+                    let radii: Vec<f64> = list.iter().map(|p| p.radius.0).collect();
+                    if let Some((i, j, overlap)) = deep_overlap(&centres, &radii, OVERLAP_LIMIT) {
+                        return Err(self.error(
+                            "particles",
+                            list_entries + j,
+                            "position",
+                            format!("{field}.list[{j}]"),
+                            format!("overlaps list[{i}] by {overlap:.4e} m, more than {OVERLAP_LIMIT} of the smaller radius (the run would stop at its first step)"),
+                        ));
+                    }
                     list_entries += list.len();
                 }
                 (None, None, Some(c), None, None) => {
@@ -232,7 +245,9 @@ impl Builder<'_> {
                         &c.material,
                         format!("{field}.csv.material"),
                     )?;
-                    let path = self.file.parent().unwrap_or(Path::new("")).join(&c.file);
+                    let path = crate::paths::resolve(self.file, &c.file).map_err(|reason| {
+                        self.error("particles", 0, &c.file, format!("{field}.csv.file"), reason)
+                    })?;
                     let bed = tephra_io::csv::read_particle_csv(&path).map_err(|e| {
                         self.error(
                             "particles",
@@ -248,6 +263,17 @@ impl Builder<'_> {
                     }
                     let at = |i| (format!("{field}.csv[{i}]"), "csv", csvs);
                     self.clear_of_walls(&particles, first, walls, at, &mut warnings)?;
+                    if let Some((i, j, overlap)) =
+                        deep_overlap(&bed.position, &bed.radius, OVERLAP_LIMIT)
+                    {
+                        return Err(self.error(
+                            "particles",
+                            csvs,
+                            "csv",
+                            format!("{field}.csv.file"),
+                            format!("{}: the spheres of data rows {} and {} overlap by {overlap:.4e} m, more than {OVERLAP_LIMIT} of the smaller radius (the run would stop at its first step)", path.display(), i + 1, j + 1),
+                        ));
+                    }
                     csvs += 1;
                 }
                 _ => {

@@ -119,7 +119,8 @@ impl Builder<'_> {
         translate: Option<&schema::Vec3>,
         field: String,
     ) -> Result<Surface, SceneError> {
-        let path = self.file.parent().unwrap_or(Path::new("")).join(file);
+        let path = crate::paths::resolve(self.file, file)
+            .map_err(|reason| self.error(section, 0, file, field.clone(), reason))?;
         let mesh = tephra_io::stl::read_stl(&path).map_err(|e| {
             self.error(
                 section,
