@@ -1,6 +1,7 @@
 //! `tephra`: run or check a DEM scene or a plate on its own, or sweep a scene's values.
 //!
 //! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input.
+mod check;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -316,19 +317,7 @@ fn check(scene: &Scene) {
             <[f64; 3]>::from(s.spec.velocity)
         );
     }
-    let ts = &scene.time_step;
-    println!(
-        "time step: {:.4e} s ({}), T_R = {:.4e} s ({:.1} steps), T_H = {} at v_max = {:.4} m/s",
-        ts.step,
-        if ts.auto { "auto" } else { "given" },
-        ts.rayleigh_time,
-        ts.rayleigh_time / ts.step,
-        ts.hertz_time.map_or("n/a".to_string(), |t| format!(
-            "{t:.4e} s ({:.1} steps)",
-            t / ts.step
-        )),
-        ts.max_speed
-    );
+    check::print_time_step(&scene.time_step);
     println!(
         "duration: {} s, {} steps, output every {} s",
         scene.duration,

@@ -33,6 +33,7 @@ pub mod neighbor;
 mod pair_kernel;
 pub mod particles;
 pub mod simulation;
+pub mod time_step;
 pub mod walls;
 
 /// The types most scenes need.

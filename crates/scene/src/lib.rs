@@ -107,12 +107,15 @@
 //! that prints it.
 //!
 //! # Time step (physics.md §6)
-//! T_R is the smallest Rayleigh time over the smallest particle of each material (streamed
-//! ones included); T_H the smallest Hertz time over the particle pairs and particle–wall pairs
-//! in use at v_max = 2 max|v₀| + √(2|g|H), v₀ over the initial particles, the streams'
-//! velocities and the mesh walls' surface speeds, H the extent of particles, walls (mesh
-//! vertices included) and stream regions along gravity (no T_H if v_max = 0). `step: auto` gives Δt = step_factor · T_R. Δt > 0.2 T_R or Δt > 0.1 T_H is a
-//! warning; Δt > T_R or Δt > 0.3 T_H is an error that prints both times.
+//! `step: auto` takes the smallest of the bounds each contact sub-model requires
+//! ([`time_step`], docs/stability.md §7): step_factor · T_R (T_R the smallest Rayleigh time
+//! over the smallest particle of each material, streamed ones included); the contact time at
+//! the largest expected impact speed / 50; the sticking tangential spring with the rotation
+//! coupled in and the EPSD rolling spring at half their stable step under the contact
+//! velocities in force; the SJKR neck traverse time / 50. The impact speed of a pair is
+//! √(v_rel² + 2|g|H), H the extent of particles, walls (mesh vertices included) and stream
+//! regions along gravity. A given step is kept, with a warning for each bound it exceeds;
+//! above the stability limit of the stiffest contact mode it is an error naming that bound.
 //!
 //! ```
 //! use tephra_scene::prelude::*;
@@ -130,7 +133,10 @@
 //! ";
 //! let scene = Scene::parse(yaml, "two.yaml".as_ref()).unwrap();
 //! assert_eq!(scene.particles.len(), 2);
-//! assert!((scene.time_step.step - 0.15 * scene.time_step.rayleigh_time).abs() < 1e-20);
+//! // the ±10 m/s impact's contact time / 50 controls, not 0.15 T_R
+//! let bound = scene.time_step.bounds.controlling().unwrap();
+//! assert_eq!((bound.name, scene.time_step.step), ("Hertz impact", bound.value_s));
+//! assert!(scene.time_step.step < 0.15 * scene.time_step.rayleigh_time);
 //! ```
 #![forbid(unsafe_code)]
 
@@ -141,6 +147,7 @@ pub mod plate_run;
 pub mod run;
 pub mod scene;
 pub mod schema;
+pub mod time_step;
 
 pub use error::SceneError;
 pub use overrides::{load_with_overrides, Override};

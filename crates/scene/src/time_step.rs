@@ -1,0 +1,309 @@
+//! Choosing and checking a scene's time step (physics.md §6, docs/stability.md §7): the
+//! contact classes of the scene, every sub-model's bound ([`tephra_dem::time_step`]), the
+//! step `auto` takes, and the warnings and the error for a given step.
+use crate::scene::Scene;
+use crate::schema::{StepDto, TimeDto};
+use tephra_dem::contact::PairCoefficients;
+use tephra_dem::insertion::{SizeDistribution, StreamSpec};
+use tephra_dem::particles::{mass_coefficient, sphere_mass};
+use tephra_dem::prelude::*;
+use tephra_dem::simulation::OVERLAP_LIMIT;
+use tephra_dem::time_step::{impact_overlap, step_bounds, ContactClass, StepBounds};
+use tephra_dem::walls::WallShape;
+
+/// Default fraction of the Rayleigh time for `step: auto`.
+pub const DEFAULT_STEP_FACTOR: f64 = 0.15;
+
+/// The time step chosen and the bounds it was checked against (physics.md §6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeStep {
+    /// Δt \[s\].
+    pub step: f64,
+    /// Whether Δt came from `step: auto`.
+    pub auto: bool,
+    /// Smallest Rayleigh time T_R over the smallest particle of each material \[s\].
+    pub rayleigh_time: f64,
+    /// Smallest Hertz time T_H over the pairs in use, each at its largest expected speed
+    /// \[s\]; `None` if no pair has a speed.
+    pub hertz_time: Option<f64>,
+    /// Largest expected relative speed at first touch over the pairs in use \[m/s\]
+    /// (see [`contact_classes`]).
+    pub max_speed: f64,
+    /// Every sub-model's bound and the stability limit.
+    pub bounds: StepBounds,
+}
+
+/// An error of the `time:` section: (field, path, reason).
+pub(crate) type TimeError = (&'static str, String, String);
+
+/// Chooses Δt: `step: auto` takes the smallest bound of [`step_bounds`] (the Rayleigh one at
+/// `step_factor`, default [`DEFAULT_STEP_FACTOR`]); a given step is kept, with a warning for
+/// each bound it exceeds, and is an error above the stability limit.
+pub(crate) fn choose(
+    scene: &Scene,
+    time: &TimeDto,
+    warnings: &mut Vec<String>,
+) -> Result<TimeStep, TimeError> {
+    let factor = match (time.step, time.step_factor) {
+        (StepDto::Given(_), Some(_)) => {
+            return Err((
+                "step_factor",
+                "time.step_factor".into(),
+                "applies to `step: auto` only".into(),
+            ))
+        }
+        (_, f) => f.map_or(DEFAULT_STEP_FACTOR, |f| f.0),
+    };
+    let rayleigh_time = smallest_rayleigh_time(scene);
+    let classes = contact_classes(scene);
+    let bounds = step_bounds(&classes, &scene.contact, rayleigh_time, factor);
+    let hertz_time = classes
+        .iter()
+        .filter(|c| c.speed > 0.0)
+        .map(|c| hertz_time(c.m_eff, c.r_eff, c.coefficients.youngs_eff, c.speed))
+        .reduce(f64::min);
+    let max_speed = classes.iter().map(|c| c.speed).fold(0.0, f64::max);
+    let (step, auto) = match time.step {
+        StepDto::Auto => (
+            bounds.controlling().map_or(f64::INFINITY, |b| b.value_s),
+            true,
+        ),
+        StepDto::Given(dt) => (dt.0, false),
+    };
+    if let Some(s) = bounds.stability.as_ref().filter(|s| step > s.value_s) {
+        return Err((
+            "step",
+            "time.step".into(),
+            format!(
+                "Δt = {step:.4e} s is beyond stability: it exceeds the {} step {:.4e} s ({})",
+                s.name, s.value_s, s.reason
+            ),
+        ));
+    }
+    for c in &classes {
+        let overlap = impact_overlap(c, scene.contact.normal);
+        if overlap > OVERLAP_LIMIT * c.min_radius {
+            warnings.push(format!(
+                "the impact of {} at {:.4} m/s reaches an overlap of {overlap:.4e} m, {:.2} of the radius {:.4e} m (more than {OVERLAP_LIMIT}): the material is too soft for that speed, and the run stops as a blow-up at any step",
+                c.label,
+                c.speed,
+                overlap / c.min_radius,
+                c.min_radius
+            ));
+        }
+    }
+    if !auto {
+        for b in bounds.exceeded(step) {
+            warnings.push(format!(
+                "time step Δt = {step:.4e} s exceeds the {} bound {:.4e} s ({:.2} ×): {}",
+                b.name,
+                b.value_s,
+                step / b.value_s,
+                b.reason
+            ));
+        }
+    }
+    Ok(TimeStep {
+        step,
+        auto,
+        rayleigh_time,
+        hertz_time,
+        max_speed,
+        bounds,
+    })
+}
+
+/// The smallest radius of each material in use, initial particles and streams \[m\].
+fn smallest_radii(scene: &Scene) -> Vec<Option<f64>> {
+    let p = &scene.particles;
+    let mut smallest: Vec<Option<f64>> = vec![None; scene.materials.len()];
+    let streamed = scene
+        .streams
+        .iter()
+        .flat_map(|s| distribution_minima(&s.spec.distribution));
+    for (m, r) in p
+        .material
+        .iter()
+        .copied()
+        .zip(p.radius.iter().copied())
+        .chain(streamed)
+    {
+        let s = &mut smallest[m.0 as usize];
+        *s = Some(s.map_or(r, |x: f64| x.min(r)));
+    }
+    smallest
+}
+
+/// Smallest Rayleigh time over the smallest particle of each material \[s\] (∞ without
+/// particles).
+fn smallest_rayleigh_time(scene: &Scene) -> f64 {
+    smallest_radii(scene)
+        .iter()
+        .enumerate()
+        .filter_map(|(m, r)| {
+            r.map(|r| rayleigh_time(r, scene.materials.material(MaterialId(m as u16))))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The scene's extent along gravity \[m\]: particles, walls, mesh vertices and stream regions
+/// (0 without gravity).
+fn fall_height(scene: &Scene) -> f64 {
+    let g = scene.config.gravity;
+    if g.norm() == 0.0 {
+        return 0.0;
+    }
+    let down = g / g.norm();
+    let p = &scene.particles;
+    let heights = p
+        .position
+        .iter()
+        .zip(&p.radius)
+        .flat_map(|(x, r)| [x.dot(&down) - r, x.dot(&down) + r])
+        .chain(scene.walls.walls.iter().map(|w| match w.shape {
+            WallShape::Plane(pl) => pl.point.dot(&down),
+            WallShape::Cylinder(c) => c.axis_point.dot(&down),
+        }))
+        .chain(
+            scene
+                .walls
+                .meshes
+                .iter()
+                .flat_map(|m| m.mesh.vertices().iter().map(|x| x.dot(&down))),
+        )
+        .chain(
+            scene
+                .streams
+                .iter()
+                .flat_map(|s| stream_points(&s.spec))
+                .map(|x| x.dot(&down)),
+        );
+    let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+        (lo.min(h), hi.max(h))
+    });
+    (hi - lo).max(0.0)
+}
+
+/// The contact classes of a scene: every pair of particle materials and every particle
+/// material against every wall, at the smallest particle of each material. The speed at
+/// first touch is v = √(v_rel² + 2|g|H), H the scene's extent along gravity, with v_rel for
+/// two particles the spread of the initial and inserted velocities (their bounding box
+/// together with rest, at most 2 max|v₀|) and against a wall max|v₀| plus the wall's largest
+/// surface speed: a particle falling the whole height onto one at rest or onto the wall.
+pub fn contact_classes(scene: &Scene) -> Vec<ContactClass> {
+    let table = &scene.materials;
+    let velocities: Vec<Vector3<f64>> = scene
+        .particles
+        .velocity
+        .iter()
+        .copied()
+        .chain(scene.streams.iter().map(|s| s.spec.velocity))
+        .chain([Vector3::zeros()])
+        .collect();
+    let (lo, hi) = velocities.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), v| (lo.inf(v), hi.sup(v)),
+    );
+    let v_max = velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let spread = (hi - lo).norm().min(2.0 * v_max);
+    let fall = 2.0 * scene.config.gravity.norm() * fall_height(scene);
+    let speed = |v_rel: f64| (v_rel * v_rel + fall).sqrt();
+    let smallest = smallest_radii(scene);
+    let used: Vec<(MaterialId, f64)> = smallest
+        .iter()
+        .enumerate()
+        .filter_map(|(m, r)| r.map(|r| (MaterialId(m as u16), r)))
+        .collect();
+    let mass = |m: MaterialId, r: f64| sphere_mass(mass_coefficient(table.material(m).density), r);
+    let name = |m: MaterialId| scene.material_names[m.0 as usize].as_str();
+    let mut classes = Vec::new();
+    for (i, &(a, ra)) in used.iter().enumerate() {
+        let (ma, pa) = (mass(a, ra), table.material(a));
+        let (spin_a, roll_a) = (0.4 * ma * ra * ra, 1.4 * ma * ra * ra);
+        for &(b, rb) in &used[i..] {
+            let Some(props) = table.pair(a, b) else {
+                continue;
+            };
+            let (mb, pb) = (mass(b, rb), table.material(b));
+            let (spin_b, roll_b) = (0.4 * mb * rb * rb, 1.4 * mb * rb * rb);
+            classes.push(ContactClass {
+                label: format!("{}–{}", name(a), name(b)),
+                coefficients: PairCoefficients::new(
+                    pa.normal_compliance() + pb.normal_compliance(),
+                    pa.shear_compliance() + pb.shear_compliance(),
+                    &props,
+                    &scene.contact,
+                ),
+                r_eff: ra * rb / (ra + rb),
+                min_radius: ra.min(rb),
+                m_eff: ma * mb / (ma + mb),
+                spin_inertia: spin_a * spin_b / (spin_a + spin_b),
+                rolling_inertia: roll_a * roll_b / (roll_a + roll_b),
+                speed: speed(spread),
+            });
+        }
+        let planes = scene.walls.walls.iter().map(|w| {
+            let surface = match w.shape {
+                WallShape::Plane(p) => p.velocity.norm(),
+                WallShape::Cylinder(c) => c.angular_velocity.abs() * c.radius,
+            };
+            (w.name.as_str(), w.material, surface)
+        });
+        let meshes = scene
+            .walls
+            .meshes
+            .iter()
+            .map(|m| (m.name.as_str(), m.material, m.max_surface_speed()));
+        for (wall, wm, surface) in planes.chain(meshes) {
+            let Some(props) = table.pair(a, wm.material) else {
+                continue;
+            };
+            let w = table.material(wm.material);
+            let (cn, cs) = if wm.rigid {
+                (0.0, 0.0)
+            } else {
+                (w.normal_compliance(), w.shear_compliance())
+            };
+            classes.push(ContactClass {
+                label: format!("{}–{} (wall {wall})", name(a), name(wm.material)),
+                coefficients: PairCoefficients::new(
+                    pa.normal_compliance() + cn,
+                    pa.shear_compliance() + cs,
+                    &props,
+                    &scene.contact,
+                ),
+                r_eff: ra,
+                min_radius: ra,
+                m_eff: ma,
+                spin_inertia: spin_a,
+                rolling_inertia: roll_a,
+                speed: speed(v_max + surface),
+            });
+        }
+    }
+    classes
+}
+
+/// The smallest radius of each material a distribution can give \[m\].
+pub(crate) fn distribution_minima(d: &SizeDistribution) -> Vec<(MaterialId, f64)> {
+    match d {
+        SizeDistribution::Discrete { classes, .. } => classes
+            .iter()
+            .filter(|c| c.fraction > 0.0)
+            .map(|c| (c.material, c.radius))
+            .collect(),
+        SizeDistribution::Uniform { min, material, .. }
+        | SizeDistribution::Normal { min, material, .. }
+        | SizeDistribution::LogNormal { min, material, .. } => vec![(*material, *min)],
+    }
+}
+
+/// Points bounding the extruded insertion region of a stream \[m\].
+fn stream_points(spec: &StreamSpec) -> Vec<Vector3<f64>> {
+    let face = spec.face.bounding_points();
+    let depth = spec.face.unit_normal() * spec.extrusion;
+    face.iter().flat_map(|x| [*x, x + depth]).collect()
+}
