@@ -4,12 +4,10 @@
 # EPSD rolling friction μ_r = 0.1. Three revolutions (3π s); the drum's per-triangle pressure
 # is in pressure_drum.csv and wall_drum_NNNNNN.vtu. Compare with drum_cohesive.yaml.
 # Run: tephra run examples/drum.yaml --out out/drum
-# Step 0.15 T_R: after 1 s of rotation the energy balance is off by 1.2 % of the energy
-# dissipated (0.6 % at 0.075 T_R; measured 2026-12-13 after the tangential spring moved to the
-# trapezoidal rule, which had left it 27 % off). Release wall clock: 66 s on 2 threads
-# (180 000 steps, measured before that change). The mean wall impulse rate equals the bed's
+# step: auto: the contact time at the 1.98 m/s impact estimate / 50 controls (1.33e-5 s,
+# 0.038 T_R, 709 000 steps; docs/stability.md §7). The mean wall impulse rate equals the bed's
 # weight, (0, 0, −1.893) N.
-time: {step: auto, step_factor: 0.15, duration: 9.42}
+time: {step: auto, duration: 9.42}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history, rolling: epsd, rolling_damping: 0.3}
 materials:

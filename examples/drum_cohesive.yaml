@@ -7,13 +7,11 @@
 # EPSD rolling friction μ_r = 0.1. Three revolutions (3π s); the drum's per-triangle pressure
 # is in pressure_drum.csv and wall_drum_NNNNNN.vtu.
 # Run: tephra run examples/drum_cohesive.yaml --out out/drum_cohesive
-# Step 0.075 T_R, half the non-cohesive drum's: cohesion holds contacts at larger, stiffer
-# overlaps, and at 0.15 T_R the energy balance after 1 s of rotation is off by 0.79 of the
-# energy dissipated (0.012 at 0.075 T_R; measured 2026-12-13). Release wall clock: a 1 s run takes 10.9 s on
-# 2 threads (38 208 steps), so the 3 revolutions take about 100 s (extrapolated). The mean wall
+# step: auto: the contact time at the 1.98 m/s impact estimate / 50 controls (1.33e-5 s), the
+# SJKR neck traverse time / 50 (1.6e-5 s) is next (docs/stability.md §7). The mean wall
 # impulse rate equals the bed's weight; the summed normal force is smaller than without
 # cohesion because the cohesive pull on the wall counts negative.
-time: {step: auto, step_factor: 0.075, duration: 9.42}
+time: {step: auto, duration: 9.42}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history, cohesion: sjkr, rolling: epsd, rolling_damping: 0.3}
 materials:

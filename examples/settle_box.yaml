@@ -1,7 +1,9 @@
 # A block of 12 × 12 × 14 = 2016 soft glass-like spheres (r = 2 mm) falls into an open box of
 # five plane walls and settles. Hertz with tangential history, e = 0.5, μ = 0.5.
 # Run: tephra run examples/settle_box.yaml --out out/settle_box
-time: {step: auto, step_factor: 0.15, duration: 0.3}
+# step: auto: the contact time at the 1.18 m/s fall / 50 controls (4.24e-6 s, 0.056 T_R;
+# `tephra check` prints every bound, docs/stability.md §7).
+time: {step: auto, duration: 0.3}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
 materials:

@@ -390,7 +390,7 @@ pub fn step_bounds(
         let d = overlap(c);
         (c.speed > 0.0 && d > 0.0).then(|| {
             let [n, _] = modes(c, normal, d);
-            let zeta = n.2 / (2.0 * (n.0 * n.1).sqrt());
+            let zeta = (n.2 / (2.0 * (n.0 * n.1).sqrt())).abs();
             (
                 mode_step(n, ContactMode::Normal, v, 1.0),
                 format!(

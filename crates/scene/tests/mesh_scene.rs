@@ -132,12 +132,15 @@ fn cohesion_and_rolling_options() {
         (p.rolling_friction, p.cohesion_energy_density),
         (0.1, 1.0e5)
     );
-    // the only warning is the cohesive time-step advice (this scene uses 0.15 T_R)
-    assert!(
-        s.warnings.len() == 1 && s.warnings[0].contains("0.075 T_R"),
-        "{:?}",
-        s.warnings
-    );
+    // step: auto resolves the cohesive neck (docs/stability.md §7): no warning
+    let cohesion = s
+        .time_step
+        .bounds
+        .bounds
+        .iter()
+        .find(|b| b.name == "cohesion");
+    assert!(s.time_step.step <= cohesion.unwrap().value_s);
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
 
     let text = scene(
         "{cohesion: sjkr, rolling: cdt}",
@@ -247,7 +250,10 @@ fn time_step_includes_streamed_particles() {
         .unwrap();
     let glass = Material::new(1e7, 0.3, 2500.0).unwrap();
     assert!((s.time_step.rayleigh_time - rayleigh_time(0.001, &glass)).abs() < 1e-15);
-    assert!(s.time_step.max_speed > 20.0, "{}", s.time_step.max_speed);
+    // the 10 m/s stream against a sphere at rest, plus the fall over the ≈ 0.11 m extent:
+    // √(10² + 2|g|H) = 10.11 m/s (docs/stability.md §7), above the free fall alone (1.5 m/s)
+    let v = s.time_step.max_speed;
+    assert!(v > 10.0 && v < 10.2, "{v}");
 }
 
 /// A pack fills its box to the requested count, clear of the walls.

@@ -20,10 +20,9 @@ output: {every: 1.0e-5}
 #[test]
 fn failed_step_writes_a_failed_summary_and_returns_the_error() {
     let scene = Scene::parse(SCENE, "blow.yaml".as_ref()).unwrap();
-    assert_eq!(
-        scene.warnings.len(),
-        1,
-        "Δt above 0.2 T_R warns: {:?}",
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("Rayleigh bound")),
+        "Δt above 0.15 T_R warns: {:?}",
         scene.warnings
     );
     let out = std::env::temp_dir().join(format!("tephra-scene-failure-{}", std::process::id()));

@@ -1,7 +1,7 @@
 //! Scene validation (issue 2, item 7 and item 4): unknown keys and out-of-range values are
 //! errors naming file, line, column and field; a missing pair names the pair; a step beyond
-//! stability (physics.md §6: Δt > T_R or Δt > 0.3 T_H) prints both times; `step: auto` gives
-//! step_factor · T_R exactly (relative 1e-12).
+//! the normal-mode stability limit (docs/stability.md §7) names it; `step: auto` takes the
+//! smallest sub-model bound, its Rayleigh one step_factor · T_R exactly (relative 1e-12).
 use tephra_dem::prelude::*;
 use tephra_scene::prelude::*;
 
@@ -136,10 +136,8 @@ fn step_beyond_stability_prints_both_times() {
     let e = parse(&scene("{step: 1.0e-4, duration: 0.1}", GLASS, PAIR)).unwrap_err();
     assert_eq!(e.field, "time.step");
     assert!(e.reason.contains("beyond stability"), "{e}");
-    assert!(
-        e.reason.contains("Rayleigh time T_R = ") && e.reason.contains("Hertz time T_H = "),
-        "{e}"
-    );
+    // the lagged bound of the normal mode at the impact overlap (docs/stability.md §7)
+    assert!(e.reason.contains("normal mode"), "{e}");
 }
 
 #[test]
@@ -152,8 +150,13 @@ fn step_above_customary_fraction_warns() {
         PAIR,
     ))
     .unwrap();
-    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
-    assert!(s.warnings[0].contains("0.2 T_R"));
+    // one warning per exceeded bound, the Rayleigh one (0.15 T_R) among them
+    assert!(
+        s.warnings.iter().any(|w| w.contains("Rayleigh bound"))
+            && s.warnings.iter().all(|w| w.starts_with("time step")),
+        "{:?}",
+        s.warnings
+    );
 }
 
 #[test]
@@ -167,10 +170,17 @@ fn auto_step_is_step_factor_times_rayleigh_time() {
     let glass = Material::new(48e9, 0.2, 2800.0).unwrap();
     let tr = rayleigh_time(0.002, &glass);
     assert!((s.time_step.rayleigh_time - tr).abs() <= 1e-12 * tr);
-    assert!((s.time_step.step - 0.1 * tr).abs() <= 1e-12 * tr);
+    // auto takes the smallest bound; the Rayleigh one is step_factor · T_R exactly
+    let rayleigh = |s: &Scene| s.time_step.bounds.bounds[0].value_s;
+    assert!((rayleigh(&s) - 0.1 * tr).abs() <= 1e-12 * tr);
+    assert_eq!(
+        s.time_step.step,
+        s.time_step.bounds.controlling().unwrap().value_s
+    );
+    assert!(s.time_step.step <= 0.1 * tr);
     assert_eq!(s.config.time_step, s.time_step.step);
     let default = parse(&scene(TIME, GLASS, PAIR)).unwrap();
-    assert!((default.time_step.step - 0.15 * tr).abs() <= 1e-12 * tr);
+    assert!((rayleigh(&default) - 0.15 * tr).abs() <= 1e-12 * tr);
 }
 
 /// The floor of [`BASE`] with the wall velocity `velocity` (YAML).
