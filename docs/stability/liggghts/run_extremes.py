@@ -21,9 +21,9 @@ def run(e, E, v, dt):
         log = os.path.join(d, "log")
         p = subprocess.run([LIGGGHTS, "-in", os.path.join(HERE, "in.extreme"), "-var", "E", str(E),
                             "-var", "e", str(e), "-var", "v", str(v), "-var", "dt", repr(dt),
-                            "-var", "nrun", str(nrun), "-log", log, "-screen", "none"],
+                            "-var", "nrun", str(nrun), "-var", "hs", "soft_particles" if E < 5e6 else "hard_particles", "-log", log, "-screen", "none"],
                            capture_output=True, text=True)
-        text = open(log).read() if os.path.exists(log) else p.stdout + p.stderr
+        text = open(log, errors="replace").read() if os.path.exists(log) else p.stdout + p.stderr
     err = [l for l in text.splitlines() if l.startswith("ERROR")]
     if err:
         return "refused: `" + err[0][:120] + "`"
