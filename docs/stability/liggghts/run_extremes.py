@@ -57,6 +57,9 @@ def main():
     print("| e | E [Pa] | v [m/s] | Δt / limit | Δt [s] | LIGGGHTS |")
     print("|---|---|---|---|---|---|")
     for c in csv.DictReader(open(os.path.join(HERE, "cases.csv"))):
+        if float(c["e"]) < 0.05:  # LIGGGHTS: "0.05 < coefficientRestitution <= 1 required"
+            print(f"| {c['e']} | {c['E']} | {c['v']} | {c['factor']} | {float(c['dt']):.4e} | refused (e <= 0.05) |")
+            continue
         r = run(float(c["e"]), float(c["E"]), float(c["v"]), float(c["dt"]))
         print(f"| {c['e']} | {c['E']} | {c['v']} | {c['factor']} | {float(c['dt']):.4e} | {r} |", flush=True)
 
