@@ -41,12 +41,8 @@ enum Outcome {
     Refused(String),
     /// The run stopped with the blow-up diagnosis (its message; the check's warnings).
     BlewUp(String, Vec<String>),
-    /// The sphere separated: realized normal restitution, |v_out|/|v_in|, steps in contact.
-    Rebound {
-        e_n: f64,
-        speed_ratio: f64,
-        warnings: Vec<String>,
-    },
+    /// The sphere separated: realized normal restitution and |v_out|/|v_in|.
+    Rebound { e_n: f64, speed_ratio: f64 },
 }
 
 /// The stability limit `check` reports for the case [s].
@@ -79,7 +75,6 @@ fn run_case(e: f64, youngs: f64, speed: f64, factor: f64) -> (f64, Outcome) {
                 Outcome::Rebound {
                     e_n: -v.z / v_in.z,
                     speed_ratio: v.norm() / v_in.norm(),
-                    warnings: s.warnings.clone(),
                 },
             );
         }
