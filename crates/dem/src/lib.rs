@@ -32,6 +32,7 @@ mod pair_kernel;
 pub mod particles;
 mod schedule;
 pub mod simulation;
+pub mod time_step;
 pub mod walls;
 /// The triangle-mesh geometry, at its path before walls became one module.
 pub use walls::mesh;

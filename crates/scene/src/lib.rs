@@ -30,7 +30,10 @@
 //! ";
 //! let scene = Scene::parse(yaml, "two.yaml".as_ref()).unwrap();
 //! assert_eq!(scene.particles.len(), 2);
-//! assert!((scene.time_step.step - 0.15 * scene.time_step.rayleigh_time).abs() < 1e-20);
+//! // the ±10 m/s impact's contact time / 50 controls, not 0.15 T_R
+//! let bound = scene.time_step.bounds.controlling().unwrap();
+//! assert_eq!((bound.name, scene.time_step.step), ("Hertz impact", bound.value_s));
+//! assert!(scene.time_step.step < 0.15 * scene.time_step.rayleigh_time);
 //! ```
 #![forbid(unsafe_code)]
 
@@ -48,6 +51,7 @@ pub mod plate_run;
 pub mod run;
 pub mod scene;
 pub mod schema;
+pub mod time_step;
 mod yaml_check;
 
 pub use coupled::{CoupledPlate, CoupledScene};

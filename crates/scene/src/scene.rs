@@ -1,9 +1,8 @@
 //! Loading a scene: parse, cross-check and convert the DTOs into the DEM's domain types, and
 //! choose and check the time step (physics.md §6).
 use crate::build::Builder;
-pub use crate::build::{
-    DEFAULT_PACK_ATTEMPTS, DEFAULT_ROLLING_DAMPING, DEFAULT_STEP_FACTOR, DEFAULT_STREAM_ATTEMPTS,
-};
+pub use crate::build::{DEFAULT_PACK_ATTEMPTS, DEFAULT_ROLLING_DAMPING, DEFAULT_STREAM_ATTEMPTS};
+pub use crate::time_step::{TimeStep, DEFAULT_STEP_FACTOR};
 use crate::coupled::CoupledScene;
 use crate::error::SceneError;
 use crate::plate::PlateScene;
@@ -30,21 +29,6 @@ pub struct PackResult {
     pub requested: usize,
     /// Particles placed (clear of walls, mesh walls included).
     pub inserted: usize,
-}
-
-/// The time step chosen and the bounds it was checked against (physics.md §6).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TimeStep {
-    /// Δt \[s\].
-    pub step: f64,
-    /// Whether Δt came from `step: auto`.
-    pub auto: bool,
-    /// Smallest Rayleigh time T_R over the smallest particle of each material \[s\].
-    pub rayleigh_time: f64,
-    /// Smallest Hertz time T_H over the pairs in use at `max_speed` \[s\]; `None` if the speed is 0.
-    pub hertz_time: Option<f64>,
-    /// Largest expected relative speed v_max = 2 max|v₀| + √(2|g|H) \[m/s\].
-    pub max_speed: f64,
 }
 
 /// The output schedule.

@@ -21,7 +21,6 @@ pub const PLATE_WALL: &str = "plate";
 pub(crate) use materials::MaterialNames;
 pub use materials::DEFAULT_ROLLING_DAMPING;
 pub use sources::{DEFAULT_PACK_ATTEMPTS, DEFAULT_STREAM_ATTEMPTS};
-pub use time_step::DEFAULT_STEP_FACTOR;
 
 /// Converts the DTOs and reports cross-reference errors at their place in the source.
 pub(crate) struct Builder<'a> {
@@ -177,6 +176,7 @@ impl Builder<'_> {
                 rayleigh_time: 0.0,
                 hertz_time: None,
                 max_speed: 0.0,
+                bounds: Default::default(),
             },
             warnings,
         };

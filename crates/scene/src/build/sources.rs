@@ -138,7 +138,11 @@ impl Builder<'_> {
                     let n = streams.len();
                     let distribution = self.distribution(&st.distribution, &label, names)?;
                     max_radius = max_radius.max(distribution.max_radius());
-                    stream_materials.extend(smallest_radii(&distribution).into_iter().map(|r| r.0));
+                    stream_materials.extend(
+                        crate::time_step::distribution_minima(&distribution)
+                            .into_iter()
+                            .map(|r| r.0),
+                    );
                     let face = self.face(&st.face, &label, n)?;
                     let rate = match (st.rate.particles_per_second, st.rate.kilograms_per_second) {
                         (Some(r), None) => StreamRate::ParticlesPerSecond(r.0),
@@ -507,19 +511,5 @@ impl Builder<'_> {
                 ))
             }
         })
-    }
-}
-
-/// The smallest radius of each material a distribution can give \[m\].
-pub(super) fn smallest_radii(d: &SizeDistribution) -> Vec<(MaterialId, f64)> {
-    match d {
-        SizeDistribution::Discrete { classes, .. } => classes
-            .iter()
-            .filter(|c| c.fraction > 0.0)
-            .map(|c| (c.material, c.radius))
-            .collect(),
-        SizeDistribution::Uniform { min, material, .. }
-        | SizeDistribution::Normal { min, material, .. }
-        | SizeDistribution::LogNormal { min, material, .. } => vec![(*material, *min)],
     }
 }
