@@ -38,12 +38,13 @@ pub struct CoupledScene {
     pub plate: CoupledPlate,
 }
 
-/// The schedule's name in outputs: `rigid`, `explicit`, `implicit`, `modal`.
+/// The schedule's name in outputs: `rigid`, `explicit`, `implicit`, `modal`, `quasi_static`.
 pub fn schedule_name(schedule: Schedule) -> &'static str {
     match schedule {
         Schedule::Rigid => "rigid",
         Schedule::Explicit { .. } => "explicit",
         Schedule::Implicit { .. } => "implicit",
         Schedule::Modal { .. } => "modal",
+        Schedule::QuasiStatic { .. } => "quasi_static",
     }
 }

@@ -127,7 +127,7 @@ impl PlateOutputs {
     fn summary(&self, coupling: &Coupling) -> PlateCouplingSummary {
         let schedule = coupling.schedule();
         let (every, modes) = match schedule {
-            Schedule::Implicit { every } => (Some(every), None),
+            Schedule::Implicit { every } | Schedule::QuasiStatic { every } => (Some(every), None),
             Schedule::Modal { modes, every } => (Some(every), Some(modes)),
             Schedule::Rigid | Schedule::Explicit { .. } => (None, None),
         };

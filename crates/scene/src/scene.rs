@@ -2,11 +2,11 @@
 //! choose and check the time step (physics.md §6).
 use crate::build::Builder;
 pub use crate::build::{DEFAULT_PACK_ATTEMPTS, DEFAULT_ROLLING_DAMPING, DEFAULT_STREAM_ATTEMPTS};
-pub use crate::time_step::{TimeStep, DEFAULT_STEP_FACTOR};
 use crate::coupled::CoupledScene;
 use crate::error::SceneError;
 use crate::plate::PlateScene;
 use crate::schema::SceneDto;
+pub use crate::time_step::{TimeStep, DEFAULT_STEP_FACTOR};
 use std::path::{Path, PathBuf};
 use tephra_dem::insertion::{StreamRate, StreamSpec};
 use tephra_dem::prelude::*;

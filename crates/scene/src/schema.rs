@@ -880,7 +880,7 @@ pub struct DampingDto {
 }
 
 /// `coupling:` — how a plate with particles advances: `rigid`, `explicit`,
-/// `{implicit: {every: k}}` or `{modal: {modes: n, every: k}}`.
+/// `{implicit: {every: k}}`, `{modal: {modes: n, every: k}}` or `{quasi_static: {every: k}}`.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(untagged)]
 pub enum CouplingDto {
@@ -895,6 +895,11 @@ pub enum CouplingDto {
     Modal {
         /// The lowest `modes` natural modes, advanced every `every` DEM steps.
         modal: ModalCouplingDto,
+    },
+    /// `{quasi_static: {every: k}}`.
+    QuasiStatic {
+        /// A static solve of the interval's mean load every `every` DEM steps (slow filling).
+        quasi_static: ImplicitCouplingDto,
     },
 }
 

@@ -40,7 +40,7 @@ impl Builder<'_> {
                 self.file,
                 None,
                 "coupling",
-                "missing: a plate with particles needs `coupling: rigid | explicit | {implicit: {every: k}} | {modal: {modes: n, every: k}}`",
+                "missing: a plate with particles needs `coupling: rigid | explicit | {implicit: {every: k}} | {modal: {modes: n, every: k}} | {quasi_static: {every: k}}`",
             ));
         };
         let Some(loaded) = plate.loaded.clone() else {
@@ -79,6 +79,9 @@ impl Builder<'_> {
             CouplingDto::Modal { modal } => Schedule::Modal {
                 modes: modal.modes.0,
                 every: modal.every.0 as u32,
+            },
+            CouplingDto::QuasiStatic { quasi_static } => Schedule::QuasiStatic {
+                every: quasi_static.every.0 as u32,
             },
         };
         let (scene, material) = self.build_on(dto, sources, Some((&surface, &wall_material)))?;

@@ -5,7 +5,6 @@ use crate::error::SceneError;
 use crate::plate::{Analysis, FixedSet, NamedProbe, PlateScene, DEFAULT_SAFETY};
 use crate::scene::{find_key, find_line_key, find_token, line_column, OutputSchedule};
 use crate::schema::{vec3, ElementDto, NonNegative, PlateDto, SceneDto, StepDto};
-use std::path::Path;
 use std::time::Instant;
 use tephra_fem::prelude::{
     add_nodal_force, box_mesh, critical_time_step, read_msh_file, BoxFace, Constraints,

@@ -6,7 +6,6 @@ use crate::overlap::deep_overlap;
 use crate::scene::{PackResult, SceneStream};
 use crate::schema::{self, DistributionDto, FractionBasisDto};
 use rand::{Rng, SeedableRng};
-use std::path::Path;
 use tephra_dem::insertion::{
     Boundaries, FractionBasis, InsertionFace, InsertionRegion, Pack, PackTarget, SizeClass,
     SizeDistribution, StreamRate, StreamSpec,

@@ -2,7 +2,6 @@
 use super::{v3, Builder, MaterialNames};
 use crate::error::SceneError;
 use crate::schema;
-use std::path::Path;
 use tephra_dem::prelude::*;
 use tephra_dem::walls::{Wall, WallShape};
 
