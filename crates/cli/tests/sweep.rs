@@ -1,10 +1,11 @@
 //! `tephra sweep` through the binary (issue 25, item 1): a 2 × 2 sweep over Young's modulus
 //! and a given time step of two glass spheres approaching each other, run with `--jobs 2`.
 //! One combination, the stiff material at the large step, fails validation because the step
-//! exceeds its Rayleigh time (physics.md §6; the limit Δt ≤ T_R): T_R = 7.57e-5 s at
-//! E = 5e7 Pa and 7.57e-6 s at E = 5e9 Pa (R = 2 mm, ν = 0.2, ρ = 2500), against steps of
-//! 1e-6 and 1e-5 s (the Hertz time at the approach speed 0.2 m/s, 4.8e-5 s or more, allows
-//! both). The sweep must still give four directories, each with its `scene.yaml`, and a
+//! exceeds the stability limit of its normal contact mode (physics.md §6b, lagged velocity
+//! Verlet: ω Δt < 2 (√(1 + ζ²) − ζ), ζ = √(5/6) ζ(e = 0.5) = 0.197, ω from the Hertz tangent
+//! stiffness 2 Y* √(R* δ_max) at the 0.2 m/s approach, §7): 1.2325e-4 s at E = 5e7 Pa and
+//! 1.9535e-5 s at E = 5e9 Pa (R = 2 mm, ν = 0.2, ρ = 2500), against steps of 1e-6 and 4e-5 s.
+//! The sweep must still give four directories, each with its `scene.yaml`, and a
 //! `sweep.csv` of four rows, the failed one with its error. Step counts are exact
 //! (duration / step).
 #![cfg(unix)]
@@ -67,7 +68,7 @@ fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
             "--set",
             "materials.glass.youngs_modulus=5.0e7,5.0e9",
             "--set",
-            "time.step=1.0e-6,1.0e-5",
+            "time.step=1.0e-6,4.0e-5",
             "--jobs",
             "2",
         ])
@@ -90,9 +91,9 @@ fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
     assert_eq!(header[error], "error");
     let expected = [
         ("5.0e7", "1.0e-6", "ok", "2000"),
-        ("5.0e7", "1.0e-5", "ok", "200"),
+        ("5.0e7", "4.0e-5", "ok", "50"),
         ("5.0e9", "1.0e-6", "ok", "2000"),
-        ("5.0e9", "1.0e-5", "exit 2", ""),
+        ("5.0e9", "4.0e-5", "exit 2", ""),
     ];
     for (row, (y, step, st, n)) in table[1..].iter().zip(expected) {
         assert_eq!(
@@ -119,7 +120,7 @@ fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
             assert!(row[error].is_empty(), "{row:?}");
         } else {
             assert!(row[error].contains("beyond stability"), "{row:?}");
-            assert!(row[error].contains("--set time.step=1.0e-5"), "{row:?}");
+            assert!(row[error].contains("--set time.step=4.0e-5"), "{row:?}");
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
