@@ -9,84 +9,19 @@
 //! dF_n/dδ = 2 Y* √(R* δ); the tangential mode the spring k_t = 8 G* √(R* δ) of a sticking
 //! contact with the rotation coupled in, which for solid spheres (I = 2/5 m R²) multiplies its
 //! inverse mass by 1 + m R²/I = 7/2. The rolling spring is not counted.
+use crate::contact::ContactVelocity;
+use crate::time_step::{stable_omega_dt, ContactMode};
 
-/// The contact-velocity scheme whose bound a diagnosis quotes (`ContactVelocity`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Scheme {
-    /// Damping from the half-step velocity, as LIGGGHTS' `nve/sphere`.
-    Lagged,
-    /// Damping from the velocity predicted at the end of the step.
-    Predicted,
-}
-
-impl Scheme {
-    /// Largest stable ω Δt [-] of a damped linear contact at damping ratio ζ [-] under this
-    /// scheme: 2 (√(1 + ζ²) − ζ) lagged ([`crate::diagnostics::lagged_critical_step`]),
-    /// [`stable_omega_dt`] predicted.
-    pub(crate) fn stable_omega_dt(self, zeta: f64) -> f64 {
-        match self {
-            Scheme::Lagged => crate::diagnostics::lagged_critical_step(1.0, 1.0, 2.0 * zeta),
-            Scheme::Predicted => stable_omega_dt(zeta),
+/// The scheme `velocity` in words, for the diagnosis.
+pub(crate) fn describe(velocity: ContactVelocity) -> &'static str {
+    match velocity {
+        ContactVelocity::Lagged => {
+            "velocity Verlet with the damping force from the half-step velocity"
+        }
+        ContactVelocity::Predicted => {
+            "velocity Verlet with the damping force from the predicted velocity"
         }
     }
-
-    /// The scheme in words, for the diagnosis.
-    pub(crate) fn describe(self) -> &'static str {
-        match self {
-            Scheme::Lagged => "velocity Verlet with the damping force from the half-step velocity",
-            Scheme::Predicted => {
-                "velocity Verlet with the damping force from the predicted velocity"
-            }
-        }
-    }
-}
-
-/// Largest stable ω Δt of a damped linear contact m ẍ + c ẋ + k x = 0 (ω = √(k/m), damping
-/// ratio ζ = c / (2 √(k m)) [-]) under [`Scheme::Predicted`]: x ← x + Δt v + Δt²/2 a,
-/// the force at the new x with the velocity predicted as v + Δt a, v ← v + Δt/2 (a + a_new)
-/// (module docs of `simulation.rs`). Bisected to 1e-12 on Jury's test of the one-step matrix
-/// on (x, v, a); physics.md §6b tabulates it (2 at ζ = 0, 0.732 at e = 0.1). It is the
-/// linear model's bound: a resting Hertz sphere at e = 0.1 measured stable under tephra's
-/// scheme up to 1.6 × it (tests/blowup_diagnosis.rs), so it is conservative there.
-pub(crate) fn stable_omega_dt(zeta: f64) -> f64 {
-    let stable = |wh: f64| {
-        // the step at Δt = 1, ω = wh: rows x', v', a' on (x, v, a)
-        let a = [
-            -wh * wh,
-            -wh * wh - 2.0 * zeta * wh,
-            -0.5 * wh * wh - 2.0 * zeta * wh,
-        ];
-        let m = [
-            [1.0, 1.0, 0.5],
-            [0.5 * a[0], 1.0 + 0.5 * a[1], 0.5 + 0.5 * a[2]],
-            a,
-        ];
-        let minor = |i: usize, j: usize| m[i][i] * m[j][j] - m[i][j] * m[j][i];
-        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        // characteristic polynomial z³ + c2 z² + c1 z + c0, inside the unit circle (Jury; the
-        // undamped scheme's roots lie on it, hence the last test's tolerance)
-        let (c2, c1, c0) = (
-            -(m[0][0] + m[1][1] + m[2][2]),
-            minor(0, 1) + minor(0, 2) + minor(1, 2),
-            -det,
-        );
-        1.0 + c2 + c1 + c0 > 0.0
-            && 1.0 - c2 + c1 - c0 > 0.0
-            && c0.abs() <= 1.0
-            && (c0 * c0 - 1.0).abs() >= (c0 * c2 - c1).abs() - 1e-12
-    };
-    let (mut lo, mut hi) = (0.0, 2.0);
-    while hi - lo > 1e-12 {
-        let mid = 0.5 * (lo + hi);
-        if stable(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
 }
 
 /// The partner of a contact: a particle (index) or a wall (scene name).
@@ -136,14 +71,16 @@ impl Modes {
         }
     }
 
-    /// The stiffer-bounded of the two modes under `scheme` (None without contacts).
-    pub fn bound(&self, particle: usize, scheme: Scheme) -> Option<Loaded> {
+    /// The stiffer-bounded of the two modes under the contact velocities `velocity` (None
+    /// without contacts), each mode's ωΔt bound that of a damped normal spring–dashpot
+    /// ([`stable_omega_dt`]).
+    pub fn bound(&self, particle: usize, velocity: ContactVelocity) -> Option<Loaded> {
         let (_, partner, overlap) = self.stiffest.clone()?;
         let mode = |m: usize| {
             let (w2, c) = self.sums[m];
             let omega = w2.sqrt();
             let zeta = if omega > 0.0 { c / (2.0 * omega) } else { 0.0 };
-            let limit = scheme.stable_omega_dt(zeta);
+            let limit = stable_omega_dt(zeta, ContactMode::Normal, velocity);
             (omega, zeta, limit, limit / omega)
         };
         let (normal, tangential) = (mode(0), mode(1));
@@ -181,7 +118,7 @@ pub(crate) struct Loaded {
     /// The mode's ω [rad/s] and damping ratio ζ [-].
     pub omega: f64,
     pub zeta: f64,
-    /// Stable ω Δt at that ζ ([`Scheme::stable_omega_dt`]) [-].
+    /// Stable ω Δt at that ζ ([`stable_omega_dt`]) [-].
     pub limit: f64,
     /// Largest stable step, `limit / omega` [s].
     pub stable_dt: f64,
@@ -189,13 +126,15 @@ pub(crate) struct Loaded {
 
 #[cfg(test)]
 mod tests {
-    use super::stable_omega_dt;
+    use crate::contact::ContactVelocity;
+    use crate::time_step::{stable_omega_dt, ContactMode};
 
     /// The bound of the predicted-velocity damping against physics.md §6b's table (its
     /// printed three decimals: half a unit of the last, 5e-4), with ζ = −ln e / √(π² + ln² e).
     #[test]
     fn predicted_damping_bound_matches_the_table() {
-        assert!((stable_omega_dt(0.0) - 2.0).abs() < 1e-9);
+        let predicted = |z| stable_omega_dt(z, ContactMode::Normal, ContactVelocity::Predicted);
+        assert!((predicted(0.0) - 2.0).abs() < 1e-9);
         for (e, bound) in [
             (0.9, 1.870),
             (0.5, 1.316),
@@ -206,7 +145,7 @@ mod tests {
         ] {
             let l: f64 = f64::ln(e);
             let zeta = -l / (std::f64::consts::PI.powi(2) + l * l).sqrt();
-            let b = stable_omega_dt(zeta);
+            let b = predicted(zeta);
             assert!((b - bound).abs() < 5e-4, "e = {e}: {b}");
         }
     }

@@ -110,7 +110,7 @@ pub enum ContactMode {
 /// mode that grows at every step (the undamped trapezoidal spring: from ωΔt ≈ 0.01).
 pub fn stable_omega_dt(zeta: f64, mode: ContactMode, velocity: ContactVelocity) -> f64 {
     if velocity == ContactVelocity::Lagged {
-        return 2.0 / ((1.0 + zeta * zeta).sqrt() + zeta);
+        return lagged_critical_step(1.0, 1.0, 2.0 * zeta);
     }
     let grows = |z: f64| spectral_radius(&predicted_matrix(z, zeta, mode)) > 1.0 + 1e-9;
     let scan = 800;

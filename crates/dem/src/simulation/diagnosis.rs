@@ -1,8 +1,10 @@
 //! The diagnosis of an unstable step: the particle, its contact, and the stiffest contact
 //! mode against the stable step (see [`crate::blowup`]).
 use super::EngineImpl;
-use crate::blowup::{Loaded, Modes, Partner, Scheme, Share};
-use crate::contact::{CohesionModel, NormalModel, PairCoefficients, RollingModel, TangentialModel};
+use crate::blowup::{describe, Loaded, Modes, Partner, Share};
+use crate::contact::{
+    CohesionModel, ContactVelocity, NormalModel, PairCoefficients, RollingModel, TangentialModel,
+};
 use crate::error::DemError;
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> EngineImpl<N, T, C, R> {
@@ -52,7 +54,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     l.omega,
                     l.zeta,
                     l.limit,
-                    self.scheme().describe()
+                    describe(self.velocity())
                 );
                 if self.dt > l.stable_dt {
                     format!(
@@ -153,16 +155,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         modes
             .iter()
             .enumerate()
-            .filter_map(|(i, m)| m.bound(i, self.scheme()))
+            .filter_map(|(i, m)| m.bound(i, self.velocity()))
             .min_by(|a, b| a.stable_dt.total_cmp(&b.stable_dt))
     }
 
-    /// The contact-velocity scheme in force, whose bound a diagnosis quotes.
-    fn scheme(&self) -> Scheme {
+    /// The contact velocities in force, whose bound a diagnosis quotes.
+    fn velocity(&self) -> ContactVelocity {
         if self.predict {
-            Scheme::Predicted
+            ContactVelocity::Predicted
         } else {
-            Scheme::Lagged
+            ContactVelocity::Lagged
         }
     }
 
