@@ -168,3 +168,16 @@ proptest! {
         check_csv(&mangle(CSV.as_bytes(), &e));
     }
 }
+
+/// A case the proptest run found (CI, 2026-12-24): a non-ASCII character before the located
+/// error made the error's byte offset fall inside it (the parser counts columns in
+/// characters), and the location code panicked. Each variant must give a located error.
+#[test]
+fn a_multibyte_character_before_the_error_is_located() {
+    for mangled in [
+        SCENE.replacen("[glass, glass]", "[glass, gla\u{fffd}]ss]", 1),
+        SCENE.replacen("[glass, glass]", "[glass, glass\u{fffd}]]", 1),
+    ] {
+        check_scene(mangled.as_bytes());
+    }
+}

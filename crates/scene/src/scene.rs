@@ -243,7 +243,14 @@ fn offset(source: &str, line: usize, column: usize) -> usize {
         .take(line.saturating_sub(1))
         .map(str::len)
         .sum();
-    (start + column.saturating_sub(1)).min(source.len())
+    // the parser counts columns in characters: the byte offset of the column's character, so
+    // that the offset never falls inside a multi-byte character
+    let rest = &source[start.min(source.len())..];
+    let column = rest
+        .char_indices()
+        .nth(column.saturating_sub(1))
+        .map_or(rest.len(), |(i, _)| i);
+    (start + column).min(source.len())
 }
 
 /// 1-based (line, column) of a byte offset.
