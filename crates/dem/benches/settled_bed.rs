@@ -1,4 +1,4 @@
-//! Throughput on the settled-bed benchmark of ../shared/bench/liggghts/bed (its README gives
+//! Throughput on the settled-bed benchmark of bench/liggghts/bed (its README gives
 //! every parameter): spheres r = 2 mm, ρ = 2500, E = 1e7, ν = 0.3, e = 0.5, μ = 0.5, Hertz with
 //! history, five plane walls, Δt = 3.5e-5 s, skin 0.8 mm, 200 warm-up and 5000 timed steps, no
 //! output. Prints particle-steps per second and bytes per particle from peak RSS.
@@ -84,8 +84,7 @@ fn main() {
         "N50k" => 0.225,
         other => panic!("unknown bed {other} (N10k or N50k)"),
     };
-    let dir =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/liggghts/bed");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/liggghts/bed");
     let file = dir.join(format!("bed_{tag}.csv.gz"));
     let rss_before = status_kib("VmHWM:");
     let table = tephra_io::csv::read_particle_csv(&file).unwrap_or_else(|e| panic!("{e}"));

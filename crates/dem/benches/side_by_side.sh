@@ -1,5 +1,5 @@
 #!/bin/bash
-# tephra and LIGGGHTS 3.8 on the settled beds of ../shared/bench/liggghts/bed, alternating,
+# tephra and LIGGGHTS 3.8 on the settled beds of bench/liggghts/bed, alternating,
 # R repeats (default 3) per bed; quote the best of each, ratios side by side.
 #
 # Each repeat runs, for both codes: one single-thread run alone, then two single-thread runs at
@@ -22,7 +22,7 @@ bin=$(cargo bench --manifest-path "$root/Cargo.toml" -p tephra-dem --bench settl
   --message-format=json 2>/dev/null | grep '"executable":"[^"]*settled_bed' |
   sed 's/.*"executable":"\([^"]*\)".*/\1/' | tail -1)
 echo "bench binary: $bin"
-liggghts=$root/../shared/bench/liggghts/bed/run_liggghts.sh
+liggghts=$root/bench/liggghts/bed/run_liggghts.sh
 steps=${STEPS:-5000}
 export NTIME=$steps
 

@@ -7,7 +7,7 @@
 //! the time-step error has shrunk: within 3e-4 relative and 3e-5 absolute below e = 0.1
 //! (measured 1.1e-4 and 9.3e-6, Hertz without attraction; Hertz 6.5e-5 and 4.2e-6, Hooke 8e-6
 //! and 5e-7; was 1 % and 1e-3). At t_c/1000 the Hertz result also agrees with LIGGGHTS 3.8
-//! (`convergence.csv` of ../shared/bench/liggghts/restitution) to 4e-4 absolute: the
+//! (`convergence.csv` of bench/liggghts/restitution) to 4e-4 absolute: the
 //! difference, 2.5e-4 at most (e = 0.1), is LIGGGHTS' own time-step error at that step
 //! (physics.md §8), tephra being the closer to e_in (was 1e-3). The table holds for the
 //! accurate contact velocities (`ContactVelocity::Predicted`), which `check` selects; the

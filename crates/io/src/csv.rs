@@ -563,12 +563,8 @@ mod tests {
 
     #[test]
     fn reads_the_liggghts_benchmark_bed() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/bench/liggghts/bed/bed_N10k.csv.gz");
-        if !path.exists() {
-            eprintln!("skipped: {} not found", path.display());
-            return;
-        }
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/liggghts/bed/bed_N10k.csv.gz");
         let t = read_particle_csv(&path).unwrap();
         assert_eq!(t.len(), 10_000);
         assert!(t.radius.iter().all(|&r| r == 0.002));
