@@ -1,8 +1,9 @@
-//! `tephra`: run or check a DEM scene or a plate on its own, sweep a scene's values, or plot
-//! a run's outputs.
+//! `tephra`: run or check a DEM scene or a plate on its own, sweep a scene's values, compare
+//! a coupled scene against its rigid twin, or plot a run's outputs.
 //!
 //! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input.
 mod check;
+mod compare;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -73,6 +74,20 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run a coupled scene as written and with `coupling: rigid`, one after the other, into
+    /// OUT/deformable and OUT/rigid, and write OUT/comparison.csv and comparison.md
+    /// (momentum transferred, peak and mean pressure, deflection, contact duration, support
+    /// reaction, wall clock).
+    Compare {
+        /// The coupled scene file (YAML).
+        scene: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads of both runs.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Draw PNG plots of a run or sweep directory into DIR/plots (energy ledger, wall forces
     /// and pressures, speed histograms, plate deflection and support, sweep numbers).
     Plot {
@@ -99,6 +114,17 @@ fn main() -> ExitCode {
                 bins: *bins,
             };
             return plot(dir, &options);
+        }
+        Command::Compare {
+            scene,
+            out,
+            threads,
+        } => {
+            return compare::compare(&compare::CompareArgs {
+                scene: scene.clone(),
+                out: out.clone(),
+                threads: *threads,
+            })
         }
         Command::Sweep {
             scene,
@@ -136,8 +162,8 @@ fn main() -> ExitCode {
             check(&coupled.scene);
             ExitCode::SUCCESS
         }
-        (Command::Sweep { .. } | Command::Plot { .. }, _) => {
-            unreachable!("a sweep or plot returns above")
+        (Command::Sweep { .. } | Command::Plot { .. } | Command::Compare { .. }, _) => {
+            unreachable!("a sweep, plot or comparison returns above")
         }
         (
             Command::Run {

@@ -78,18 +78,27 @@ fn csv_field(text: &str) -> String {
     }
 }
 
-/// One run of the sweep and what it gave.
-struct Outcome {
+/// One child run and what it gave.
+pub(crate) struct Outcome {
     /// `ok`, or `exit N` / `killed` for a failed run.
-    status: String,
+    pub(crate) status: String,
     /// The numeric top-level values of its `summary.json`.
     numbers: BTreeMap<String, String>,
     /// The run's error message, if it failed.
-    error: String,
+    pub(crate) error: String,
 }
 
-/// Runs one combination in `dir` with the `tephra` binary at `exe`.
-fn run_one(exe: &Path, args: &SweepArgs, source: &str, sets: &[Override], dir: &Path) -> Outcome {
+/// Runs `scene` (its text `source`) with the overrides `sets` as a `tephra run` child process
+/// of the binary at `exe` (with `threads` worker threads if given), its outputs, the
+/// overridden scene (`scene.yaml`) and its log (`run.log`) in `dir`.
+pub(crate) fn run_child(
+    exe: &Path,
+    scene: &Path,
+    threads: Option<usize>,
+    source: &str,
+    sets: &[Override],
+    dir: &Path,
+) -> Outcome {
     let failed = |error: String| Outcome {
         status: "not run".into(),
         numbers: BTreeMap::new(),
@@ -103,12 +112,12 @@ fn run_one(exe: &Path, args: &SweepArgs, source: &str, sets: &[Override], dir: &
     if let Ok(text) = apply(source, sets) {
         let header = format!(
             "# {} with {}\n# (relative paths resolve against {})\n",
-            args.scene.display(),
+            scene.display(),
             sets.iter()
                 .map(|o| o.to_string())
                 .collect::<Vec<_>>()
                 .join(" "),
-            args.scene
+            scene
                 .parent()
                 .map_or(".".into(), |p| p.display().to_string())
         );
@@ -126,11 +135,11 @@ fn run_one(exe: &Path, args: &SweepArgs, source: &str, sets: &[Override], dir: &
     let mut command = Command::new(exe);
     command
         .arg("run")
-        .arg(&args.scene)
+        .arg(scene)
         .arg("--out")
         .arg(dir)
         .arg("--quiet");
-    if let Some(t) = args.threads {
+    if let Some(t) = threads {
         command.arg("--threads").arg(t.to_string());
     }
     for o in sets {
@@ -256,7 +265,7 @@ pub fn sweep(args: &SweepArgs) -> ExitCode {
                 let Some((dir, sets)) = runs.get(i) else {
                     break;
                 };
-                let outcome = run_one(&exe, args, &source, sets, dir);
+                let outcome = run_child(&exe, &args.scene, args.threads, &source, sets, dir);
                 eprintln!("{}: {}", dir.display(), outcome.status);
                 *outcomes[i].lock().expect("no panic while holding it") = Some(outcome);
             });

@@ -51,6 +51,8 @@ pub struct PlateCouplingSummary {
     pub support_reaction_peak: f64,
     /// Largest nodal |u| over the output frames \[m\].
     pub max_deflection: f64,
+    /// Largest nodal |u| at the end \[m\].
+    pub final_deflection: f64,
     /// Plate kinetic energy at the end \[J\].
     pub kinetic_energy: f64,
     /// Plate strain energy at the end \[J\].
@@ -74,6 +76,8 @@ struct PlateOutputs {
     reaction: [f64; 3],
     reaction_peak: f64,
     max_deflection: f64,
+    /// Largest nodal |u| of the last frame \[m\].
+    deflection: f64,
     balance_error: f64,
 }
 
@@ -119,6 +123,7 @@ impl PlateOutputs {
             reaction: [0.0; 3],
             reaction_peak: 0.0,
             max_deflection: 0.0,
+            deflection: 0.0,
             balance_error: 0.0,
         })
     }
@@ -142,6 +147,7 @@ impl PlateOutputs {
             support_reaction_final: self.reaction,
             support_reaction_peak: self.reaction_peak,
             max_deflection: self.max_deflection,
+            final_deflection: self.deflection,
             kinetic_energy: energy.plate.kinetic,
             strain_energy: energy.plate.strain,
             interface_work: energy.interface_work(),
@@ -192,6 +198,7 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
             .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
             .fold(0.0, f64::max);
         self.max_deflection = self.max_deflection.max(deflection);
+        self.deflection = deflection;
         let e: CoupledEnergy = coupling.energy();
         let total = e.total();
         self.balance_error = if self.scale > 0.0 {
