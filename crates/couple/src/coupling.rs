@@ -28,7 +28,8 @@ use tephra_fem::boundary::add_nodal_force;
 use tephra_fem::modal::natural_frequencies;
 use tephra_fem::model::FemModel;
 use tephra_fem::solver::{
-    critical_time_step, CentralDifference, Newmark, RayleighDamping, StaticSolver, TimeIntegrator,
+    damped_critical_time_step, CentralDifference, Newmark, RayleighDamping, StaticSolver,
+    TimeIntegrator,
 };
 
 type V3 = Vector3<f64>;
@@ -83,19 +84,22 @@ pub struct Plate {
     pub damping: RayleighDamping,
 }
 
-/// Kinetic and strain energy of the plate [J].
+/// Kinetic and strain energy of the plate, and what its damping dissipated [J].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PlateEnergy {
     /// ½ vᵀ M v with the integrator's mass (lumped for `explicit`, consistent for `implicit`) [J].
     pub kinetic: f64,
     /// ½ uᵀ K u [J].
     pub strain: f64,
+    /// Energy the Rayleigh damping dissipated since the start (zero without damping) [J].
+    pub damping: f64,
 }
 
 impl PlateEnergy {
-    /// Kinetic plus strain energy [J].
+    /// Kinetic plus strain energy plus the damping's dissipation: what the particles' work on
+    /// the plate went into [J].
     pub fn total(&self) -> f64 {
-        self.kinetic + self.strain
+        self.kinetic + self.strain + self.damping
     }
 }
 
@@ -126,6 +130,8 @@ struct ModalPlate {
     /// Momentum of each mode per unit q̇, Γᵢ = (m_x · φᵢ)_x with the full consistent mass
     /// ([`momentum_weights`]) [√kg].
     participation: Vec<V3>,
+    /// Energy the modal damping dissipated since the start [J].
+    dissipated: f64,
 }
 
 impl ModalPlate {
@@ -163,6 +169,7 @@ impl ModalPlate {
             q: vec![0.0; count],
             qd: vec![0.0; count],
             participation,
+            dissipated: 0.0,
         })
     }
 
@@ -179,7 +186,9 @@ impl ModalPlate {
     }
 
     /// Advances every mode over `tau` [s] under the constant nodal forces `forces` [N] on
-    /// mesh `nodes`, exactly.
+    /// mesh `nodes`, exactly; a damped mode's dissipation over the interval is the work of its
+    /// constant force, pᵢ Δqᵢ, less the change of its energy ½q̇ᵢ² + ½ωᵢ²qᵢ² (exact for the
+    /// exact motion).
     fn advance(&mut self, nodes: &[usize], forces: &[[f64; 3]], tau: f64) {
         for (i, phi) in self.shapes.iter().enumerate() {
             let load: f64 = nodes
@@ -191,9 +200,19 @@ impl ModalPlate {
             let wd = w * (1.0 - z * z).sqrt();
             let (x0, v0) = (self.q[i] - load / (w * w), self.qd[i]);
             let (e, c, s) = ((-z * w * tau).exp(), (wd * tau).cos(), (wd * tau).sin());
+            let (q_start, energy_start) = (self.q[i], self.mode_energy(i));
             self.q[i] = load / (w * w) + e * (x0 * c + (v0 + z * w * x0) / wd * s);
             self.qd[i] = e * (v0 * c - (w * w * x0 + z * w * v0) / wd * s);
+            if z > 0.0 {
+                self.dissipated +=
+                    load * (self.q[i] - q_start) - (self.mode_energy(i) - energy_start);
+            }
         }
+    }
+
+    /// Kinetic plus strain energy of mode `i`, ½q̇ᵢ² + ½ωᵢ²qᵢ² [J].
+    fn mode_energy(&self, i: usize) -> f64 {
+        0.5 * (self.qd[i] * self.qd[i] + (self.omega[i] * self.q[i]).powi(2))
     }
 
     /// Σ φᵢ cᵢ at DOF `dof` for modal amplitudes `c`.
@@ -305,7 +324,8 @@ impl Coupling {
                         "explicit safety factor must lie in (0, 1], got {safety}"
                     )));
                 }
-                let m = (dt / (safety * critical_time_step(&model))).ceil().max(1.0) as u32;
+                let critical = damped_critical_time_step(&model, damping);
+                let m = (dt / (safety * critical)).ceil().max(1.0) as u32;
                 let cd = CentralDifference::new(&model, dt / m as f64, damping);
                 (Structure::Explicit(cd), 1, m)
             }
@@ -622,15 +642,17 @@ impl Coupling {
         self.sim.insert(templates)
     }
 
-    /// Kinetic and strain energy of the plate at its last FEM time (zero for `rigid`; for
-    /// `modal` that of the modes, ½ Σ q̇² and ½ Σ ω² q²; for `quasi_static` the strain energy
-    /// of the last solve and no kinetic energy) [J].
+    /// Kinetic and strain energy of the plate at its last FEM time and its damping's
+    /// dissipation so far (zero for `rigid`; for `modal` that of the modes, ½ Σ q̇² and
+    /// ½ Σ ω² q²; for `quasi_static` the strain energy of the last solve and no kinetic
+    /// energy) [J].
     pub fn plate_energy(&self) -> PlateEnergy {
         if let Structure::Modal(plate) = &self.structure {
             let sum = |f: &dyn Fn(usize) -> f64| (0..plate.q.len()).map(f).sum::<f64>();
             return PlateEnergy {
                 kinetic: 0.5 * sum(&|i| plate.qd[i] * plate.qd[i]),
                 strain: 0.5 * sum(&|i| (plate.omega[i] * plate.q[i]).powi(2)),
+                damping: plate.dissipated,
             };
         }
         let dofs = self.model.dofs();
@@ -641,6 +663,7 @@ impl Coupling {
             return PlateEnergy {
                 kinetic: 0.0,
                 strain: strain(&dofs.restrict(u)),
+                damping: 0.0,
             };
         }
         let Some(integrator) = self.integrator() else {
@@ -656,7 +679,11 @@ impl Coupling {
             }
             _ => 0.5 * dot(&v, &pattern.sym_mul(self.model.mass_values(), &v)),
         };
-        PlateEnergy { kinetic, strain }
+        PlateEnergy {
+            kinetic,
+            strain,
+            damping: integrator.damping_dissipation(),
+        }
     }
 
     /// The DEM energy ledger and the plate's energy [J].

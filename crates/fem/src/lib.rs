@@ -39,8 +39,8 @@ pub mod prelude {
     pub use crate::modal::{natural_frequencies, natural_frequencies_with, Modes};
     pub use crate::model::{FemModel, Probe};
     pub use crate::solver::{
-        critical_time_step, solve_static, CentralDifference, Factorization, Newmark,
-        RayleighDamping, StaticSolver, TimeIntegrator,
+        critical_time_step, damped_critical_time_step, solve_static, CentralDifference,
+        Factorization, Newmark, RayleighDamping, StaticSolver, TimeIntegrator,
     };
     pub use crate::stress::{recover_stress, StressField};
     pub use crate::surface::BoundarySurface;

@@ -57,6 +57,8 @@ pub struct PlateCouplingSummary {
     pub kinetic_energy: f64,
     /// Plate strain energy at the end \[J\].
     pub strain_energy: f64,
+    /// Energy the plate's Rayleigh damping dissipated \[J\].
+    pub damping_dissipated: f64,
     /// Work of the particles on the plate as the DEM booked it \[J\].
     pub interface_work: f64,
     /// |E_end − E_start − inserted| / scale of the coupled system (DEM ledger + plate).
@@ -82,9 +84,10 @@ struct PlateOutputs {
 }
 
 /// Columns the coupled `energy.csv` adds to the DEM ledger's.
-const PLATE_COLUMNS: [&str; 5] = [
+const PLATE_COLUMNS: [&str; 6] = [
     "plate_kinetic",
     "plate_strain",
+    "plate_damping",
     "interface_work",
     "coupled_total",
     "balance_error",
@@ -150,6 +153,7 @@ impl PlateOutputs {
             final_deflection: self.deflection,
             kinetic_energy: energy.plate.kinetic,
             strain_energy: energy.plate.strain,
+            damping_dissipated: energy.plate.damping,
             interface_work: energy.interface_work(),
             energy_balance_error: self.balance_error,
         }
@@ -212,6 +216,7 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
             row.extend([
                 e.plate.kinetic,
                 e.plate.strain,
+                e.plate.damping,
                 e.interface_work(),
                 total,
                 self.balance_error,

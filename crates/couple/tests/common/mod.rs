@@ -116,6 +116,8 @@ pub struct Impact {
     pub energy_error: f64,
     /// DEM steps taken.
     pub steps: u64,
+    /// Energy the plate's damping dissipated [J].
+    pub damping_dissipated: f64,
 }
 
 /// Drops the sphere at `v0` [m/s] onto the centre of `plate` (no damping, no friction),
@@ -151,5 +153,6 @@ pub fn drop_on_centre(plate: Plate, schedule: Schedule, v0: f64, dt: f64) -> Imp
         contact_time: contact_steps as f64 * dt,
         energy_error,
         steps: c.simulation().steps(),
+        damping_dissipated: c.energy().plate.damping,
     }
 }

@@ -2,18 +2,37 @@
 //!
 //! `v_{n+½} = v_{n−½} + Δt a_n`, `u_{n+1} = u_n + Δt v_{n+½}`,
 //! `a_{n+1} = M_L⁻¹ (f_{n+1} − K u_{n+1} − C v_{n+½})` with `C = α M_L + β K` (damping
-//! lagged by half a step). Stable for `Δt < 2/ω_max` when undamped.
+//! lagged by half a step). Stable for `Δt < 2/ω_max` when undamped, and below
+//! [`damped_critical_time_step`] with damping.
 
 use super::sealed::HasStepState;
 use super::{RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
-/// Critical step `2/√λ_max` \[s\] of `M_L⁻¹ K` (free DOFs), with λ_max from power iteration
-/// on `M_L^{-½} K M_L^{-½}` until the Rayleigh quotient changes by less than `1e-10`
+/// Critical step `2/√λ_max` \[s\] of `M_L⁻¹ K` (free DOFs), undamped, with λ_max from power
+/// iteration on `M_L^{-½} K M_L^{-½}` until the Rayleigh quotient changes by less than `1e-10`
 /// (at most 5000 iterations). The Rayleigh quotient approaches λ_max from below, so apply a
 /// safety factor (e.g. 0.9) to the result.
 pub fn critical_time_step(model: &FemModel) -> f64 {
+    2.0 / highest_frequency(model)
+}
+
+/// Critical step \[s\] of central difference with Rayleigh damping lagged by half a step, as
+/// [`CentralDifference`] applies it: ω_max Δt < 2(√(1 + ζ²) − ζ) with ζ = α/(2ω_max) + βω_max/2
+/// the damping ratio of the highest mode (the bound of a damped oscillator under the
+/// lagged-velocity update, physics.md §6b; with ζ(ω) of Rayleigh damping it is smallest for
+/// the highest mode). Equal to [`critical_time_step`] without damping; stiffness-proportional
+/// damping shrinks it fast (β ω_max = 2 gives 0.41 of it).
+pub fn damped_critical_time_step(model: &FemModel, damping: RayleighDamping) -> f64 {
+    let omega = highest_frequency(model);
+    let zeta = damping.alpha / (2.0 * omega) + 0.5 * damping.beta * omega;
+    2.0 * ((1.0 + zeta * zeta).sqrt() - zeta) / omega
+}
+
+/// The highest circular frequency ω_max = √λ_max of `M_L⁻¹ K` \[rad/s\] (power iteration, see
+/// [`critical_time_step`]).
+fn highest_frequency(model: &FemModel) -> f64 {
     let m = model.lumped_mass();
     let inv_sqrt: Vec<f64> = m.iter().map(|v| 1.0 / v.sqrt()).collect();
     let n = m.len();
@@ -43,7 +62,7 @@ pub fn critical_time_step(model: &FemModel) -> f64 {
             break;
         }
     }
-    2.0 / lambda.sqrt()
+    lambda.sqrt()
 }
 
 /// Explicit central-difference integrator state.
@@ -69,21 +88,28 @@ impl CentralDifference {
         }
     }
 
-    fn acceleration(&self, model: &FemModel, mut r: Vec<f64>, v: &[f64]) -> Vec<f64> {
+    /// The acceleration M⁻¹(r − K u − C v) with the lumped mass, and the power of the damping
+    /// force vᵀ C v \[W\] (zero without damping).
+    fn acceleration(&self, model: &FemModel, mut r: Vec<f64>, v: &[f64]) -> (Vec<f64>, f64) {
         let p = model.pattern();
         let k = model.stiffness_values();
         let mut ku = p.sym_mul(k, &self.u);
+        let mut power = 0.0;
         if self.damping.beta != 0.0 {
             let kv = p.sym_mul(k, v);
+            power += self.damping.beta * v.iter().zip(&kv).map(|(a, b)| a * b).sum::<f64>();
             ku.iter_mut()
                 .zip(kv)
                 .for_each(|(a, b)| *a += self.damping.beta * b);
         }
         let m = model.lumped_mass();
+        if self.damping.alpha != 0.0 {
+            power += self.damping.alpha * v.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>();
+        }
         for i in 0..r.len() {
             r[i] = (r[i] - ku[i] - self.damping.alpha * m[i] * v[i]) / m[i];
         }
-        r
+        (r, power)
     }
 
     /// Sets displacement `u0` \[m\], velocity `v0` \[m/s\] and load `f0` \[N\] at the current time.
@@ -91,7 +117,7 @@ impl CentralDifference {
         let dofs = model.dofs();
         self.u = dofs.restrict(u0);
         let v = dofs.restrict(v0);
-        self.a = self.acceleration(model, model.effective_load(f0), &v);
+        self.a = self.acceleration(model, model.effective_load(f0), &v).0;
         self.v_half = v
             .iter()
             .zip(&self.a)
@@ -112,7 +138,9 @@ impl TimeIntegrator for CentralDifference {
             self.v_half[i] += dt * self.a[i];
             self.u[i] += dt * self.v_half[i];
         }
-        self.a = self.acceleration(model, model.effective_load(f), &self.v_half);
+        let (a, damping_power) = self.acceleration(model, model.effective_load(f), &self.v_half);
+        self.a = a;
+        self.state.damping_work += dt * damping_power;
         let v: Vec<f64> = self
             .v_half
             .iter()

@@ -14,7 +14,7 @@ mod central_difference;
 mod newmark;
 mod static_solve;
 
-pub use central_difference::{critical_time_step, CentralDifference};
+pub use central_difference::{critical_time_step, damped_critical_time_step, CentralDifference};
 pub use newmark::Newmark;
 pub use static_solve::{solve_static, StaticSolver};
 
@@ -92,6 +92,8 @@ pub struct StepState {
     v_full: Vec<f64>,
     /// Nodal forces queued for the next step, full DOFs \[N\].
     queue: Vec<f64>,
+    /// Energy dissipated by the Rayleigh damping since the start \[J\].
+    damping_work: f64,
 }
 
 impl StepState {
@@ -104,6 +106,7 @@ impl StepState {
             u_full: model.expand_displacement(&vec![0.0; model.dofs().n_free()]),
             v_full: vec![0.0; nd],
             queue: vec![0.0; nd],
+            damping_work: 0.0,
         }
     }
 
@@ -162,6 +165,13 @@ pub trait TimeIntegrator: sealed::HasStepState {
     /// Full velocity vector \[m/s\].
     fn velocity(&self) -> &[f64] {
         &self.state().v_full
+    }
+    /// Energy the Rayleigh damping has dissipated since the start, Σ Δt v̄ᵀ C v̄ over the
+    /// steps with v̄ the velocity the step's damping force acts with (Newmark: the mean of its
+    /// end velocities, for which the discrete energy balance is exact; central difference:
+    /// the half-step velocity) \[J\].
+    fn damping_dissipation(&self) -> f64 {
+        self.state().damping_work
     }
     /// Queues nodal forces \[N\] acting now (e.g. DEM contact forces at the current
     /// configuration). Central difference adds them to the current acceleration before its

@@ -118,12 +118,30 @@ impl TimeIntegrator for Newmark {
             p.sym_mul_add(model.stiffness_values(), &xk, &mut rhs);
         }
         self.factor.solve_in_place(&mut rhs);
+        let v_start = (al != 0.0 || be != 0.0).then(|| self.v.clone());
         for i in 0..n {
             let a_new = a0 * (rhs[i] - self.u[i]) - a2 * self.v[i] - a3 * self.a[i];
             self.v[i] += dt * ((1.0 - GAMMA) * self.a[i] + GAMMA * a_new);
             self.a[i] = a_new;
         }
         self.u = rhs;
+        if let Some(v0) = v_start {
+            // Δt v̄ᵀ C v̄ with v̄ the mean of the step's end velocities: the work the damping
+            // force did over the step under the average-acceleration rule.
+            let mean: Vec<f64> = v0.iter().zip(&self.v).map(|(a, b)| 0.5 * (a + b)).collect();
+            let dot = |values: &[f64]| {
+                let product = p.sym_mul(values, &mean);
+                mean.iter().zip(&product).map(|(a, b)| a * b).sum::<f64>()
+            };
+            let mut power = 0.0;
+            if al != 0.0 {
+                power += al * dot(model.mass_values());
+            }
+            if be != 0.0 {
+                power += be * dot(model.stiffness_values());
+            }
+            self.state.damping_work += dt * power;
+        }
         self.state.advance(model, &self.u, &self.v);
         Ok(())
     }

@@ -7,7 +7,7 @@ use crate::scene::{find_key, find_line_key, find_token, line_column, OutputSched
 use crate::schema::{vec3, ElementDto, NonNegative, PlateDto, SceneDto, StepDto};
 use std::time::Instant;
 use tephra_fem::prelude::{
-    add_nodal_force, box_mesh, critical_time_step, read_msh_file, BoxFace, Constraints,
+    add_nodal_force, box_mesh, damped_critical_time_step, read_msh_file, BoxFace, Constraints,
     ElasticMaterial, ElementKind, FemModel, RayleighDamping, TetMesh,
 };
 
@@ -157,7 +157,7 @@ impl Builder<'_> {
                 damping: damping(n.alpha, n.beta),
             },
             (None, None, Some(e), None) => {
-                let critical_step = critical_time_step(&model);
+                let critical_step = damped_critical_time_step(&model, damping(e.alpha, e.beta));
                 let (step, auto) = match (e.step, e.safety) {
                     (StepDto::Auto, s) => (s.map_or(DEFAULT_SAFETY, |s| s.0) * critical_step, true),
                     (StepDto::Given(dt), None) => (dt.0, false),
@@ -176,7 +176,7 @@ self.file,
                         self.plate_token("analysis", "step"),
                         "plate.analysis.explicit.step",
                         format!(
-                            "Δt = {step:.4e} s is above the critical step Δt_crit = {critical_step:.4e} s of central difference (lumped mass): use `step: auto` ({DEFAULT_SAFETY} Δt_crit) or a smaller step"
+                            "Δt = {step:.4e} s is above the critical step Δt_crit = {critical_step:.4e} s of central difference (lumped mass, Rayleigh damping included): use `step: auto` ({DEFAULT_SAFETY} Δt_crit) or a smaller step"
                         ),
                     ));
                 }
