@@ -21,8 +21,17 @@ use crate::{IoError, Result};
 /// A crash or error at any point leaves either the previous file or the new one, never a
 /// partial file; on error the temporary file is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_paused(path, bytes, || ())
+}
+
+/// [`write_atomic`] with `pause` run between the temporary file's fsync and the rename (a
+/// kill test's window for a process killed in the middle of a write).
+pub fn write_atomic_paused(path: &Path, bytes: &[u8], pause: impl FnOnce()) -> Result<()> {
     let tmp = temp_path(path)?;
-    let written = write_synced(&tmp, bytes).and_then(|()| fs::rename(&tmp, path));
+    let written = write_synced(&tmp, bytes).and_then(|()| {
+        pause();
+        fs::rename(&tmp, path)
+    });
     if let Err(source) = written {
         // Best effort: the temporary file may not even exist.
         let _ = fs::remove_file(&tmp);

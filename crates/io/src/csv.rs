@@ -82,6 +82,61 @@ impl CsvSeries {
         })
     }
 
+    /// Continues the series at `path` that a checkpoint recorded (with `header`, after
+    /// [`sync`](CsvSeries::sync)) at `written` bytes and `rows` rows: cuts the file back to
+    /// `written` bytes, dropping the rows written after the checkpoint, and appends from
+    /// there. An error if the file is shorter or starts with another header.
+    pub fn resume(
+        path: impl Into<PathBuf>,
+        header: &[&str],
+        written: u64,
+        rows: usize,
+    ) -> Result<Self> {
+        let path = path.into();
+        let text = header_line(&path, header)?;
+        let mut file = OpenOptions::new()
+            .read(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| IoError::os(&path, e))?;
+        let len = file.metadata().map_err(|e| IoError::os(&path, e))?.len();
+        if len < written || written < text.len() as u64 {
+            return Err(IoError::format(
+                &path,
+                format!("{len} bytes, the checkpoint recorded {written}"),
+            ));
+        }
+        let mut start = vec![0; text.len()];
+        std::io::Read::read_exact(&mut file, &mut start).map_err(|e| IoError::os(&path, e))?;
+        if start != text.as_bytes() {
+            return Err(IoError::format(
+                &path,
+                "the header is not the one the run writes",
+            ));
+        }
+        file.set_len(written).map_err(|e| IoError::os(&path, e))?;
+        Ok(CsvSeries {
+            path,
+            file,
+            columns: header.len(),
+            pending: String::new(),
+            rows,
+            written,
+            last_write: Instant::now(),
+        })
+    }
+
+    /// Bytes in the file, the header and every row written out \[B\] (rows still pending
+    /// are not counted: [`sync`](CsvSeries::sync) first).
+    pub fn written(&self) -> u64 {
+        self.written
+    }
+
+    /// Rows pushed.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
     /// Appends one row, which must have one value per column; it reaches the file at the
     /// next write of the buffer (see the type's documentation).
     pub fn push(&mut self, row: &[f64]) -> Result<()> {

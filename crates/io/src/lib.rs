@@ -6,7 +6,8 @@
 //! [`atomic::write_atomic`], so no partially written one is ever visible; the series that
 //! grow with a run ([`csv::CsvSeries`], [`vtk::PvdSeries`]) are appended in place, in whole
 //! rows and entries, at a cost per output that does not grow with the run. When to write
-//! (the output schedule) is the caller's choice. [`memory`] sets the process's allocator
+//! (the output schedule) is the caller's choice. [`checkpoint`] holds a run's complete state
+//! for a resume. [`memory`] sets the process's allocator
 //! policy for large arrays.
 //!
 //! ```
@@ -27,6 +28,7 @@
 //! ```
 
 pub mod atomic;
+pub mod checkpoint;
 pub mod csv;
 mod error;
 pub mod json;

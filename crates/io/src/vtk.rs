@@ -334,6 +334,56 @@ impl PvdSeries {
         })
     }
 
+    /// Continues the series at `path` that a checkpoint recorded with its closing tags at
+    /// byte `tail`, `len` entries and the last entry's time `last_time` \[s\]: cuts the file
+    /// back to `tail` (dropping the entries after the checkpoint) and writes the closing
+    /// tags there. An error if the file is shorter or does not start as a collection.
+    pub fn resume(
+        path: impl Into<PathBuf>,
+        tail: u64,
+        len: usize,
+        last_time: Option<f64>,
+    ) -> Result<Self> {
+        let path = path.into();
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)
+            .map_err(|e| IoError::os(&path, e))?;
+        let size = file.metadata().map_err(|e| IoError::os(&path, e))?.len();
+        let mut start = vec![0; PVD_HEADER.len()];
+        let starts = std::io::Read::read_exact(&mut file, &mut start).is_ok()
+            && start == PVD_HEADER.as_bytes();
+        if size < tail || tail < PVD_HEADER.len() as u64 || !starts {
+            return Err(IoError::format(
+                &path,
+                format!("{size} bytes, not the collection the checkpoint recorded (closing tags at byte {tail})"),
+            ));
+        }
+        let mut series = PvdSeries {
+            path,
+            file,
+            tail,
+            len,
+            last_time,
+        };
+        series
+            .write_at_tail(PVD_FOOTER.as_bytes())
+            .and_then(|()| series.file.set_len(tail + PVD_FOOTER.len() as u64))
+            .map_err(|e| IoError::os(&series.path, e))?;
+        Ok(series)
+    }
+
+    /// Byte offset of the closing tags, what a checkpoint records.
+    pub fn tail(&self) -> u64 {
+        self.tail
+    }
+
+    /// Time of the last entry \[s\].
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_time
+    }
+
     /// Appends data file `file` (relative to the `.pvd`'s directory) at `time` \[s\], in
     /// place before the closing tags; `time` must be finite and greater than the previous
     /// one.
