@@ -21,6 +21,9 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use std::collections::HashMap;
 use std::f64::consts::{PI, SQRT_2};
+use stream_state::CountedPcg;
+
+mod stream_state;
 
 /// Smallest share of a normal or lognormal distribution that its truncation window may hold
 /// (bounds the expected rejections per sample to 1000).
@@ -1011,8 +1014,8 @@ pub struct Stream {
     spec: StreamSpec,
     region: InsertionRegion,
     materials: MaterialTable,
-    sizes: Pcg64,
-    positions: Pcg64,
+    sizes: CountedPcg,
+    positions: CountedPcg,
     /// The next sampled particle, not yet due.
     next: Option<(f64, MaterialId)>,
     /// Due but not yet placed, in order.
@@ -1050,7 +1053,7 @@ impl Stream {
         if let Some(interval) = spec.batch_interval {
             positive(interval, "stream batch interval")?;
         }
-        let (sizes, positions) = generators(spec.seed);
+        let (sizes, positions) = CountedPcg::pair(spec.seed);
         Ok(Stream {
             spec,
             region,

@@ -2,6 +2,7 @@
 //! range of particles: the correction of a step fused with the drift of the next, so that the
 //! pipeline can update each slab of particles as soon as its forces are complete, while its
 //! data are still in cache.
+use crate::checkpoint::{CheckpointError, StateReader, StateWriter};
 use crate::contact::{ContactEnergy, LedgerParts};
 use crate::materials::MaterialId;
 use crate::particles::{particle_mass, Particles};
@@ -75,6 +76,40 @@ pub(crate) struct LedgerForces {
 }
 
 impl LedgerForces {
+    /// Appends the forces of `all` to a checkpoint section.
+    pub(crate) fn save_all(all: &[LedgerForces], w: &mut StateWriter) {
+        for part in [
+            |l: &LedgerForces| l.damping,
+            |l: &LedgerForces| l.cohesion,
+            |l: &LedgerForces| l.friction,
+        ] {
+            w.f32x3s(&all.iter().map(part).collect::<Vec<_>>());
+        }
+    }
+
+    /// Reads forces written by [`LedgerForces::save_all`], which must be `n`.
+    pub(crate) fn restore_all(
+        r: &mut StateReader,
+        n: usize,
+    ) -> Result<Vec<LedgerForces>, CheckpointError> {
+        let (damping, cohesion, friction) = (r.f32x3s()?, r.f32x3s()?, r.f32x3s()?);
+        if [damping.len(), cohesion.len(), friction.len()]
+            .iter()
+            .any(|&l| l != n && l != 0)
+            || damping.len() != cohesion.len()
+            || damping.len() != friction.len()
+        {
+            return Err(r.error("the ledger forces differ in length from the particles"));
+        }
+        Ok((0..damping.len())
+            .map(|k| LedgerForces {
+                damping: damping[k],
+                cohesion: cohesion[k],
+                friction: friction[k],
+            })
+            .collect())
+    }
+
     /// Adds one contact's `parts` on this particle, whose contact normal (toward the particle)
     /// is `normal`.
     #[inline(always)]

@@ -21,6 +21,7 @@
 #![deny(unsafe_code)]
 
 mod blowup;
+pub mod checkpoint;
 pub mod contact;
 pub mod diagnostics;
 pub mod error;

@@ -1,4 +1,7 @@
 //! The particle store: spheres in structure-of-arrays.
+use crate::checkpoint::{
+    restore_f64s_of, restore_v3s_of, save_v3s, CheckpointError, StateReader, StateWriter,
+};
 use crate::materials::{MaterialId, MaterialTable};
 use nalgebra::Vector3;
 
@@ -186,6 +189,64 @@ impl Particles {
             inv[id as usize] = k as u32;
         }
         inv
+    }
+
+    /// Appends every array, in index order, to a checkpoint section.
+    pub fn save(&self, w: &mut StateWriter) {
+        w.u32s(&self.id);
+        for v in [
+            &self.position,
+            &self.velocity,
+            &self.angular_velocity,
+            &self.force,
+            &self.torque,
+        ] {
+            save_v3s(w, v);
+        }
+        w.f32x3s(&self.predictor_force);
+        w.f32x3s(&self.predictor_torque);
+        w.f64s(&self.radius);
+        let material: Vec<u32> = self.material.iter().map(|m| u32::from(m.0)).collect();
+        w.u32s(&material);
+        w.f64s(&self.mass_coefficient);
+    }
+
+    /// Reads the particles written by [`Particles::save`]; an error if the arrays differ in
+    /// length or a material is not among the `materials` table's.
+    pub fn restore(r: &mut StateReader, materials: usize) -> Result<Self, CheckpointError> {
+        let id = r.u32s()?;
+        let n = id.len();
+        let mut v3 = |what| restore_v3s_of(r, n, what);
+        let (position, velocity, angular_velocity, force, torque) = (
+            v3("position")?,
+            v3("velocity")?,
+            v3("angular_velocity")?,
+            v3("force")?,
+            v3("torque")?,
+        );
+        let (predictor_force, predictor_torque) = (r.f32x3s()?, r.f32x3s()?);
+        let radius = restore_f64s_of(r, n, "radius")?;
+        let material = r.u32s()?;
+        let mass_coefficient = restore_f64s_of(r, materials, "mass_coefficient")?;
+        if predictor_force.len() != n || predictor_torque.len() != n || material.len() != n {
+            return Err(r.error("the particle arrays differ in length"));
+        }
+        if let Some(m) = material.iter().find(|&&m| m as usize >= materials) {
+            return Err(r.error(format!("material {m}, the scene has {materials}")));
+        }
+        Ok(Particles {
+            id,
+            position,
+            velocity,
+            angular_velocity,
+            force,
+            torque,
+            predictor_force,
+            predictor_torque,
+            radius,
+            material: material.iter().map(|&m| MaterialId(m as u16)).collect(),
+            mass_coefficient,
+        })
     }
 }
 

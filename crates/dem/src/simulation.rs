@@ -26,6 +26,7 @@
 //! [`Simulation::drive_mesh_wall`] is one of these, its per-triangle ledger and contact log
 //! filled there) and books the wall ledgers; `simulation/build.rs` checks the inputs and
 //! dispatches the sub-model choice to types; `simulation/diagnosis.rs` explains a blow-up.
+use crate::checkpoint::{CheckpointError, StateReader, StateWriter};
 use crate::contact::{
     CohesionModel, ContactChoice, ContactEnergy, ContactHistory, ContactLaw, Hertz, Hooke,
     LawHistory, NormalChoice, NormalModel, PairCoefficients, PairTable, RollingModel,
@@ -44,6 +45,7 @@ use rayon::prelude::*;
 use std::panic::{self, AssertUnwindSafe};
 
 mod build;
+mod checkpoint;
 mod diagnosis;
 mod pair_colours;
 mod wall_contacts;
@@ -109,6 +111,8 @@ trait Engine: Send {
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
     fn time_step(&self) -> f64;
     fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError>;
+    fn save_state(&self, w: &mut StateWriter);
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError>;
     /// Test hook: the first-colour pair task `task` panics when step `step` evaluates its
     /// contacts.
     #[cfg(test)]
@@ -269,6 +273,20 @@ impl Simulation {
         velocities: &[V3],
     ) -> Result<(), DemError> {
         self.engine.drive_mesh_wall(wall, positions, velocities)
+    }
+
+    /// Appends the complete state a step changes (particles in index order, neighbour list
+    /// and contact histories, wall ledgers and mesh vertices, energy ledger, time and step
+    /// count) to a checkpoint section.
+    pub fn save_state(&self, w: &mut StateWriter) {
+        self.engine.save_state(w);
+    }
+
+    /// Restores the state written by [`Simulation::save_state`] into this simulation, built
+    /// from the same scene: it then continues bitwise as the saved one. An error (the
+    /// section does not fit this scene) leaves the simulation unusable, to be dropped.
+    pub fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        self.engine.restore_state(r)
     }
 }
 
@@ -747,6 +765,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             self.join_or_rebuild();
         }
         Ok(())
+    }
+
+    fn save_state(&self, w: &mut StateWriter) {
+        EngineImpl::save_state(self, w);
+    }
+
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        EngineImpl::restore_state(self, r)
     }
 
     #[cfg(test)]

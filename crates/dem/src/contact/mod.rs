@@ -60,6 +60,7 @@ impl Bookkeeping for NoLedger {
 
 use crate::error::DemError;
 use crate::materials::{restitution_beta, MaterialTable, PairProperties};
+use tephra_io::checkpoint::{CheckpointError, StateReader, StateWriter};
 
 /// The normal sub-model chosen by a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -267,12 +268,22 @@ pub trait ContactHistory: Copy + Default + Send + Sync + PartialEq + std::fmt::D
     /// Whether this is bitwise the default state (cheaper than `==` on floats, which must
     /// treat NaN and −0 specially; the pair kernel asks it for every listed pair).
     fn is_empty(&self) -> bool;
+    /// Appends the state's bits to a checkpoint section.
+    fn save(&self, w: &mut StateWriter);
+    /// Reads back a state written by [`ContactHistory::save`].
+    fn restore(r: &mut StateReader) -> Result<Self, CheckpointError>;
 }
 
 impl ContactHistory for () {
     #[inline(always)]
     fn is_empty(&self) -> bool {
         true
+    }
+
+    fn save(&self, _: &mut StateWriter) {}
+
+    fn restore(_: &mut StateReader) -> Result<Self, CheckpointError> {
+        Ok(())
     }
 }
 
@@ -284,12 +295,33 @@ where
     fn is_empty(&self) -> bool {
         self.iter().fold(0, |bits, x| bits | x.to_bits()) == 0
     }
+
+    fn save(&self, w: &mut StateWriter) {
+        self.iter().for_each(|&x| w.f64(x));
+    }
+
+    fn restore(r: &mut StateReader) -> Result<Self, CheckpointError> {
+        let mut out = [0.0; K];
+        for x in &mut out {
+            *x = r.f64()?;
+        }
+        Ok(out)
+    }
 }
 
 impl<A: ContactHistory, B: ContactHistory> ContactHistory for (A, B) {
     #[inline(always)]
     fn is_empty(&self) -> bool {
         self.0.is_empty() & self.1.is_empty()
+    }
+
+    fn save(&self, w: &mut StateWriter) {
+        self.0.save(w);
+        self.1.save(w);
+    }
+
+    fn restore(r: &mut StateReader) -> Result<Self, CheckpointError> {
+        Ok((A::restore(r)?, B::restore(r)?))
     }
 }
 

@@ -16,6 +16,10 @@ use super::mesh::{MeshContact, MeshError, TriangleMesh};
 /// The motion of a mesh wall, also at its path before walls became one module.
 pub use super::MeshMotion;
 use super::WallMaterial;
+use crate::checkpoint::{
+    restore_f64s_of, restore_v3, restore_v3s_of, save_v3, save_v3s, CheckpointError, StateReader,
+    StateWriter,
+};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -155,6 +159,58 @@ impl MeshWall {
     /// call.
     pub(crate) fn take_travel(&mut self, dt: f64) -> f64 {
         self.max_surface_speed() * dt + std::mem::take(&mut self.driven_travel)
+    }
+
+    /// Appends the ledger, the contact log and the vertex state to a checkpoint section.
+    pub(crate) fn save(&self, w: &mut StateWriter) {
+        save_v3s(w, &self.triangle_impulse);
+        w.f64s(&self.triangle_normal_impulse);
+        save_v3s(w, &self.triangle_force);
+        w.f64s(&self.triangle_normal_force);
+        w.bool(self.contact_log.is_some());
+        let log = self.contact_loads();
+        w.len(log.len());
+        for c in log {
+            w.u32(c.triangle);
+            c.barycentric.iter().for_each(|&b| w.f64(b));
+            save_v3(w, &c.force);
+        }
+        w.f64(self.driven_travel);
+        w.f64(self.driven_speed);
+        self.mesh.save_state(w);
+    }
+
+    /// Restores the state written by [`MeshWall::save`].
+    pub(crate) fn restore(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        let n = self.mesh.triangle_count();
+        self.triangle_impulse = restore_v3s_of(r, n, "triangle_impulse")?;
+        self.triangle_normal_impulse = restore_f64s_of(r, n, "triangle_normal_impulse")?;
+        self.triangle_force = restore_v3s_of(r, n, "triangle_force")?;
+        self.triangle_normal_force = restore_f64s_of(r, n, "triangle_normal_force")?;
+        if r.bool()? != self.contact_log.is_some() {
+            return Err(r.error(format!("mesh wall {}: the contact log differs", self.name)));
+        }
+        let count = r.len(52)?;
+        let mut log = Vec::with_capacity(count);
+        for _ in 0..count {
+            let triangle = r.u32()?;
+            if triangle as usize >= n {
+                return Err(r.error(format!("a contact on triangle {triangle} of {n}")));
+            }
+            let barycentric = [r.f64()?, r.f64()?, r.f64()?];
+            let force = restore_v3(r)?;
+            log.push(ContactLoad {
+                triangle,
+                barycentric,
+                force,
+            });
+        }
+        if let Some(l) = &mut self.contact_log {
+            *l = log;
+        }
+        self.driven_travel = r.f64()?;
+        self.driven_speed = r.f64()?;
+        self.mesh.restore_state(r)
     }
 
     /// Total force on the wall at the last evaluation [N].

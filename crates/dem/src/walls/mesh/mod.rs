@@ -44,6 +44,9 @@
 //! Files: `closest_point.rs` (the closest point on one triangle and its feature), `csr.rs` (the
 //! compressed adjacency rows), `bin_index.rs` (the bin index and its candidate queries),
 //! `sphere_contacts.rs` (the contact rules above); this file holds the mesh and its motion.
+use crate::checkpoint::{
+    restore_f64s_of, restore_v3s_of, save_v3s, CheckpointError, StateReader, StateWriter,
+};
 use nalgebra::{Rotation3, Unit, Vector3};
 use std::collections::HashMap;
 
@@ -308,6 +311,29 @@ impl TriangleMesh {
             return Err(e);
         }
         self.vertices.copy_from_slice(positions);
+        self.index.rebuild(&self.vertices, &self.triangles);
+        Ok(())
+    }
+
+    /// Appends the state motion changes (vertex positions and velocities, normals, areas) to
+    /// a checkpoint section.
+    pub(crate) fn save_state(&self, w: &mut StateWriter) {
+        save_v3s(w, &self.vertices);
+        save_v3s(w, &self.velocities);
+        save_v3s(w, &self.normals);
+        w.f64s(&self.areas);
+    }
+
+    /// Restores the state written by [`TriangleMesh::save_state`] bitwise (normals as they
+    /// were, not recomputed) and rebuilds the index from it.
+    pub(crate) fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        let (nv, nt) = (self.vertices.len(), self.triangles.len());
+        let vertices = restore_v3s_of(r, nv, "vertices")?;
+        let velocities = restore_v3s_of(r, nv, "vertex velocities")?;
+        let normals = restore_v3s_of(r, nt, "normals")?;
+        let areas = restore_f64s_of(r, nt, "areas")?;
+        (self.vertices, self.velocities, self.normals, self.areas) =
+            (vertices, velocities, normals, areas);
         self.index.rebuild(&self.vertices, &self.triangles);
         Ok(())
     }
