@@ -33,6 +33,8 @@ use tephra_fem::solver::{
 
 type V3 = Vector3<f64>;
 
+mod checkpoint;
+
 /// How the plate advances with the particles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Schedule {

@@ -132,6 +132,14 @@ impl HasStepState for CentralDifference {
     fn state_mut(&mut self) -> &mut StepState {
         &mut self.state
     }
+
+    fn own_vectors(&self) -> [&Vec<f64>; 3] {
+        [&self.u, &self.v_half, &self.a]
+    }
+
+    fn own_vectors_mut(&mut self) -> [&mut Vec<f64>; 3] {
+        [&mut self.u, &mut self.v_half, &mut self.a]
+    }
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use faer::{MatMut, Side};
 use crate::assembly::SparsityPattern;
 use crate::error::{FemError, Result};
 use crate::model::FemModel;
+use tephra_io::checkpoint::{CheckpointError, StateReader, StateWriter};
 
 mod central_difference;
 mod newmark;
@@ -137,6 +138,11 @@ mod sealed {
         fn state(&self) -> &super::StepState;
         /// The same, to queue forces into.
         fn state_mut(&mut self) -> &mut super::StepState;
+        /// The integrator's own free-DOF vectors (displacement, velocity or half-step
+        /// velocity, acceleration), for a checkpoint.
+        fn own_vectors(&self) -> [&Vec<f64>; 3];
+        /// The same, to restore them.
+        fn own_vectors_mut(&mut self) -> [&mut Vec<f64>; 3];
     }
 }
 
@@ -173,6 +179,51 @@ pub trait TimeIntegrator: sealed::HasStepState {
                 queue[3 * n + d] += f[d];
             }
         }
+    }
+
+    /// Appends the state a step changes (time, full vectors, queued forces, the integrator's
+    /// own vectors) to a checkpoint section, as bits.
+    fn save_state(&self, w: &mut StateWriter) {
+        let s = self.state();
+        w.f64(s.time);
+        for v in [&s.u_full, &s.v_full, &s.queue] {
+            w.f64s(v);
+        }
+        for v in self.own_vectors() {
+            w.f64s(v);
+        }
+    }
+
+    /// Restores the state written by [`TimeIntegrator::save_state`] into this integrator,
+    /// built for the same model and step: it then continues bitwise.
+    fn restore_state(&mut self, r: &mut StateReader) -> std::result::Result<(), CheckpointError> {
+        let time = r.f64()?;
+        let mut full = Vec::new();
+        for _ in 0..3 {
+            full.push(r.f64s()?);
+        }
+        let mut own = Vec::new();
+        for _ in 0..3 {
+            own.push(r.f64s()?);
+        }
+        let s = self.state_mut();
+        if full.iter().any(|v| v.len() != s.u_full.len()) {
+            return Err(r.error("the plate's full vectors do not fit its model"));
+        }
+        s.time = time;
+        let mut full = full.into_iter();
+        for v in [&mut s.u_full, &mut s.v_full, &mut s.queue] {
+            *v = full.next().expect("three vectors");
+        }
+        let mut own = own.into_iter();
+        for v in self.own_vectors_mut() {
+            let saved = own.next().expect("three vectors");
+            if saved.len() != v.len() {
+                return Err(r.error("the plate's free vectors do not fit its model"));
+            }
+            *v = saved;
+        }
+        Ok(())
     }
 
     /// Displacement \[m\] per node.

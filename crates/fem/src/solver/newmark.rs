@@ -137,6 +137,14 @@ impl HasStepState for Newmark {
     fn state_mut(&mut self) -> &mut StepState {
         &mut self.state
     }
+
+    fn own_vectors(&self) -> [&Vec<f64>; 3] {
+        [&self.u, &self.v, &self.a]
+    }
+
+    fn own_vectors_mut(&mut self) -> [&mut Vec<f64>; 3] {
+        [&mut self.u, &mut self.v, &mut self.a]
+    }
 }
 
 #[cfg(test)]
