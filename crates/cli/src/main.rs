@@ -1,7 +1,9 @@
 //! `tephra`: run or check a DEM scene or a plate on its own, sweep a scene's values, or plot
 //! a run's outputs.
 //!
-//! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input.
+//! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input,
+//! 130 interrupted (Ctrl-C during `run` or `resume`: the current steps are finished, a
+//! checkpoint and the summary are written; `tephra resume OUT` continues).
 mod check;
 mod sweep;
 
@@ -9,6 +11,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use tephra_dem::prelude::{
     CohesionChoice, ContactVelocity, DemError, NormalChoice, RollingChoice, TangentialChoice,
 };
@@ -45,6 +48,20 @@ enum Command {
         /// Plot the outputs at the end (as `tephra plot OUT`).
         #[arg(long)]
         plot: bool,
+    },
+    /// Continue the run in DIR from its last checkpoint (`checkpoint.bin`, written every
+    /// `output.checkpoint_every` and on Ctrl-C), with the scene it ran (`run_scene.yaml`):
+    /// its outputs are cut back to the checkpoint and the results are bitwise those of an
+    /// uninterrupted run.
+    Resume {
+        /// The output directory of the interrupted run.
+        dir: PathBuf,
+        /// Worker threads (overrides the scene's `threads`).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Validate a scene and print its models, materials, walls and time step (for a plate:
     /// element, nodes, DOFs, node sets and the critical explicit step).
@@ -100,6 +117,11 @@ fn main() -> ExitCode {
             };
             return plot(dir, &options);
         }
+        Command::Resume {
+            dir,
+            threads,
+            quiet,
+        } => return resume(dir, *threads, *quiet),
         Command::Sweep {
             scene,
             out,
@@ -136,8 +158,8 @@ fn main() -> ExitCode {
             check(&coupled.scene);
             ExitCode::SUCCESS
         }
-        (Command::Sweep { .. } | Command::Plot { .. }, _) => {
-            unreachable!("a sweep or plot returns above")
+        (Command::Sweep { .. } | Command::Plot { .. } | Command::Resume { .. }, _) => {
+            unreachable!("a sweep, plot or resume returns above")
         }
         (
             Command::Run {
@@ -149,33 +171,91 @@ fn main() -> ExitCode {
             },
             scene,
         ) => {
+            let control = RunControl {
+                interrupt: interrupt_flag(),
+                resume: None,
+            };
             let result = match scene {
-                SceneFile::Particles(scene) => run_scene(&scene, None, &out, threads, quiet),
+                SceneFile::Particles(scene) => {
+                    run_scene(&scene, None, &out, (threads, quiet), control)
+                }
                 SceneFile::Coupled(c) => {
                     let CoupledScene { scene, plate } = *c;
-                    run_scene(&scene, Some(plate), &out, threads, quiet)
+                    run_scene(&scene, Some(plate), &out, (threads, quiet), control)
                 }
                 SceneFile::Plate(plate) => run_plate_scene(&plate, &out, threads, quiet),
             };
             match result {
                 Ok(()) if with_plot => plot(&out, &tephra_plot::PlotOptions::default()),
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    // A scene rejected before the first step is bad input too.
-                    let bad_input = match &e {
-                        RunError::Threads { .. } => true,
-                        RunError::Dem(d) => {
-                            !matches!(d, DemError::Unstable { .. } | DemError::Panicked { .. })
-                        }
-                        RunError::Fem(f) => matches!(f, FemError::NotPositiveDefinite { .. }),
-                        RunError::Io(_) | RunError::Couple(_) => false,
-                    };
-                    ExitCode::from(if bad_input { 2 } else { 1 })
-                }
+                result => exit_code(result),
             }
         }
     }
+}
+
+/// Exit code 130 of an interrupted run (Ctrl-C, SIGINT: 128 + 2, as shells report it).
+const INTERRUPTED: u8 = 130;
+
+/// The exit code of a run's `result`, its error printed: 1 a simulation failure, 2 bad
+/// input (also a scene rejected before the first step, or a checkpoint that does not fit),
+/// 130 an interrupt.
+fn exit_code(result: Result<(), RunError>) -> ExitCode {
+    let Err(e) = result else {
+        return ExitCode::SUCCESS;
+    };
+    if let RunError::Interrupted { .. } = e {
+        eprintln!("{e}");
+        return ExitCode::from(INTERRUPTED);
+    }
+    eprintln!("error: {e}");
+    let bad_input = match &e {
+        RunError::Threads { .. } | RunError::Checkpoint(_) => true,
+        RunError::Dem(d) => !matches!(d, DemError::Unstable { .. } | DemError::Panicked { .. }),
+        RunError::Fem(f) => matches!(f, FemError::NotPositiveDefinite { .. }),
+        RunError::Io(_) | RunError::Couple(_) | RunError::Interrupted { .. } => false,
+    };
+    ExitCode::from(if bad_input { 2 } else { 1 })
+}
+
+/// The flag a SIGINT (Ctrl-C) sets, the handler installed on the first call; `None` (with a
+/// warning) if it cannot be installed. The `ctrlc` crate's handler runs on a thread of its
+/// own, so no code runs in signal context and no `unsafe` is needed here.
+fn interrupt_flag() -> Option<&'static AtomicBool> {
+    static FLAG: AtomicBool = AtomicBool::new(false);
+    match ctrlc::set_handler(|| FLAG.store(true, Ordering::Relaxed)) {
+        Ok(()) => Some(&FLAG),
+        Err(e) => {
+            eprintln!("warning: Ctrl-C will not checkpoint the run: {e}");
+            None
+        }
+    }
+}
+
+/// `tephra resume DIR`: continues the run in `dir` from its checkpoint; exit codes as `run`.
+fn resume(dir: &std::path::Path, threads: Option<usize>, quiet: bool) -> ExitCode {
+    let Resume { scene, checkpoint } = match read_resume(dir) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let control = RunControl {
+        interrupt: interrupt_flag(),
+        resume: Some(&checkpoint),
+    };
+    let result = match scene {
+        SceneFile::Particles(scene) => run_scene(&scene, None, dir, (threads, quiet), control),
+        SceneFile::Coupled(c) => {
+            let CoupledScene { scene, plate } = *c;
+            run_scene(&scene, Some(plate), dir, (threads, quiet), control)
+        }
+        SceneFile::Plate(_) => {
+            eprintln!("error: a plate on its own has no checkpoints to resume from");
+            return ExitCode::from(2);
+        }
+    };
+    exit_code(result)
 }
 
 /// `tephra plot`: the PNGs of `dir`, one line each, and the plots left out; exit code 2 if a
@@ -221,8 +301,8 @@ fn run_scene(
     scene: &Scene,
     plate: Option<CoupledPlate>,
     out: &std::path::Path,
-    threads: Option<usize>,
-    quiet: bool,
+    (threads, quiet): (Option<usize>, bool),
+    control: RunControl,
 ) -> Result<(), RunError> {
     let bar = progress_bar(quiet);
     let progress = |p: Progress| {
@@ -231,13 +311,13 @@ fn run_scene(
     };
     let options = RunOptions { threads };
     let result = match plate {
-        None => tephra_scene::run(scene, out, &options, progress),
+        None => tephra_scene::run_with(scene, out, &options, control, progress),
         Some(plate) => {
             let coupled = CoupledScene {
                 scene: scene.clone(),
                 plate,
             };
-            run_coupled(coupled, out, &options, progress)
+            run_coupled_with(coupled, out, &options, control, progress)
         }
     };
     bar.finish_and_clear();

@@ -181,8 +181,8 @@ impl Checkpoint {
     /// renamed over it, the folder fsynced: the previous checkpoint stays whole until the
     /// rename); `pause` runs between the temporary file's fsync and the rename (a test hook
     /// for a kill during the write; pass `|| ()`).
-    pub fn write(&self, path: &Path, pause: impl FnOnce()) -> Result<(), CheckpointError> {
-        Ok(write_atomic_paused(path, &self.to_bytes(), pause)?)
+    pub fn write(&self, path: &Path, pause: impl FnOnce()) -> Result<(), IoError> {
+        write_atomic_paused(path, &self.to_bytes(), pause)
     }
 }
 

@@ -7,12 +7,17 @@ use crate::dem_run::{Dem, DemRun};
 use crate::driver::Observe;
 use crate::plate::node_sum;
 use crate::plate_run::write_plate_vtu;
-use crate::run::{run_dem, thread_pool, Progress, RunError, RunOptions, Summary};
+use crate::checkpointing::{
+    open_collection, open_series, remove_frames_from, save_collection, save_series, unfit,
+    RunControl,
+};
+use crate::run::{finish_run, run_dem, thread_pool, Progress, RunError, RunOptions, Summary};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use tephra_couple::prelude::{CoupledEnergy, Coupling, Plate, Schedule};
 use tephra_dem::insertion::Template;
 use tephra_dem::prelude::*;
+use tephra_io::checkpoint::{CheckpointError, StateReader, StateWriter};
 use tephra_io::prelude::*;
 
 impl Dem for Coupling {
@@ -26,6 +31,14 @@ impl Dem for Coupling {
 
     fn run_steps(&mut self, n: u64) -> Result<(), RunError> {
         Ok(Coupling::run_steps(self, n)?)
+    }
+
+    fn save_state(&self, w: &mut StateWriter) {
+        Coupling::save_state(self, w);
+    }
+
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        Coupling::restore_state(self, r)
     }
 }
 
@@ -87,32 +100,43 @@ const PLATE_COLUMNS: [&str; 5] = [
 ];
 
 impl PlateOutputs {
-    fn new(coupling: &Coupling, dir: &Path, vtk: bool, ledger: bool) -> Result<Self, IoError> {
+    /// The plate's outputs of the freshly built `coupling`: new files, or with `resume` (the
+    /// section [`Observe::save_state`] wrote) the existing ones cut back to the checkpoint
+    /// and the tracked values restored.
+    fn open(
+        coupling: &Coupling,
+        dir: &Path,
+        (vtk, ledger): (bool, bool),
+        mut resume: Option<&mut StateReader>,
+    ) -> Result<Self, IoError> {
+        let support = open_series(
+            dir.join("plate_support.csv"),
+            &["time", "reaction_x", "reaction_y", "reaction_z"],
+            resume.as_deref_mut(),
+        )?;
         let energy = if ledger {
             let mut header = vec!["time"];
             header.extend(EnergyLedger::COLUMNS);
             header.extend(PLATE_COLUMNS);
-            Some(CsvSeries::new(dir.join("energy.csv"), &header)?)
+            Some(open_series(dir.join("energy.csv"), &header, resume.as_deref_mut())?)
         } else {
             None
         };
+        let pvd = match vtk {
+            true => Some(open_collection(dir.join("plate.pvd"), resume.as_deref_mut())?),
+            false => None,
+        };
+        // the energy at the start, also for a resumed run (built from the same scene)
         let e = coupling.energy();
         let scale = e
             .total()
             .abs()
             .max(e.dem.kinetic_translational + e.dem.kinetic_rotational + e.dem.potential.abs());
-        Ok(PlateOutputs {
+        let mut outputs = PlateOutputs {
             dir: dir.to_path_buf(),
-            support: CsvSeries::new(
-                dir.join("plate_support.csv"),
-                &["time", "reaction_x", "reaction_y", "reaction_z"],
-            )?,
+            support,
             energy,
-            pvd: if vtk {
-                Some(PvdSeries::new(dir.join("plate.pvd"))?)
-            } else {
-                None
-            },
+            pvd,
             frames: 0,
             initial: e.total(),
             scale,
@@ -120,7 +144,18 @@ impl PlateOutputs {
             reaction_peak: 0.0,
             max_deflection: 0.0,
             balance_error: 0.0,
-        })
+        };
+        if let Some(r) = resume {
+            outputs.frames = r.u64().map_err(unfit)? as usize;
+            for x in &mut outputs.reaction {
+                *x = r.f64().map_err(unfit)?;
+            }
+            outputs.reaction_peak = r.f64().map_err(unfit)?;
+            outputs.max_deflection = r.f64().map_err(unfit)?;
+            outputs.balance_error = r.f64().map_err(unfit)?;
+            remove_frames_from(dir, outputs.frames, |k| format!("plate_{k:06}.vtu"));
+        }
+        Ok(outputs)
     }
 
     /// The summary's `plate` object at the end of `run`.
@@ -231,6 +266,24 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
         }
         Ok(())
     }
+
+    /// Syncs and appends the state in the order [`PlateOutputs::open`] reads it.
+    fn save_state(&mut self, w: &mut StateWriter) -> Result<(), IoError> {
+        Observe::<DemRun<'_, Coupling>>::sync(self)?;
+        save_series(w, &self.support);
+        if let Some(energy) = &self.energy {
+            save_series(w, energy);
+        }
+        if let Some(pvd) = &self.pvd {
+            save_collection(w, pvd);
+        }
+        w.u64(self.frames as u64);
+        self.reaction.iter().for_each(|&x| w.f64(x));
+        w.f64(self.reaction_peak);
+        w.f64(self.max_deflection);
+        w.f64(self.balance_error);
+        Ok(())
+    }
 }
 
 /// Runs the coupled `scene` into `out_dir` (created if needed): the outputs of [`crate::run()`]
@@ -244,6 +297,21 @@ pub fn run_coupled<F>(
     scene: CoupledScene,
     out_dir: &Path,
     options: &RunOptions,
+    observer: F,
+) -> Result<Summary, RunError>
+where
+    F: FnMut(Progress) + Send,
+{
+    run_coupled_with(scene, out_dir, options, RunControl::default(), observer)
+}
+
+/// [`run_coupled`] with checkpoints, an interrupt and a resume, as [`crate::run_with`]: the
+/// plate's state (integrator, sub-step counter, pending impulses) is in every checkpoint.
+pub fn run_coupled_with<F>(
+    scene: CoupledScene,
+    out_dir: &Path,
+    options: &RunOptions,
+    control: RunControl,
     observer: F,
 ) -> Result<Summary, RunError>
 where
@@ -267,23 +335,28 @@ where
             plate.schedule,
         )?;
         let ledger = !scene.contact.no_energy_ledger;
-        let mut outputs = PlateOutputs::new(&coupling, out_dir, scene.output.vtk, ledger)?;
-        let (mut summary, run, failure) = run_dem(
+        let mut section = control
+            .resume
+            .map(|cp| cp.section("output.1"))
+            .transpose()?;
+        let files = (scene.output.vtk, ledger);
+        let mut outputs = PlateOutputs::open(&coupling, out_dir, files, section.as_mut())?;
+        if let Some(r) = section {
+            r.finish()?;
+        }
+        let mut out = run_dem(
             &scene,
             coupling,
             &mut outputs,
             false,
             out_dir,
             threads,
+            control,
             observer,
         )?;
-        let plate = outputs.summary(&run.engine);
-        summary.energy_balance_relative_error = ledger.then_some(plate.energy_balance_error);
-        summary.plate = Some(plate);
-        write_json_atomic(&out_dir.join("summary.json"), &summary)?;
-        match failure {
-            Some(e) => Err(e),
-            None => Ok(summary),
-        }
+        let plate = outputs.summary(&out.run.engine);
+        out.summary.energy_balance_relative_error = ledger.then_some(plate.energy_balance_error);
+        out.summary.plate = Some(plate);
+        finish_run(out_dir, out.summary, out.stop)
     })
 }

@@ -7,6 +7,7 @@ use tephra_dem::insertion::{Boundaries, Stream, Template};
 use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
 use tephra_dem::walls::WallShape;
+use tephra_io::checkpoint::{CheckpointError, StateReader, StateWriter};
 
 /// What steps the particles: the DEM [`Simulation`] alone, or a coupling that owns one.
 pub(crate) trait Dem {
@@ -16,6 +17,11 @@ pub(crate) trait Dem {
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
     /// Advances `n` steps.
     fn run_steps(&mut self, n: u64) -> Result<(), RunError>;
+    /// Appends the engine's complete state to a checkpoint section.
+    fn save_state(&self, w: &mut StateWriter);
+    /// Restores the state written by [`Dem::save_state`] into this engine, built from the
+    /// same scene.
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError>;
 }
 
 impl Dem for Simulation {
@@ -29,6 +35,14 @@ impl Dem for Simulation {
 
     fn run_steps(&mut self, n: u64) -> Result<(), RunError> {
         Ok(Simulation::run_steps(self, n)?)
+    }
+
+    fn save_state(&self, w: &mut StateWriter) {
+        Simulation::save_state(self, w);
+    }
+
+    fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        Simulation::restore_state(self, r)
     }
 }
 
@@ -71,6 +85,34 @@ impl<'s, D: Dem> DemRun<'s, D> {
             inserted_energy: 0.0,
             particle_steps: 0,
         })
+    }
+
+    /// Appends the run's state to a checkpoint section: the engine's, every stream's, the
+    /// last shortfall reasons and the counters.
+    pub(crate) fn save_state(&self, w: &mut StateWriter) {
+        self.engine.save_state(w);
+        w.len(self.streams.len());
+        for (stream, reason) in self.streams.iter().zip(&self.reasons) {
+            stream.save_state(w);
+            w.str(reason.as_deref().unwrap_or(""));
+        }
+        w.f64(self.inserted_energy);
+        w.u64(self.particle_steps);
+    }
+
+    /// Restores the state written by [`DemRun::save_state`] into this run, built from the
+    /// same scene.
+    pub(crate) fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError> {
+        self.engine.restore_state(r)?;
+        r.len_eq(1, self.streams.len(), "streams")?;
+        for (stream, reason) in self.streams.iter_mut().zip(&mut self.reasons) {
+            stream.restore_state(r)?;
+            let text = r.str()?;
+            *reason = (!text.is_empty()).then_some(text);
+        }
+        self.inserted_energy = r.f64()?;
+        self.particle_steps = r.u64()?;
+        Ok(())
     }
 
     /// Inserts the particles the streams have due at the current time.

@@ -38,6 +38,7 @@
 #![forbid(unsafe_code)]
 
 mod build;
+pub mod checkpointing;
 pub mod coupled;
 pub mod coupled_run;
 mod dem_run;
@@ -55,22 +56,24 @@ pub mod time_step;
 mod yaml_check;
 
 pub use coupled::{CoupledPlate, CoupledScene};
-pub use coupled_run::{run_coupled, PlateCouplingSummary};
+pub use checkpointing::{read_resume, Resume, ResumeError, RunControl};
+pub use coupled_run::{run_coupled, run_coupled_with, PlateCouplingSummary};
 pub use error::SceneError;
 pub use overrides::{load_with_overrides, Override};
 pub use plate::PlateScene;
 pub use plate_run::{run_plate, PlateProgress, PlateSummary};
-pub use run::{run, Progress, RunError, RunOptions, Summary};
+pub use run::{run, run_with, Progress, RunError, RunOptions, Summary};
 pub use scene::{Scene, SceneFile, TimeStep};
 
 /// The types a driver needs.
 pub mod prelude {
     pub use crate::coupled::{CoupledPlate, CoupledScene};
-    pub use crate::coupled_run::run_coupled;
+    pub use crate::checkpointing::{read_resume, Resume, ResumeError, RunControl};
+    pub use crate::coupled_run::{run_coupled, run_coupled_with};
     pub use crate::error::SceneError;
     pub use crate::overrides::{load_with_overrides, Override};
     pub use crate::plate::{Analysis, PlateScene};
     pub use crate::plate_run::{run_plate, PlateProgress, PlateSummary};
-    pub use crate::run::{run, Progress, RunError, RunOptions, Summary};
+    pub use crate::run::{run, run_with, Progress, RunError, RunOptions, Summary};
     pub use crate::scene::{OutputSchedule, PairRow, Scene, SceneFile, TimeStep};
 }

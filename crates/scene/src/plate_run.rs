@@ -1,6 +1,6 @@
 //! The run of a plate on its own: a static, Newmark, explicit or modal analysis writing
 //! `plate_NNNNNN.vtu` frames, `plate.pvd`, `plate.csv` (dynamic) and `summary.json`.
-use crate::driver::{drive, Observe, Schedule, Stepped};
+use crate::driver::{drive, Control, Observe, Schedule, Stepped, Stop};
 use crate::plate::{node_sum, Analysis, PlateScene};
 use crate::run::{thread_pool, RunError, RunOptions};
 use serde::Serialize;
@@ -10,6 +10,7 @@ use tephra_fem::prelude::{
     natural_frequencies_with, recover_stress, CentralDifference, ElementKind, FemError, FemModel,
     Newmark, StaticSolver, TimeIntegrator,
 };
+use tephra_io::checkpoint::StateWriter;
 use tephra_io::prelude::*;
 
 /// Tolerance of the modal subspace iteration (relative, eigenvalue).
@@ -485,6 +486,20 @@ impl<I: TimeIntegrator> Observe<PlateRun<'_, I>> for PlateWriter {
     fn sync(&mut self) -> Result<(), IoError> {
         PlateWriter::sync(self)
     }
+
+    fn save_state(&mut self, w: &mut StateWriter) -> Result<(), IoError> {
+        self.sync()?;
+        if let Some(csv) = &self.csv {
+            w.u64(csv.written());
+            w.len(csv.rows());
+        }
+        if let Some(pvd) = &self.pvd {
+            w.u64(pvd.tail());
+            w.len(pvd.len());
+        }
+        w.len(self.frames);
+        Ok(())
+    }
 }
 
 /// Steps a dynamic analysis from rest under the constant load, on the output schedule.
@@ -510,15 +525,29 @@ fn step_in_time<I: TimeIntegrator, F: FnMut(PlateProgress)>(
         total: scene.step_count(),
         step: dt,
         every: scene.output.every,
+        checkpoint_every: None,
     };
     let (start, output_before) = (Instant::now(), out.seconds);
-    let failure = drive(&mut run, schedule, &mut [out], &mut |fraction, run| {
-        observer(PlateProgress {
-            fraction,
-            time: run.time(),
-        })
-    })?;
-    if let Some(e) = failure {
+    // a plate on its own has no checkpoints (the scene refuses `checkpoint_every`) and no
+    // interrupt: the writer is never called
+    let control = Control {
+        interrupt: None,
+        resume: None,
+        write: &mut |_, _, _| Ok(()),
+    };
+    let stop = drive(
+        &mut run,
+        schedule,
+        &mut [out],
+        &mut |fraction, run| {
+            observer(PlateProgress {
+                fraction,
+                time: run.time(),
+            })
+        },
+        control,
+    )?;
+    if let Stop::Failed(e) = stop {
         return Err(e.into());
     }
     summary.wall_clock_seconds.solve =

@@ -1,12 +1,17 @@
 //! The run loop: advance a scene to its duration, writing the particle series, the energy and
 //! wall CSVs on the output schedule, and `summary.json` at the end (also on failure).
 use crate::dem_run::{Dem, DemRun};
-use crate::driver::{drive, Observe, Schedule};
+use crate::checkpointing::{
+    loop_state, open_collection, open_series, remove_frames_from, save_collection, save_series,
+    unfit, write_checkpoint, write_scene_copy, RunControl, CHECKPOINT_FILE,
+};
+use crate::driver::{drive, Control, LoopState, Observe, Schedule, Stop};
 use crate::scene::Scene;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 use tephra_dem::prelude::*;
+use tephra_io::checkpoint::{CheckpointError, StateReader, StateWriter};
 use tephra_io::prelude::*;
 
 /// Options of a run that are not part of the scene.
@@ -31,6 +36,19 @@ pub enum RunError {
     /// Writing the output failed.
     #[error("output failed: {0}")]
     Io(#[from] IoError),
+    /// The checkpoint to resume from does not fit the scene.
+    #[error("cannot resume: {0}")]
+    Checkpoint(#[from] CheckpointError),
+    /// The run was interrupted (Ctrl-C): a checkpoint and the summary were written.
+    #[error("interrupted at t = {time:e} s; checkpoint written to {}, continue with `tephra resume {}`", .checkpoint.display(), .dir.display())]
+    Interrupted {
+        /// Simulated time reached \[s\].
+        time: f64,
+        /// The checkpoint written.
+        checkpoint: std::path::PathBuf,
+        /// The output directory.
+        dir: std::path::PathBuf,
+    },
     /// The thread pool could not be built.
     #[error("cannot start {threads} threads: {reason}")]
     Threads {
@@ -136,7 +154,7 @@ pub struct SourceSummary {
 /// The content of `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// `"ok"` or `"failed"`.
+    /// `"ok"`, `"failed"` or `"interrupted"` (Ctrl-C: a checkpoint was written).
     pub status: &'static str,
     /// The error message of a failed run.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -204,8 +222,26 @@ pub fn run<F>(
 where
     F: FnMut(Progress) + Send,
 {
+    run_with(scene, out_dir, options, RunControl::default(), observer)
+}
+
+/// [`run()`] with checkpoints, an interrupt and a resume ([`RunControl`]): a fresh run also
+/// writes `run_scene.yaml` (the scene text it runs) and, on the schedule of
+/// `output.checkpoint_every`, `checkpoint.bin`; an interrupted run writes a checkpoint and a
+/// summary with `"status": "interrupted"` and returns [`RunError::Interrupted`]; a resumed
+/// one continues bitwise as the run that wrote the checkpoint.
+pub fn run_with<F>(
+    scene: &Scene,
+    out_dir: &Path,
+    options: &RunOptions,
+    control: RunControl,
+    observer: F,
+) -> Result<Summary, RunError>
+where
+    F: FnMut(Progress) + Send,
+{
     let (pool, threads) = thread_pool(out_dir, options, scene.threads)?;
-    pool.install(|| run_in_pool(scene, out_dir, threads, observer))
+    pool.install(|| run_in_pool(scene, out_dir, threads, control, observer))
 }
 
 /// Creates `out_dir` and the worker pool of a run (the option's threads, else the scene's,
@@ -259,7 +295,15 @@ struct MeshWriter {
 impl Writers {
     /// The outputs of `scene` with the simulation's `walls` (a coupled run's plate
     /// included); `energy.csv` of the DEM ledger if `energy_csv` and the contacts book it.
-    fn new(scene: &Scene, walls: &WallSet, dir: &Path, energy_csv: bool) -> Result<Self, IoError> {
+    /// New files, or with `resume` (the section [`Observe::save_state`] wrote) the existing
+    /// ones cut back to the checkpoint, the frames after it removed.
+    fn open(
+        scene: &Scene,
+        walls: &WallSet,
+        dir: &Path,
+        energy_csv: bool,
+        mut resume: Option<&mut StateReader>,
+    ) -> Result<Self, IoError> {
         let mut energy_header = vec!["time"];
         energy_header.extend(EnergyLedger::COLUMNS);
         let mut wall_header = vec!["time".to_string()];
@@ -274,45 +318,95 @@ impl Writers {
             }
         }
         let wall_header: Vec<&str> = wall_header.iter().map(String::as_str).collect();
-        let meshes = walls
-            .meshes
-            .iter()
-            .map(|m| {
-                let mut header = vec!["time".to_string(), "mean_normal_force".to_string()];
-                header.extend((0..m.mesh.triangle_count()).map(|t| format!("p{t}")));
-                let header: Vec<&str> = header.iter().map(String::as_str).collect();
-                Ok(MeshWriter {
-                    pvd: if scene.output.vtk {
-                        Some(PvdSeries::new(dir.join(format!("wall_{}.pvd", m.name)))?)
-                    } else {
-                        None
-                    },
-                    pressure: CsvSeries::new(
-                        dir.join(format!("pressure_{}.csv", m.name)),
-                        &header,
-                    )?,
-                    impulse: m.triangle_normal_impulse.clone(),
-                    total: m.normal_impulse(),
-                    time: 0.0,
-                })
-            })
-            .collect::<Result<_, IoError>>()?;
+        let vtk = scene.output.vtk;
+        let pvd = match vtk {
+            true => Some(open_collection(
+                dir.join("particles.pvd"),
+                resume.as_deref_mut(),
+            )?),
+            false => None,
+        };
+        let energy = if scene.contact.no_energy_ledger || !energy_csv {
+            None
+        } else {
+            let path = dir.join("energy.csv");
+            Some(open_series(path, &energy_header, resume.as_deref_mut())?)
+        };
+        let walls_csv = open_series(dir.join("walls.csv"), &wall_header, resume.as_deref_mut())?;
+        let mut meshes = Vec::new();
+        for m in &walls.meshes {
+            let mut header = vec!["time".to_string(), "mean_normal_force".to_string()];
+            header.extend((0..m.mesh.triangle_count()).map(|t| format!("p{t}")));
+            let header: Vec<&str> = header.iter().map(String::as_str).collect();
+            let pvd = match vtk {
+                true => Some(open_collection(
+                    dir.join(format!("wall_{}.pvd", m.name)),
+                    resume.as_deref_mut(),
+                )?),
+                false => None,
+            };
+            let path = dir.join(format!("pressure_{}.csv", m.name));
+            let pressure = open_series(path, &header, resume.as_deref_mut())?;
+            let (impulse, total, time) = match resume.as_deref_mut() {
+                None => (m.triangle_normal_impulse.clone(), m.normal_impulse(), 0.0),
+                Some(r) => (r.f64s().map_err(unfit)?, r.f64().map_err(unfit)?, r.f64().map_err(unfit)?),
+            };
+            if impulse.len() != m.mesh.triangle_count() {
+                return Err(IoError::Format {
+                    path: dir.join(CHECKPOINT_FILE),
+                    reason: format!("mesh wall {}: the impulses do not fit its triangles", m.name),
+                });
+            }
+            meshes.push(MeshWriter {
+                pvd,
+                pressure,
+                impulse,
+                total,
+                time,
+            });
+        }
+        let frames = match resume {
+            None => 0,
+            Some(r) => {
+                let frames = r.u64().map_err(unfit)? as usize;
+                remove_frames_from(dir, frames, |k| format!("particles_{k:06}.vtp"));
+                for m in &walls.meshes {
+                    remove_frames_from(dir, frames, |k| format!("wall_{}_{k:06}.vtu", m.name));
+                }
+                frames
+            }
+        };
         Ok(Writers {
             dir: dir.to_path_buf(),
-            pvd: if scene.output.vtk {
-                Some(PvdSeries::new(dir.join("particles.pvd"))?)
-            } else {
-                None
-            },
-            energy: if scene.contact.no_energy_ledger || !energy_csv {
-                None
-            } else {
-                Some(CsvSeries::new(dir.join("energy.csv"), &energy_header)?)
-            },
-            walls: CsvSeries::new(dir.join("walls.csv"), &wall_header)?,
+            pvd,
+            energy,
+            walls: walls_csv,
             meshes,
-            frames: 0,
+            frames,
         })
+    }
+
+    /// Syncs and appends the outputs' state in the order [`Writers::open`] reads it.
+    fn save_state(&mut self, w: &mut StateWriter) -> Result<(), IoError> {
+        self.sync()?;
+        if let Some(pvd) = &self.pvd {
+            save_collection(w, pvd);
+        }
+        if let Some(energy) = &self.energy {
+            save_series(w, energy);
+        }
+        save_series(w, &self.walls);
+        for m in &self.meshes {
+            if let Some(pvd) = &m.pvd {
+                save_collection(w, pvd);
+            }
+            save_series(w, &m.pressure);
+            w.f64s(&m.impulse);
+            w.f64(m.total);
+            w.f64(m.time);
+        }
+        w.u64(self.frames as u64);
+        Ok(())
     }
 
     /// Writes one frame and one row of each CSV.
@@ -443,26 +537,55 @@ impl<D: Dem> Observe<DemRun<'_, D>> for Writers {
     fn sync(&mut self) -> Result<(), IoError> {
         Writers::sync(self)
     }
+
+    fn save_state(&mut self, w: &mut StateWriter) -> Result<(), IoError> {
+        Writers::save_state(self, w)
+    }
 }
 
 fn run_in_pool<F: FnMut(Progress)>(
     scene: &Scene,
     dir: &Path,
     threads: usize,
+    control: RunControl,
     observer: F,
 ) -> Result<Summary, RunError> {
     let sim = scene.build_simulation()?;
-    let (summary, _, failure) = run_dem(scene, sim, &mut (), true, dir, threads, observer)?;
+    let out = run_dem(scene, sim, &mut (), true, dir, threads, control, observer)?;
+    finish_run(dir, out.summary, out.stop)
+}
+
+/// Writes `summary.json` of a run that ended with `stop` and returns the summary, or the
+/// failure or interrupt.
+pub(crate) fn finish_run(
+    dir: &Path,
+    summary: Summary,
+    stop: Stop<RunError>,
+) -> Result<Summary, RunError> {
     write_json_atomic(&dir.join("summary.json"), &summary)?;
-    match failure {
-        Some(e) => Err(e),
-        None => Ok(summary),
+    match stop {
+        Stop::Done => Ok(summary),
+        Stop::Failed(e) => Err(e),
+        Stop::Interrupted => Err(RunError::Interrupted {
+            time: summary.simulated_time,
+            checkpoint: dir.join(CHECKPOINT_FILE),
+            dir: dir.to_path_buf(),
+        }),
     }
 }
 
+/// What [`run_dem`] ends with: the summary (not yet written), the run's final state and how
+/// the loop stopped.
+pub(crate) struct DemOutcome<'s, D> {
+    pub(crate) summary: Summary,
+    pub(crate) run: DemRun<'s, D>,
+    pub(crate) stop: Stop<RunError>,
+}
+
 /// Runs `engine` (built from `scene`) through the run loop with the particle, energy
-/// (`energy_csv`) and wall outputs and the `extra` one (`()` for none); returns the summary (not yet
-/// written), the run's final state and the failure that stopped it, if any.
+/// (`energy_csv`) and wall outputs and the `extra` one (`()` for none; resumed by the
+/// caller from section `output.1`), checkpointing and resuming as `control` says.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>(
     scene: &'s Scene,
     engine: D,
@@ -470,20 +593,46 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
     energy_csv: bool,
     dir: &Path,
     threads: usize,
+    control: RunControl,
     mut observer: F,
-) -> Result<(Summary, DemRun<'s, D>, Option<RunError>), RunError> {
+) -> Result<DemOutcome<'s, D>, RunError> {
     let start = Instant::now();
     let sim = engine.simulation();
-    let mut out = Writers::new(scene, sim.walls(), dir, energy_csv)?;
+    // the initial energy of the scene, also for a resumed run (built from the same scene)
     let initial = sim.energy();
+    let mut section = match control.resume {
+        Some(cp) => Some(cp.section("output.0")?),
+        None => {
+            write_scene_copy(dir, &scene.source)?;
+            None
+        }
+    };
+    let mut out = Writers::open(scene, sim.walls(), dir, energy_csv, section.as_mut())?;
+    if let Some(r) = section {
+        r.finish()?;
+    }
     let dt = scene.time_step.step;
     let mut run = DemRun::new(scene, engine)?;
+    let resume = match control.resume {
+        Some(cp) => {
+            let mut r = cp.section("system")?;
+            run.restore_state(&mut r)?;
+            r.finish()?;
+            Some(loop_state(cp)?)
+        }
+        None => None,
+    };
     let schedule = Schedule {
         total: scene.step_count(),
         step: dt,
         every: scene.output.every,
+        checkpoint_every: scene.output.checkpoint_every,
     };
-    let failure = drive(
+    let mut write = |run: &DemRun<'s, D>, outputs: &mut [&mut dyn Observe<DemRun<'s, D>>], state: &LoopState| {
+        let scene_text = (scene.file.as_path(), scene.source.as_str());
+        write_checkpoint(dir, scene_text, state, |w| run.save_state(w), outputs)
+    };
+    let stop = drive(
         &mut run,
         schedule,
         &mut [&mut out, extra],
@@ -492,6 +641,11 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
                 fraction,
                 simulation: run.engine.simulation(),
             })
+        },
+        Control {
+            interrupt: control.interrupt,
+            resume,
+            write: &mut write,
         },
     )?;
     let sim = run.engine.simulation();
@@ -543,11 +697,16 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         .max(initial.kinetic_translational + initial.kinetic_rotational + initial.potential.abs())
         .max(inserted_energy.abs());
     let summary = Summary {
-        status: if failure.is_some() { "failed" } else { "ok" },
-        error: failure.as_ref().map(|e| match e {
-            RunError::Dem(e) => e.to_string(),
-            e => e.to_string(),
-        }),
+        status: match stop {
+            Stop::Done => "ok",
+            Stop::Failed(_) => "failed",
+            Stop::Interrupted => "interrupted",
+        },
+        error: match &stop {
+            Stop::Failed(RunError::Dem(e)) => Some(e.to_string()),
+            Stop::Failed(e) => Some(e.to_string()),
+            _ => None,
+        },
         steps: sim.steps(),
         simulated_time: sim.time(),
         time_step: dt,
@@ -609,5 +768,5 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         warnings,
         plate: None,
     };
-    Ok((summary, run, failure))
+    Ok(DemOutcome { summary, run, stop })
 }

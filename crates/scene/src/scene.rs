@@ -38,6 +38,8 @@ pub struct OutputSchedule {
     pub every: f64,
     /// Whether `.vtp` frames are written.
     pub vtk: bool,
+    /// Simulated seconds between checkpoints \[s\] (`None`: only on an interrupt).
+    pub checkpoint_every: Option<f64>,
 }
 
 /// One row of the pair table (for `tephra check`).
@@ -52,8 +54,11 @@ pub struct PairRow {
 /// A validated scene, ready to build a [`Simulation`].
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// The scene file.
+    /// The scene file, which relative paths resolve against.
     pub file: PathBuf,
+    /// The text the scene was parsed from (overrides applied): what a run writes to
+    /// `run_scene.yaml` and its checkpoints identify by hash.
+    pub source: String,
     /// Step, gravity and skin.
     pub config: SimulationConfig,
     /// Contact sub-models.

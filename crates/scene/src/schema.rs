@@ -640,6 +640,9 @@ pub struct OutputDto {
     /// Write `.vtp` frames (and mesh-wall `.vtu` frames), default true.
     #[serde(default = "yes")]
     pub vtk: bool,
+    /// Simulated seconds between checkpoints (`checkpoint.bin`, for `tephra resume`),
+    /// default none (a checkpoint only on Ctrl-C).
+    pub checkpoint_every: Option<Positive>,
 }
 
 fn yes() -> bool {

@@ -150,6 +150,7 @@ impl Builder<'_> {
 
         let mut scene = Scene {
             file: self.file.to_path_buf(),
+            source: self.source.to_string(),
             config: SimulationConfig {
                 time_step: 0.0,
                 gravity,
@@ -168,6 +169,7 @@ impl Builder<'_> {
             output: OutputSchedule {
                 every: output.every.0,
                 vtk: output.vtk,
+                checkpoint_every: output.checkpoint_every.map(|c| c.0),
             },
             threads,
             time_step: TimeStep {

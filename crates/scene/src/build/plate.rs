@@ -209,14 +209,25 @@ self.file,
                 ))
             }
         };
+        if dto.output.as_ref().is_some_and(|o| o.checkpoint_every.is_some()) {
+            return Err(self.error(
+                "output",
+                0,
+                "checkpoint_every",
+                "output.checkpoint_every".into(),
+                "a plate on its own is not checkpointed: checkpoints are written for particle scenes, alone or coupled".into(),
+            ));
+        }
         let output = dto.output.as_ref().map_or(
             OutputSchedule {
                 every: f64::INFINITY,
                 vtk: true,
+                checkpoint_every: None,
             },
             |o| OutputSchedule {
                 every: o.every.0,
                 vtk: o.vtk,
+                checkpoint_every: None,
             },
         );
         Ok(PlateScene {
