@@ -12,9 +12,7 @@ use crate::error::SceneError;
 use crate::scene::SceneFile;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use tephra_io::checkpoint::{
-    scene_hash, Checkpoint, CheckpointError, StateReader, StateWriter,
-};
+use tephra_io::checkpoint::{scene_hash, Checkpoint, CheckpointError, StateReader, StateWriter};
 use tephra_io::prelude::{CsvSeries, IoError, PvdSeries};
 
 /// The checkpoint file in a run's output directory.

@@ -2,15 +2,15 @@
 //! plate's outputs as further observers: `energy.csv` with the plate's terms,
 //! `plate_support.csv`, `plate_NNNNNN.vtu` frames in `plate.pvd`, and a `plate` object in
 //! `summary.json`.
+use crate::checkpointing::{
+    open_collection, open_series, remove_frames_from, save_collection, save_series, unfit,
+    RunControl,
+};
 use crate::coupled::{schedule_name, CoupledScene};
 use crate::dem_run::{Dem, DemRun};
 use crate::driver::Observe;
 use crate::plate::node_sum;
 use crate::plate_run::write_plate_vtu;
-use crate::checkpointing::{
-    open_collection, open_series, remove_frames_from, save_collection, save_series, unfit,
-    RunControl,
-};
 use crate::run::{finish_run, run_dem, thread_pool, Progress, RunError, RunOptions, Summary};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -118,12 +118,19 @@ impl PlateOutputs {
             let mut header = vec!["time"];
             header.extend(EnergyLedger::COLUMNS);
             header.extend(PLATE_COLUMNS);
-            Some(open_series(dir.join("energy.csv"), &header, resume.as_deref_mut())?)
+            Some(open_series(
+                dir.join("energy.csv"),
+                &header,
+                resume.as_deref_mut(),
+            )?)
         } else {
             None
         };
         let pvd = match vtk {
-            true => Some(open_collection(dir.join("plate.pvd"), resume.as_deref_mut())?),
+            true => Some(open_collection(
+                dir.join("plate.pvd"),
+                resume.as_deref_mut(),
+            )?),
             false => None,
         };
         // the energy at the start, also for a resumed run (built from the same scene)

@@ -55,8 +55,8 @@ pub mod schema;
 pub mod time_step;
 mod yaml_check;
 
-pub use coupled::{CoupledPlate, CoupledScene};
 pub use checkpointing::{read_resume, Resume, ResumeError, RunControl};
+pub use coupled::{CoupledPlate, CoupledScene};
 pub use coupled_run::{run_coupled, run_coupled_with, PlateCouplingSummary};
 pub use error::SceneError;
 pub use overrides::{load_with_overrides, Override};
@@ -67,8 +67,8 @@ pub use scene::{Scene, SceneFile, TimeStep};
 
 /// The types a driver needs.
 pub mod prelude {
-    pub use crate::coupled::{CoupledPlate, CoupledScene};
     pub use crate::checkpointing::{read_resume, Resume, ResumeError, RunControl};
+    pub use crate::coupled::{CoupledPlate, CoupledScene};
     pub use crate::coupled_run::{run_coupled, run_coupled_with};
     pub use crate::error::SceneError;
     pub use crate::overrides::{load_with_overrides, Override};

@@ -1,10 +1,10 @@
 //! The run loop: advance a scene to its duration, writing the particle series, the energy and
 //! wall CSVs on the output schedule, and `summary.json` at the end (also on failure).
-use crate::dem_run::{Dem, DemRun};
 use crate::checkpointing::{
     loop_state, open_collection, open_series, remove_frames_from, save_collection, save_series,
     unfit, write_checkpoint, write_scene_copy, RunControl, CHECKPOINT_FILE,
 };
+use crate::dem_run::{Dem, DemRun};
 use crate::driver::{drive, Control, LoopState, Observe, Schedule, Stop};
 use crate::scene::Scene;
 use serde::Serialize;
@@ -349,12 +349,19 @@ impl Writers {
             let pressure = open_series(path, &header, resume.as_deref_mut())?;
             let (impulse, total, time) = match resume.as_deref_mut() {
                 None => (m.triangle_normal_impulse.clone(), m.normal_impulse(), 0.0),
-                Some(r) => (r.f64s().map_err(unfit)?, r.f64().map_err(unfit)?, r.f64().map_err(unfit)?),
+                Some(r) => (
+                    r.f64s().map_err(unfit)?,
+                    r.f64().map_err(unfit)?,
+                    r.f64().map_err(unfit)?,
+                ),
             };
             if impulse.len() != m.mesh.triangle_count() {
                 return Err(IoError::Format {
                     path: dir.join(CHECKPOINT_FILE),
-                    reason: format!("mesh wall {}: the impulses do not fit its triangles", m.name),
+                    reason: format!(
+                        "mesh wall {}: the impulses do not fit its triangles",
+                        m.name
+                    ),
                 });
             }
             meshes.push(MeshWriter {
@@ -628,7 +635,9 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         every: scene.output.every,
         checkpoint_every: scene.output.checkpoint_every,
     };
-    let mut write = |run: &DemRun<'s, D>, outputs: &mut [&mut dyn Observe<DemRun<'s, D>>], state: &LoopState| {
+    let mut write = |run: &DemRun<'s, D>,
+                     outputs: &mut [&mut dyn Observe<DemRun<'s, D>>],
+                     state: &LoopState| {
         let scene_text = (scene.file.as_path(), scene.source.as_str());
         write_checkpoint(dir, scene_text, state, |w| run.save_state(w), outputs)
     };

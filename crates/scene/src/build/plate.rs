@@ -209,7 +209,11 @@ self.file,
                 ))
             }
         };
-        if dto.output.as_ref().is_some_and(|o| o.checkpoint_every.is_some()) {
+        if dto
+            .output
+            .as_ref()
+            .is_some_and(|o| o.checkpoint_every.is_some())
+        {
             return Err(self.error(
                 "output",
                 0,
