@@ -21,7 +21,12 @@ use tephra_scene::prelude::*;
 
 /// tephra: DEM–FEM co-simulation.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(
+    version,
+    about,
+    after_help = "Exit codes: 0 success, 1 simulation failure, 2 bad input, 130 interrupted \
+                  (Ctrl-C: a checkpoint and the summary are written; `tephra resume OUT` continues)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
