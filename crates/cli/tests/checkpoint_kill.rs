@@ -12,27 +12,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A vertical STL wall facing −x at x = 0.17 m.
-const WALL_STL: &str = "solid wall
-facet normal -1 0 0
- outer loop
-  vertex 0.17 0 0
-  vertex 0.17 0 0.2
-  vertex 0.17 0.2 0.2
- endloop
-endfacet
-facet normal -1 0 0
- outer loop
-  vertex 0.17 0 0
-  vertex 0.17 0.2 0.2
-  vertex 0.17 0.2 0
- endloop
-endfacet
-endsolid wall
-";
-
-/// Glass spheres streamed onto a floor against the STL wall, a frame every 2 ms and a
-/// checkpoint every 10 ms of 0.1 s.
+/// Glass spheres streamed onto a floor against the STL wall `meshes/paddle.stl` (`PADDLE`,
+/// vertical at x = 0.17 m), a frame every 2 ms and a checkpoint every 10 ms of 0.1 s.
 const SCENE: &str = "\
 time: {step: auto, duration: 0.1}
 gravity: [0, 0, -9.81]
@@ -43,7 +24,7 @@ pairs:
   - {materials: [glass, glass], restitution: 0.5, friction: 0.5}
 walls:
   - {name: floor, plane: {point: [0, 0, 0], normal: [0, 0, 1]}, material: glass}
-  - {name: paddle, mesh: {file: wall.stl}, material: glass}
+  - {name: paddle, mesh: {file: PADDLE}, material: glass}
 particles:
   - stream: {face: {rectangle: {center: [0.12, 0.1, 0.05], u: [0.03, 0, 0], v: [0, 0.03, 0], normal: [0, 0, 1]}},
              extrusion: 0.012, rate: {particles_per_second: 1500}, velocity: [1.5, 0, -1.5],
@@ -51,14 +32,20 @@ particles:
 output: {every: 0.002, vtk: true, checkpoint_every: 0.01}
 ";
 
-/// A fresh folder with the scene and its STL; the scene file.
-fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tephra-kill-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("wall.stl"), WALL_STL).unwrap();
-    std::fs::write(dir.join("scene.yaml"), SCENE).unwrap();
-    dir.join("scene.yaml")
+/// A fresh folder `base` with the scene; the scene file, `base` and the uninterrupted
+/// run's output `base/whole`, run.
+fn setup(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let base = std::env::temp_dir().join(format!("tephra-kill-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let paddle = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../meshes/paddle.stl");
+    let scene = base.join("scene.yaml");
+    let text = SCENE.replace("PADDLE", &paddle.display().to_string());
+    std::fs::write(&scene, text).unwrap();
+    let whole = base.join("whole");
+    let status = spawn_run(&scene, &whole, None).wait().unwrap();
+    assert!(status.success());
+    (scene, base, whole)
 }
 
 /// `tephra ARGS` with checkpoint writes pausing `pause` seconds before their rename (if any).
@@ -175,18 +162,9 @@ fn assert_same_outputs(dir: &Path, whole: &Path) {
     }
 }
 
-/// The uninterrupted run of `scene` into `whole`.
-fn uninterrupted(scene: &Path, whole: &Path) {
-    let status = spawn_run(scene, whole, None).wait().unwrap();
-    assert!(status.success());
-}
-
 #[test]
 fn killed_runs_resume_to_the_uninterrupted_outputs() {
-    let scene = folder("sigkill");
-    let base = scene.parent().unwrap();
-    let whole = base.join("whole");
-    uninterrupted(&scene, &whole);
+    let (scene, base, whole) = setup("sigkill");
 
     // killed in the middle of the second checkpoint write (after the temporary file's fsync,
     // before its rename): the first checkpoint stays whole
@@ -221,15 +199,12 @@ fn killed_runs_resume_to_the_uninterrupted_outputs() {
         String::from_utf8_lossy(&done.stderr)
     );
     assert_same_outputs(&out, &whole);
-    std::fs::remove_dir_all(base).unwrap();
+    std::fs::remove_dir_all(&base).unwrap();
 }
 
 #[test]
 fn sigint_checkpoints_and_the_resumed_run_ends_as_the_uninterrupted_one() {
-    let scene = folder("sigint");
-    let base = scene.parent().unwrap();
-    let whole = base.join("whole");
-    uninterrupted(&scene, &whole);
+    let (scene, base, whole) = setup("sigint");
     let out = base.join("out");
     let mut child = spawn_run(&scene, &out, None);
     wait_for(&mut child, "the first checkpoint", || {
@@ -254,17 +229,14 @@ fn sigint_checkpoints_and_the_resumed_run_ends_as_the_uninterrupted_one() {
         String::from_utf8_lossy(&done.stderr)
     );
     assert_same_outputs(&out, &whole);
-    std::fs::remove_dir_all(base).unwrap();
+    std::fs::remove_dir_all(&base).unwrap();
 }
 
 /// A cut checkpoint, a garbled one and a changed scene copy are refused with exit code 2
 /// and a message naming the file and what does not match.
 #[test]
 fn a_damaged_checkpoint_or_a_changed_scene_is_refused() {
-    let scene = folder("refused");
-    let base = scene.parent().unwrap();
-    let out = base.join("out");
-    uninterrupted(&scene, &out);
+    let (_, base, out) = setup("refused");
     let checkpoint = out.join("checkpoint.bin");
     let good = std::fs::read(&checkpoint).unwrap();
     let refused = |expected: &str| {
@@ -286,5 +258,5 @@ fn a_damaged_checkpoint_or_a_changed_scene_is_refused() {
     let text = std::fs::read_to_string(&copy).unwrap();
     std::fs::write(&copy, text.replace("seed: 5", "seed: 6")).unwrap();
     refused("run_scene.yaml changed since the checkpoint was written");
-    std::fs::remove_dir_all(base).unwrap();
+    std::fs::remove_dir_all(&base).unwrap();
 }

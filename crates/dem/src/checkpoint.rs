@@ -6,18 +6,18 @@ pub use tephra_io::checkpoint::{CheckpointError, StateReader, StateWriter};
 type V3 = Vector3<f64>;
 
 /// Appends 3-vectors \[any unit\].
-pub(crate) fn save_v3s(w: &mut StateWriter, xs: &[V3]) {
+pub fn save_v3s(w: &mut StateWriter, xs: &[V3]) {
     let flat: Vec<[f64; 3]> = xs.iter().map(|&x| x.into()).collect();
     w.vec3s(&flat);
 }
 
 /// Reads 3-vectors written by [`save_v3s`].
-pub(crate) fn restore_v3s(r: &mut StateReader) -> Result<Vec<V3>, CheckpointError> {
+pub fn restore_v3s(r: &mut StateReader) -> Result<Vec<V3>, CheckpointError> {
     Ok(r.vec3s()?.into_iter().map(V3::from).collect())
 }
 
 /// Reads 3-vectors written by [`save_v3s`], which must be `n` (`what` names them).
-pub(crate) fn restore_v3s_of(
+pub fn restore_v3s_of(
     r: &mut StateReader,
     n: usize,
     what: &str,
@@ -30,17 +30,17 @@ pub(crate) fn restore_v3s_of(
 }
 
 /// Appends one 3-vector.
-pub(crate) fn save_v3(w: &mut StateWriter, x: &V3) {
+pub fn save_v3(w: &mut StateWriter, x: &V3) {
     x.iter().for_each(|&c| w.f64(c));
 }
 
 /// Reads one 3-vector written by [`save_v3`].
-pub(crate) fn restore_v3(r: &mut StateReader) -> Result<V3, CheckpointError> {
+pub fn restore_v3(r: &mut StateReader) -> Result<V3, CheckpointError> {
     Ok(V3::new(r.f64()?, r.f64()?, r.f64()?))
 }
 
 /// Reads `f64` values that must be `n` (`what` names them).
-pub(crate) fn restore_f64s_of(
+pub fn restore_f64s_of(
     r: &mut StateReader,
     n: usize,
     what: &str,

@@ -4,8 +4,9 @@
 //! numbers of `summary.json`, the last VTK frame of the particles, of the mesh walls and of
 //! the plate. Bitwise equality is the property (the checkpoint holds every state bit a step
 //! reads), so there is no tolerance. The scenes hold every kind of state the checkpoint
-//! carries: a stream (its generators, backlog and counts), a rotating STL mesh wall (moved
-//! vertices, incrementally rotated normals, contact slots), the contact histories of the
+//! carries: a stream (its generators, backlog and counts), a rotating STL mesh wall
+//! (`meshes/paddle.stl`, vertical at x = 0.17 m: moved vertices, incrementally rotated
+//! normals, contact slots), the contact histories of the
 //! neighbour list, and a plate coupled with Newmark every 7 DEM steps (its integrator, the
 //! interval's pending impulse and the sub-step counter: the stop falls inside an interval);
 //! the DEM-only scene is stopped on 2 threads and resumed on 1 (the determinism rule).
@@ -14,28 +15,13 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use tephra_scene::prelude::*;
 
-/// A vertical STL wall facing −x at x = 0.17 m, 0.2 m wide and tall.
-const WALL_STL: &str = "solid wall
-facet normal -1 0 0
- outer loop
-  vertex 0.17 0 0.01
-  vertex 0.17 0 0.2
-  vertex 0.17 0.2 0.2
- endloop
-endfacet
-facet normal -1 0 0
- outer loop
-  vertex 0.17 0 0.01
-  vertex 0.17 0.2 0.2
-  vertex 0.17 0.2 0.01
- endloop
-endfacet
-endsolid wall
-";
-
 /// Glass spheres streamed in at 1500/s, thrown towards the rotating wall; `floor` is the
 /// floor (a plane wall, or the plate: `plate` and `coupling` sections).
 fn scene(floor: &str) -> String {
+    let paddle = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../meshes/paddle.stl")
+        .display()
+        .to_string();
     format!(
         "\
 time: {{step: auto, duration: 0.05}}
@@ -50,7 +36,7 @@ pairs:
 walls:
   - {{name: x_min, plane: {{point: [0, 0, 0], normal: [1, 0, 0]}}, material: aluminium}}
   - name: paddle
-    mesh: {{file: wall.stl}}
+    mesh: {{file: {paddle}}}
     material: aluminium
     motion: {{rotation: {{point: [0.17, 0.1, 0], axis: [0, 0, 1], angular_velocity: 0.5}}}}
 {floor}
@@ -77,12 +63,11 @@ coupling: {implicit: {every: 7}}";
 const PLANE: &str =
     "  - {name: floor, plane: {point: [0, 0, 0.01], normal: [0, 0, 1]}, material: aluminium}";
 
-/// A fresh folder holding the scene `text` and the wall's STL; the scene file's path.
+/// A fresh folder holding the scene `text`; the scene file's path.
 fn folder(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tephra-resume-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("wall.stl"), WALL_STL).unwrap();
     let file = dir.join("scene.yaml");
     std::fs::write(&file, text).unwrap();
     file

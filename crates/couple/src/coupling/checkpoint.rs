@@ -1,43 +1,12 @@
 //! A coupling's state in a checkpoint: the DEM's, the plate's (integrator, modal
 //! coordinates or static displacement), the interval's impulses and counters, the wall's
 //! trajectory and the support ledger.
-use super::{Coupling, Structure, V3};
-use tephra_dem::checkpoint::{CheckpointError, StateReader, StateWriter};
+use super::{Coupling, Structure};
+use tephra_dem::checkpoint::{
+    restore_f64s_of, restore_v3, restore_v3s_of, save_v3, save_v3s, CheckpointError, StateReader,
+    StateWriter,
+};
 use tephra_fem::solver::TimeIntegrator;
-
-/// Appends 3-vectors \[any unit\].
-fn save_v3s(w: &mut StateWriter, xs: &[V3]) {
-    let flat: Vec<[f64; 3]> = xs.iter().map(|&x| x.into()).collect();
-    w.vec3s(&flat);
-}
-
-/// Reads 3-vectors written by [`save_v3s`] into `xs`, whose length they must have.
-fn restore_v3s(r: &mut StateReader, xs: &mut [V3], what: &str) -> Result<(), CheckpointError> {
-    let saved = r.vec3s()?;
-    if saved.len() != xs.len() {
-        return Err(r.error(format!(
-            "{what}: {} entries, the plate has {}",
-            saved.len(),
-            xs.len()
-        )));
-    }
-    xs.iter_mut().zip(saved).for_each(|(x, s)| *x = V3::from(s));
-    Ok(())
-}
-
-/// Reads `f64` values into `xs`, whose length they must have.
-fn restore_f64s(r: &mut StateReader, xs: &mut [f64], what: &str) -> Result<(), CheckpointError> {
-    let saved = r.f64s()?;
-    if saved.len() != xs.len() {
-        return Err(r.error(format!(
-            "{what}: {} entries, the plate has {}",
-            saved.len(),
-            xs.len()
-        )));
-    }
-    xs.copy_from_slice(&saved);
-    Ok(())
-}
 
 impl Coupling {
     /// Appends the complete state of the coupled step to a checkpoint section: the DEM's
@@ -57,11 +26,11 @@ impl Coupling {
             save_v3s(w, v);
         }
         for v in [
-            self.impulse_to_structure,
-            self.support_reaction,
-            self.support_impulse,
+            &self.impulse_to_structure,
+            &self.support_reaction,
+            &self.support_impulse,
         ] {
-            save_v3s(w, &[v]);
+            save_v3(w, v);
         }
         w.f64s(&self.last_load);
         match &self.structure {
@@ -87,28 +56,33 @@ impl Coupling {
                 self.in_interval, self.every
             )));
         }
-        restore_v3s(r, &mut self.force, "nodal forces")?;
-        restore_v3s(r, &mut self.interval_impulse, "interval impulse")?;
-        restore_v3s(r, &mut self.nodal_impulse, "nodal impulse")?;
-        restore_v3s(r, &mut self.previous, "previous surface state")?;
-        restore_v3s(r, &mut self.current, "current surface state")?;
+        let nv = self.force.len();
+        self.force = restore_v3s_of(r, nv, "nodal forces")?;
+        self.interval_impulse = restore_v3s_of(r, nv, "interval impulse")?;
+        self.nodal_impulse = restore_v3s_of(r, nv, "nodal impulse")?;
+        self.previous = restore_v3s_of(r, nv, "previous surface state")?;
+        self.current = restore_v3s_of(r, nv, "current surface state")?;
         for v in [
             &mut self.impulse_to_structure,
             &mut self.support_reaction,
             &mut self.support_impulse,
         ] {
-            restore_v3s(r, std::slice::from_mut(v), "plate ledger")?;
+            *v = restore_v3(r)?;
         }
-        restore_f64s(r, &mut self.last_load, "last load")?;
+        self.last_load = restore_f64s_of(r, self.last_load.len(), "last load")?;
         match &mut self.structure {
             Structure::Rigid => Ok(()),
             Structure::Explicit(cd) => cd.restore_state(r),
             Structure::Implicit(nm) => nm.restore_state(r),
             Structure::Modal(plate) => {
-                restore_f64s(r, &mut plate.q, "modal coordinates")?;
-                restore_f64s(r, &mut plate.qd, "modal velocities")
+                plate.q = restore_f64s_of(r, plate.q.len(), "modal coordinates")?;
+                plate.qd = restore_f64s_of(r, plate.qd.len(), "modal velocities")?;
+                Ok(())
             }
-            Structure::QuasiStatic(_, u) => restore_f64s(r, u, "static displacement"),
+            Structure::QuasiStatic(_, u) => {
+                *u = restore_f64s_of(r, u.len(), "static displacement")?;
+                Ok(())
+            }
         }
     }
 }
