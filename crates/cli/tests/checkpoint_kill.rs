@@ -150,6 +150,16 @@ fn check_killed(dir: &Path, whole: &Path) -> usize {
     walls_rows
 }
 
+/// Resumes the run in `out` to its end, asserts its outputs those of `whole` and removes
+/// the test's folder `base`.
+fn resume_to_the_end(out: &Path, whole: &Path, base: &Path) {
+    let done = resume(out);
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert!(done.status.success(), "{stderr}");
+    assert_same_outputs(out, whole);
+    std::fs::remove_dir_all(base).unwrap();
+}
+
 /// Asserts that `dir` holds byte for byte the outputs of `whole`.
 fn assert_same_outputs(dir: &Path, whole: &Path) {
     let names = data_files(whole);
@@ -192,14 +202,7 @@ fn killed_runs_resume_to_the_uninterrupted_outputs() {
     }
     let rows = check_killed(&out, &whole);
     println!("resumed run killed with {rows} rows in walls.csv");
-    let done = resume(&out);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
-    assert_same_outputs(&out, &whole);
-    std::fs::remove_dir_all(&base).unwrap();
+    resume_to_the_end(&out, &whole, &base);
 }
 
 #[test]
@@ -222,14 +225,7 @@ fn sigint_checkpoints_and_the_resumed_run_ends_as_the_uninterrupted_one() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"status\": \"interrupted\""), "{summary}");
     check_killed(&out, &whole);
-    let done = resume(&out);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
-    assert_same_outputs(&out, &whole);
-    std::fs::remove_dir_all(&base).unwrap();
+    resume_to_the_end(&out, &whole, &base);
 }
 
 /// A cut checkpoint, a garbled one and a changed scene copy are refused with exit code 2
