@@ -78,11 +78,47 @@ fn csv_field(text: &str) -> String {
     }
 }
 
+/// Every number in `value` under its key path (`steps`, `final_energy.kinetic_translational`,
+/// `walls.bottom.normal_impulse`, `plate.impulse_from_particles.z`): objects by key, arrays of
+/// named objects by their `name`, 3-vectors by `x`, `y`, `z`, other arrays by index.
+fn numeric_leaves(value: &serde_json::Value, path: String, out: &mut BTreeMap<String, String>) {
+    use serde_json::Value;
+    let join = |key: &str| {
+        if path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{path}.{key}")
+        }
+    };
+    match value {
+        Value::Number(n) => {
+            out.insert(path, n.to_string());
+        }
+        Value::Object(map) => {
+            for (key, v) in map {
+                numeric_leaves(v, join(key), out);
+            }
+        }
+        Value::Array(items) => {
+            let vector = items.len() == 3 && items.iter().all(Value::is_number);
+            for (i, v) in items.iter().enumerate() {
+                let key = match (v.get("name").and_then(Value::as_str), vector) {
+                    (Some(name), _) => name.to_string(),
+                    (None, true) => ["x", "y", "z"][i].to_string(),
+                    (None, false) => i.to_string(),
+                };
+                numeric_leaves(v, join(&key), out);
+            }
+        }
+        _ => {}
+    }
+}
+
 /// One child run and what it gave.
 pub(crate) struct Outcome {
     /// `ok`, or `exit N` / `killed` for a failed run.
     pub(crate) status: String,
-    /// The numeric top-level values of its `summary.json`.
+    /// Every numeric value of its `summary.json` by key path ([`numeric_leaves`]).
     numbers: BTreeMap<String, String>,
     /// The run's error message, if it failed.
     pub(crate) error: String,
@@ -160,12 +196,8 @@ pub(crate) fn run_child(
     };
     let mut numbers = BTreeMap::new();
     if let Ok(text) = std::fs::read_to_string(&summary) {
-        if let Ok(serde_json::Value::Object(map)) = serde_json::from_str(&text) {
-            for (key, value) in map {
-                if let serde_json::Value::Number(n) = value {
-                    numbers.insert(key, n.to_string());
-                }
-            }
+        if let Ok(json) = serde_json::from_str(&text) {
+            numeric_leaves(&json, String::new(), &mut numbers);
         }
     }
     let error = if status.success() {

@@ -208,8 +208,12 @@ fn a_sweep_plots_each_headline_number_against_the_swept_value() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let o = tephra(&["plot", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    assert_png(&out.join("plots/sweep_steps.png"));
+    assert_png(&out.join("plots/sweep_final_energy_kinetic_translational.png"));
     assert_png(&out.join("plots/sweep_energy_balance_relative_error.png"));
+    // The step count is the same in every run: no plot, and the report says why.
+    assert!(!out.join("plots/sweep_steps.png").exists());
+    let said = text(&o.stdout) + &text(&o.stderr);
+    assert!(said.contains("sweep `steps`: the same in every run"), "{said}");
     // A sweep.csv that is not one.
     std::fs::write(out.join("sweep.csv"), "a,b\n1,2\n").unwrap();
     let o = tephra(&["plot", out.to_str().unwrap()]);

@@ -6,7 +6,8 @@
 //! stiffness 2 Y* √(R* δ_max) at the 0.2 m/s approach, §7): 1.2325e-4 s at E = 5e7 Pa and
 //! 1.9535e-5 s at E = 5e9 Pa (R = 2 mm, ν = 0.2, ρ = 2500), against steps of 1e-6 and 4e-5 s.
 //! The sweep must still give four directories, each with its `scene.yaml`, and a
-//! `sweep.csv` of four rows, the failed one with its error. Step counts are exact
+//! `sweep.csv` of four rows, the failed one with its error, and every number of the runs'
+//! summaries by its key path. Step counts are exact
 //! (duration / step).
 #![cfg(unix)]
 
@@ -123,6 +124,17 @@ fn a_two_by_two_sweep_gives_four_runs_and_a_row_for_the_one_that_fails() {
             assert!(row[error].contains("--set time.step=4.0e-5"), "{row:?}");
         }
     }
+    // Nested summary numbers are columns by key path. The soft, finely stepped run (Δt =
+    // 1e-6 s, about t_c/300 of the 0.2 m/s Hertz impact, physics.md §7) keeps e² = 0.25 of
+    // the kinetic energy ½ · 2 m (0.1 m/s)², m = (4/3)π (2 mm)³ · 2500 kg/m³: the lagged
+    // scheme's restitution loss is 0.2 % at t_c/50 and shrinks with Δt (§8), so 0.5 %.
+    let kinetic = column("final_energy.kinetic_translational");
+    let mass = 4.0 / 3.0 * std::f64::consts::PI * 0.002f64.powi(3) * 2500.0;
+    let ratio = table[1][kinetic].parse::<f64>().unwrap() / (mass * 0.1 * 0.1);
+    assert!(
+        (ratio - 0.25).abs() < 0.25 * 5e-3,
+        "kinetic energy ratio {ratio}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

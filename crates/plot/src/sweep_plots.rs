@@ -6,7 +6,8 @@ use crate::chart::{line_chart, Axes, Series};
 use crate::table::SweepTable;
 use crate::{PlotError, Report};
 
-/// Writes `sweep_<number>.png` for each headline column with at least one value.
+/// Writes `sweep_<number>.png` for each headline column with at least one value that is not
+/// the same in every run.
 pub(crate) fn sweep(dir: &Path, out: &Path, report: &mut Report) -> Result<(), PlotError> {
     let path = dir.join("sweep.csv");
     let table = SweepTable::read(&path)?;
@@ -37,6 +38,15 @@ pub(crate) fn sweep(dir: &Path, out: &Path, report: &mut Report) -> Result<(), P
         format!("{axis} ({})", ranks.join(", "))
     };
     for (k, number) in table.numbers.iter().enumerate() {
+        let mut values = table.runs.iter().filter_map(|(_, numbers)| numbers[k]);
+        if let Some(first) = values.next() {
+            if table.runs.len() > 1 && values.all(|y| y == first) {
+                report
+                    .skipped
+                    .push(format!("sweep `{number}`: the same in every run"));
+                continue;
+            }
+        }
         let mut series: Vec<Series> = Vec::new();
         for (values, numbers) in &table.runs {
             let Some(y) = numbers[k] else { continue };
