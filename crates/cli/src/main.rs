@@ -9,10 +9,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tephra_dem::prelude::{
-    CohesionChoice, ContactVelocity, DemError, NormalChoice, RollingChoice, TangentialChoice,
-};
-use tephra_dem::walls::WallShape;
+use tephra_dem::prelude::DemError;
 use tephra_fem::prelude::FemError;
 use tephra_scene::prelude::*;
 
@@ -54,6 +51,13 @@ enum Command {
         /// Change a scene value by its YAML path, `pairs[0].restitution=0.3` (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<Override>,
+        /// Wall-clock seconds of the timed probe of the first steps that estimates the run
+        /// time (0: no probe).
+        #[arg(long, value_name = "SECONDS", default_value_t = 1.0)]
+        probe: f64,
+        /// Worker threads of the probe (as `run --threads`).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Run every combination of the `--set` values, each in its own directory under `--out`,
     /// and write `sweep.csv` (one row per run: the values, the numbers of its summary.json).
@@ -92,7 +96,7 @@ fn main() -> ExitCode {
     tephra_io::memory::map_large_blocks();
     let cli = Cli::parse();
     let (scene_path, sets) = match &cli.command {
-        Command::Run { scene, set, .. } | Command::Check { scene, set } => (scene, set),
+        Command::Run { scene, set, .. } | Command::Check { scene, set, .. } => (scene, set),
         Command::Plot { dir, times, bins } => {
             let options = tephra_plot::PlotOptions {
                 histogram_times: times.clone(),
@@ -124,16 +128,17 @@ fn main() -> ExitCode {
         }
     };
     match (cli.command, scene) {
-        (Command::Check { .. }, SceneFile::Particles(scene)) => {
-            check(&scene);
+        (Command::Check { probe, threads, .. }, SceneFile::Particles(scene)) => {
+            check::particles(&scene, None, threads, probe);
             ExitCode::SUCCESS
         }
         (Command::Check { .. }, SceneFile::Plate(plate)) => {
-            check_plate(&plate);
+            check::plate(&plate);
             ExitCode::SUCCESS
         }
-        (Command::Check { .. }, SceneFile::Coupled(coupled)) => {
-            check(&coupled.scene);
+        (Command::Check { probe, threads, .. }, SceneFile::Coupled(coupled)) => {
+            let CoupledScene { scene, plate } = *coupled;
+            check::particles(&scene, Some(plate), threads, probe);
             ExitCode::SUCCESS
         }
         (Command::Sweep { .. } | Command::Plot { .. }, _) => {
@@ -290,123 +295,6 @@ fn run_scene(
     Ok(())
 }
 
-fn check(scene: &Scene) {
-    let c = &scene.contact;
-    let normal = match c.normal {
-        NormalChoice::Hertz => "hertz".to_string(),
-        NormalChoice::Hooke {
-            characteristic_velocity,
-        } => format!("hooke (characteristic velocity {characteristic_velocity} m/s)"),
-    };
-    let tangential = match c.tangential {
-        TangentialChoice::History => "history (Mindlin, Coulomb limit)",
-        TangentialChoice::None => "none",
-    };
-    let cohesion = match c.cohesion {
-        CohesionChoice::None => "none",
-        CohesionChoice::Sjkr => "sjkr",
-    };
-    let rolling = match c.rolling {
-        RollingChoice::None => "none".to_string(),
-        RollingChoice::ConstantTorque => "cdt".to_string(),
-        RollingChoice::ElasticPlastic { damping_ratio } => {
-            format!("epsd (damping ratio {damping_ratio})")
-        }
-    };
-    let velocity = match c.velocity {
-        ContactVelocity::Lagged => {
-            "lagged (half-step velocities as LIGGGHTS: velocity Verlet's stable step; restitution short of the input at coarse steps)"
-        }
-        ContactVelocity::Predicted => {
-            "predicted (end-of-step velocities: the input restitution; a smaller stable step, docs/stability.md)"
-        }
-    };
-    println!("scene: {}", scene.file.display());
-    println!(
-        "contact: normal {normal}, tangential {tangential}, cohesion {cohesion}, rolling {rolling}, no_attraction {}",
-        c.no_attraction
-    );
-    println!("contact velocity: {velocity}");
-    println!("materials:");
-    for (i, name) in scene.material_names.iter().enumerate() {
-        let m = scene
-            .materials
-            .material(tephra_dem::prelude::MaterialId(i as u16));
-        println!(
-            "  {name}: E = {:.4e} Pa, ν = {}, ρ = {} kg/m³",
-            m.youngs_modulus, m.poisson_ratio, m.density
-        );
-    }
-    println!("pairs:");
-    for p in &scene.pairs {
-        println!(
-            "  [{}, {}]: e = {}, μ = {}, μ_r = {}, k_c = {} J/m³",
-            p.materials[0],
-            p.materials[1],
-            p.properties.restitution,
-            p.properties.friction,
-            p.properties.rolling_friction,
-            p.properties.cohesion_energy_density
-        );
-    }
-    println!("walls:");
-    for w in &scene.walls.walls {
-        let material = &scene.material_names[w.material.material.0 as usize];
-        let rigid = if w.material.rigid { ", rigid" } else { "" };
-        match w.shape {
-            WallShape::Plane(p) => println!(
-                "  {}: plane through {:?}, normal {:?}, material {material}{rigid}",
-                w.name,
-                <[f64; 3]>::from(p.point),
-                <[f64; 3]>::from(p.normal)
-            ),
-            WallShape::Cylinder(cy) => println!(
-                "  {}: cylinder axis {:?} through {:?}, radius {} m, ω = {} rad/s, material {material}{rigid}",
-                w.name,
-                <[f64; 3]>::from(cy.axis),
-                <[f64; 3]>::from(cy.axis_point),
-                cy.radius,
-                cy.angular_velocity
-            ),
-        }
-    }
-    for m in &scene.walls.meshes {
-        let material = &scene.material_names[m.material.material.0 as usize];
-        let rigid = if m.material.rigid { ", rigid" } else { "" };
-        let area: f64 = m.mesh.areas().iter().sum();
-        println!(
-            "  {}: mesh of {} triangles, area {area:.4e} m², {:?}, surface velocity {:?}, material {material}{rigid}",
-            m.name,
-            m.mesh.triangle_count(),
-            m.motion,
-            <[f64; 3]>::from(m.mesh.surface_velocity())
-        );
-    }
-    println!("particles: {}", scene.particles.len());
-    for p in &scene.packs {
-        println!("  {}: {} of {} placed", p.label, p.inserted, p.requested);
-    }
-    for s in &scene.streams {
-        println!(
-            "  {}: {:?} from t = {} s to {} s, velocity {:?}",
-            s.label,
-            s.spec.rate,
-            s.spec.start,
-            s.spec.end,
-            <[f64; 3]>::from(s.spec.velocity)
-        );
-    }
-    check::print_time_step(&scene.time_step);
-    println!(
-        "duration: {} s, {} steps, output every {} s",
-        scene.duration,
-        scene.step_count(),
-        scene.output.every
-    );
-    println!("memory estimate: {} bytes", scene.memory_estimate());
-    print_warnings(scene);
-}
-
 fn run_plate_scene(
     scene: &PlateScene,
     out: &std::path::Path,
@@ -451,42 +339,4 @@ fn run_plate_scene(
         println!("frequencies [Hz]: {f:.2?}");
     }
     Ok(())
-}
-
-fn check_plate(scene: &PlateScene) {
-    let model = &scene.model;
-    let mesh = model.mesh();
-    println!("scene: {}", scene.file.display());
-    println!(
-        "plate: {} elements {}, {} nodes, {} DOFs ({} free)",
-        mesh.n_elements(),
-        scene.element(),
-        mesh.n_nodes(),
-        model.dofs().n_dofs(),
-        model.dofs().n_free()
-    );
-    println!("node sets:");
-    for (name, nodes) in mesh.node_sets() {
-        println!("  {name}: {} nodes", nodes.len());
-    }
-    for f in &scene.fixed {
-        let c: String = ["x", "y", "z"]
-            .iter()
-            .zip(f.components)
-            .filter_map(|(n, on)| on.then_some(*n))
-            .collect();
-        println!("fixed: {} ({c})", f.set);
-    }
-    println!("applied load: {:?} N", scene.applied_load());
-    for p in &scene.probes {
-        println!("probe {}: {:?} m", p.name, p.point);
-    }
-    println!("analysis: {}", scene.analysis.name());
-    if let Some((dt, duration)) = scene.analysis.stepping() {
-        println!(
-            "time step: {dt:.4e} s, duration {duration} s, {} steps",
-            scene.step_count()
-        );
-    }
-    println!("critical explicit step: {:.4e} s", scene.critical_step());
 }

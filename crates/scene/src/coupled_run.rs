@@ -2,12 +2,13 @@
 //! plate's outputs as further observers: `energy.csv` with the plate's terms,
 //! `plate_support.csv`, `plate_NNNNNN.vtu` frames in `plate.pvd`, and a `plate` object in
 //! `summary.json`.
-use crate::coupled::{schedule_name, CoupledScene};
+use crate::coupled::{schedule_name, CoupledPlate, CoupledScene};
 use crate::dem_run::{Dem, DemRun};
 use crate::driver::Observe;
 use crate::plate::node_sum;
 use crate::plate_run::write_plate_vtu;
 use crate::run::{run_dem, thread_pool, Progress, RunError, RunOptions, Summary};
+use crate::scene::Scene;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use tephra_couple::prelude::{CoupledEnergy, Coupling, Plate, Schedule};
@@ -233,6 +234,24 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
     }
 }
 
+/// The coupling of `scene`'s particles to `plate`, at its initial state.
+pub(crate) fn build_coupling(scene: &Scene, plate: CoupledPlate) -> Result<Coupling, RunError> {
+    Ok(Coupling::build(
+        scene.config,
+        scene.contact,
+        scene.materials.clone(),
+        scene.particles.clone(),
+        scene.walls.clone(),
+        Plate {
+            model: plate.model,
+            loaded_nodes: plate.loaded_nodes,
+            material: plate.material,
+            damping: plate.damping,
+        },
+        plate.schedule,
+    )?)
+}
+
 /// Runs the coupled `scene` into `out_dir` (created if needed): the outputs of [`crate::run()`]
 /// (the plate's surface is the mesh wall `plate`: `pressure_plate.csv`, `wall_plate_*.vtu`),
 /// with `energy.csv` extended by the plate's kinetic and strain energy, the interface work,
@@ -252,20 +271,7 @@ where
     let (pool, threads) = thread_pool(out_dir, options, scene.scene.threads)?;
     pool.install(|| {
         let CoupledScene { scene, plate } = scene;
-        let coupling = Coupling::build(
-            scene.config,
-            scene.contact,
-            scene.materials.clone(),
-            scene.particles.clone(),
-            scene.walls.clone(),
-            Plate {
-                model: plate.model,
-                loaded_nodes: plate.loaded_nodes,
-                material: plate.material,
-                damping: plate.damping,
-            },
-            plate.schedule,
-        )?;
+        let coupling = build_coupling(&scene, plate)?;
         let ledger = !scene.contact.no_energy_ledger;
         let mut outputs = PlateOutputs::new(&coupling, out_dir, scene.output.vtk, ledger)?;
         let (mut summary, run, failure) = run_dem(

@@ -43,6 +43,7 @@ pub mod coupled_run;
 mod dem_run;
 mod driver;
 pub mod error;
+pub mod forecast;
 mod overlap;
 pub mod overrides;
 mod paths;
@@ -60,7 +61,7 @@ pub use error::SceneError;
 pub use overrides::{load_with_overrides, Override};
 pub use plate::PlateScene;
 pub use plate_run::{run_plate, PlateProgress, PlateSummary};
-pub use run::{run, Progress, RunError, RunOptions, Summary};
+pub use run::{run, Progress, Provenance, RunError, RunOptions, Summary};
 pub use scene::{Scene, SceneFile, TimeStep};
 
 /// The types a driver needs.
@@ -71,6 +72,6 @@ pub mod prelude {
     pub use crate::overrides::{load_with_overrides, Override};
     pub use crate::plate::{Analysis, PlateScene};
     pub use crate::plate_run::{run_plate, PlateProgress, PlateSummary};
-    pub use crate::run::{run, Progress, RunError, RunOptions, Summary};
+    pub use crate::run::{run, Progress, Provenance, RunError, RunOptions, Summary};
     pub use crate::scene::{OutputSchedule, PairRow, Scene, SceneFile, TimeStep};
 }

@@ -73,6 +73,9 @@ pub struct ReactionSummary {
 /// The content of a plate run's `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlateSummary {
+    /// Schema version, tephra version and git commit (flattened into the top level).
+    #[serde(flatten)]
+    pub provenance: crate::run::Provenance,
     /// `"ok"` or `"failed"`.
     pub status: &'static str,
     /// The error message of a failed run.
@@ -147,6 +150,7 @@ where
 fn base_summary(scene: &PlateScene, threads: usize) -> PlateSummary {
     let model = &scene.model;
     PlateSummary {
+        provenance: crate::run::Provenance::current(),
         status: "ok",
         error: None,
         analysis: scene.analysis.name(),

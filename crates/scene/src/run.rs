@@ -133,9 +133,38 @@ pub struct SourceSummary {
     pub shortfall: usize,
 }
 
+/// What made a `summary.json`: its schema version and the tephra build (docs/outputs.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Provenance {
+    /// Version of the output schema of docs/outputs.md, raised when a key changes meaning or
+    /// goes away.
+    pub schema_version: u32,
+    /// The tephra version (`Cargo.toml`).
+    pub tephra_version: &'static str,
+    /// The git commit that built tephra, `"unknown"` outside a git checkout.
+    pub git_commit: &'static str,
+}
+
+impl Provenance {
+    /// The schema version docs/outputs.md describes.
+    pub const SCHEMA_VERSION: u32 = 1;
+
+    /// This build's provenance.
+    pub const fn current() -> Self {
+        Provenance {
+            schema_version: Self::SCHEMA_VERSION,
+            tephra_version: env!("CARGO_PKG_VERSION"),
+            git_commit: env!("TEPHRA_GIT_COMMIT"),
+        }
+    }
+}
+
 /// The content of `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// Schema version, tephra version and git commit (flattened into the top level).
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// `"ok"` or `"failed"`.
     pub status: &'static str,
     /// The error message of a failed run.
@@ -543,6 +572,7 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         .max(initial.kinetic_translational + initial.kinetic_rotational + initial.potential.abs())
         .max(inserted_energy.abs());
     let summary = Summary {
+        provenance: Provenance::current(),
         status: if failure.is_some() { "failed" } else { "ok" },
         error: failure.as_ref().map(|e| match e {
             RunError::Dem(e) => e.to_string(),

@@ -8,7 +8,7 @@ use crate::plate::PlateScene;
 use crate::schema::SceneDto;
 pub use crate::time_step::{TimeStep, DEFAULT_STEP_FACTOR};
 use std::path::{Path, PathBuf};
-use tephra_dem::insertion::{StreamRate, StreamSpec};
+use tephra_dem::insertion::StreamSpec;
 use tephra_dem::prelude::*;
 
 /// A `stream:` source, inserted by the run loop.
@@ -29,6 +29,8 @@ pub struct PackResult {
     pub requested: usize,
     /// Particles placed (clear of walls, mesh walls included).
     pub inserted: usize,
+    /// The region it filled.
+    pub region: tephra_dem::insertion::InsertionRegion,
 }
 
 /// The output schedule.
@@ -129,22 +131,6 @@ impl Scene {
     /// Number of steps to reach the duration.
     pub fn step_count(&self) -> u64 {
         (self.duration / self.time_step.step - 1e-9).ceil().max(0.0) as u64
-    }
-
-    /// Rough memory need of the run \[bytes\]: 420 B per particle (streamed ones included at
-    /// their particle rate), between the heap peak (411 B) and the growth of the peak resident
-    /// memory from 10 000 to 50 625 particles (428 B) per particle measured on the settled-bed
-    /// benchmark with the energy ledger, as scenes book it by default (outputs not counted).
-    pub fn memory_estimate(&self) -> usize {
-        let streamed: f64 = self
-            .streams
-            .iter()
-            .map(|s| match s.spec.rate {
-                StreamRate::ParticlesPerSecond(r) => r * (s.spec.end - s.spec.start),
-                StreamRate::KilogramsPerSecond(_) => 0.0,
-            })
-            .sum();
-        420 * (self.particles.len() + streamed as usize)
     }
 }
 

@@ -14,6 +14,22 @@ use tephra_dem::walls::WallShape;
 /// Default fraction of the Rayleigh time for `step: auto`.
 pub const DEFAULT_STEP_FACTOR: f64 = 0.15;
 
+/// The customary largest step as a fraction of the Rayleigh time (physics.md §6).
+pub const CUSTOMARY_RAYLEIGH_FRACTION: f64 = 0.2;
+
+/// Energy-balance error, relative to the dissipated energy, of a cohesive bed (SJKR with EPSD rolling, settling) at
+/// Δt = 0.15 T_R: 0.32 % (docs/benchmarks.md, `dem/tests/energy_ledger.rs`); it grows as Δt²
+/// (3.03 % at 0.47 T_R, 0.32 % × (0.47/0.15)² = 3.1 %).
+pub const COHESIVE_LEDGER_ERROR: f64 = 0.0032;
+
+/// Energy-balance error above which a cohesive scene's step is too coarse for its ledger.
+pub const LEDGER_TOLERANCE: f64 = 0.01;
+
+/// The expected energy-balance error of a cohesive scene at Δt = `fraction` × T_R.
+pub fn cohesive_ledger_error(fraction: f64) -> f64 {
+    COHESIVE_LEDGER_ERROR * (fraction / 0.15).powi(2)
+}
+
 /// The time step chosen and the bounds it was checked against (physics.md §6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeStep {
@@ -91,6 +107,27 @@ pub(crate) fn choose(
                 c.min_radius
             ));
         }
+    }
+    let fraction = step / rayleigh_time;
+    if auto && fraction > CUSTOMARY_RAYLEIGH_FRACTION {
+        warnings.push(format!(
+            "time.step_factor {factor} puts Δt = {step:.4e} s at {fraction:.3} T_R, above the customary {CUSTOMARY_RAYLEIGH_FRACTION} T_R (physics.md §6)"
+        ));
+    }
+    let cohesive = scene.contact.cohesion == CohesionChoice::Sjkr
+        && scene
+            .pairs
+            .iter()
+            .any(|p| p.properties.cohesion_energy_density > 0.0);
+    let ledger_error = cohesive_ledger_error(fraction);
+    if cohesive && !scene.contact.no_energy_ledger && ledger_error > LEDGER_TOLERANCE {
+        warnings.push(format!(
+            "Δt = {fraction:.3} T_R is too coarse for the energy ledger of a cohesive scene: expect the ledger to close only to about {:.1} % of the dissipated energy (measured {:.2} % at 0.15 T_R, growing as Δt², docs/benchmarks.md); a step below {:.3} T_R keeps it within {:.0} %",
+            100.0 * ledger_error,
+            100.0 * COHESIVE_LEDGER_ERROR,
+            0.15 * (LEDGER_TOLERANCE / COHESIVE_LEDGER_ERROR).sqrt(),
+            100.0 * LEDGER_TOLERANCE
+        ));
     }
     if !auto {
         for b in bounds.exceeded(step) {

@@ -2,6 +2,7 @@
 //! (materials and pairs, walls, particle sources, the time step; the plate in
 //! [`crate::plate`]) and reports cross-reference errors at their place in the source.
 mod coupling;
+mod insertion_checks;
 mod materials;
 mod plate;
 mod sources;
@@ -13,6 +14,7 @@ use crate::scene::{find_line_key, find_token, line_column, OutputSchedule, Scene
 use crate::schema::{self, vec3, SceneDto};
 use std::path::Path;
 use tephra_couple::prelude::LoadedSurface;
+use tephra_dem::insertion::InsertionRegion;
 use tephra_dem::prelude::*;
 
 /// Name of the plate's mesh wall in a coupled scene (as `tephra-couple` names it).
@@ -182,8 +184,25 @@ impl Builder<'_> {
         };
         let mut w = Vec::new();
         scene.time_step = self.time_step(&scene, &time, &mut w)?;
-        scene.warnings.extend(w);
         scene.config.time_step = scene.time_step.step;
+        // the plate's surface is still among the mesh walls here: a region crossing it counts
+        let regions = scene.packs.iter().map(|p| (&p.label, p.region));
+        let streams = scene.streams.iter().map(|s| {
+            let face = s.spec.face;
+            (
+                &s.label,
+                InsertionRegion::Extruded {
+                    face,
+                    depth: s.spec.extrusion,
+                },
+            )
+        });
+        for (label, region) in regions.chain(streams) {
+            insertion_checks::crossing_warnings(label, &region, &scene.walls, &mut w);
+        }
+        let expected = crate::forecast::ExpectedParticles::of(&scene);
+        insertion_checks::shortfall_warnings(&scene, &expected.streams, &mut w);
+        scene.warnings.extend(w);
         if plate_material.is_some() {
             scene.walls.meshes.pop();
         }

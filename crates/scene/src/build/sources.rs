@@ -130,6 +130,7 @@ impl Builder<'_> {
                         label,
                         requested: report.requested,
                         inserted: report.particles.len(),
+                        region,
                     });
                 }
                 (None, None, None, None, Some(st)) => {
