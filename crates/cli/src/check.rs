@@ -7,15 +7,17 @@ use tephra_dem::prelude::{
 };
 use tephra_dem::walls::{MeshMotion, WallShape};
 use tephra_scene::coupled::schedule_name;
-use tephra_scene::forecast::{ExpectedParticles, Probe, BYTES_PER_PARTICLE};
+use tephra_scene::forecast::{ExpectedParticles, Probe};
 use tephra_scene::prelude::*;
 
 /// Steps of the timed probe at most.
 const PROBE_STEPS: u64 = 200;
 
-/// How far the probe's run-time estimate was from the runs of the examples, as a factor
-/// either way (docs/outputs.md § check).
-const PROBE_FACTOR: f64 = 2.0;
+/// How far the probe's run-time estimate may be from the run, as a factor: the probe times
+/// the first steps, and a bed that settles into contact costs more per particle-step later
+/// (measured side by side on 2026-12-24, release build: settle_box estimated 90.6 s, ran
+/// 272 s; sand_impact to 0.3 s estimated 4.73 s, ran 4.45 s).
+const PROBE_FACTOR: f64 = 3.0;
 
 /// A vector as `(x, y, z)`.
 fn vector(v: impl Into<[f64; 3]>) -> String {
@@ -78,8 +80,14 @@ pub fn particles(
         scene.output.every
     );
     println!(
-        "memory estimate: {} ({BYTES_PER_PARTICLE} B per particle × {} particles at the end{})",
-        bytes(expected.memory_bytes()),
+        "memory estimate: {} ({} B per particle{} × {} particles at the end{})",
+        bytes(expected.memory_bytes(scene)),
+        expected.bytes_per_particle(scene),
+        if scene.output.vtk {
+            " with VTK frames"
+        } else {
+            ""
+        },
         expected.total(),
         if plate.is_some() {
             "; the plate not counted"
@@ -256,7 +264,7 @@ fn print_run_time(
                 p.steps
             ),
             Some(t) => println!(
-                "run time estimate: {} on {} thread(s), within a factor {PROBE_FACTOR} (a probe of {} steps took {:.3} s: {:.3e} particle-steps/s, for {particle_steps:.4e} particle-steps; outputs not counted)",
+                "run time estimate: {} on {} thread(s), within a factor {PROBE_FACTOR}, the first steps being cheaper than a settled bed's (a probe of {} steps took {:.3} s: {:.3e} particle-steps/s, for {particle_steps:.4e} particle-steps; outputs not counted)",
                 duration(t),
                 p.threads,
                 p.steps,

@@ -3,10 +3,11 @@
 //!
 //! Exit codes: 0 success, 1 simulation failure (for `sweep`: a run failed), 2 bad input.
 mod check;
+mod progress;
 mod sweep;
 
 use clap::{Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
+use progress::RunProgress;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tephra_dem::prelude::DemError;
@@ -209,18 +210,6 @@ fn print_warnings(scene: &Scene) {
     }
 }
 
-/// The progress bar of a run (hidden if `quiet`).
-fn progress_bar(quiet: bool) -> ProgressBar {
-    let bar = if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(1000)
-    };
-    let template = "{bar:40} {percent:>3}% t = {msg} [{elapsed_precise} < {eta}]";
-    bar.set_style(ProgressStyle::with_template(template).expect("a valid progress template"));
-    bar
-}
-
 /// Runs a particle scene, on `plate` (coupled) if given, and prints its summary.
 fn run_scene(
     scene: &Scene,
@@ -229,10 +218,16 @@ fn run_scene(
     threads: Option<usize>,
     quiet: bool,
 ) -> Result<(), RunError> {
-    let bar = progress_bar(quiet);
+    print_warnings(scene);
+    let mut bar = RunProgress::new(quiet, scene.step_count());
     let progress = |p: Progress| {
-        bar.set_position((p.fraction * 1000.0).round() as u64);
-        bar.set_message(format!("{:.4e} s", p.simulation.time()));
+        let sim = p.simulation;
+        bar.update(
+            p.fraction,
+            sim.time(),
+            sim.steps(),
+            Some(sim.particles().len()),
+        );
     };
     let options = RunOptions { threads };
     let result = match plate {
@@ -245,8 +240,7 @@ fn run_scene(
             run_coupled(coupled, out, &options, progress)
         }
     };
-    bar.finish_and_clear();
-    print_warnings(scene);
+    bar.finish();
     let summary = result?;
     println!("output: {}", out.display());
     println!(
@@ -301,12 +295,20 @@ fn run_plate_scene(
     threads: Option<usize>,
     quiet: bool,
 ) -> Result<(), RunError> {
-    let bar = progress_bar(quiet);
-    let result = run_plate(scene, out, &RunOptions { threads }, |p| {
-        bar.set_position((p.fraction * 1000.0).round() as u64);
-        bar.set_message(format!("{:.4e} s", p.time));
+    let mut bar = RunProgress::new(quiet, scene.step_count());
+    let dt = scene.analysis.stepping().map_or(0.0, |(dt, _)| dt);
+    let result = run_plate(scene, out, &RunOptions { threads }, |p| match p.phase {
+        Some(name) => bar.phase(name),
+        None => {
+            let steps = if dt > 0.0 {
+                (p.time / dt).round() as u64
+            } else {
+                0
+            };
+            bar.update(p.fraction, p.time, steps, None);
+        }
     });
-    bar.finish_and_clear();
+    bar.finish();
     let s = result?;
     println!("output: {}", out.display());
     let t = &s.wall_clock_seconds;

@@ -9,11 +9,16 @@ use crate::scene::Scene;
 use std::time::Instant;
 use tephra_dem::insertion::Stream;
 
-/// Peak resident memory per particle of a run \[B\]: the growth of the peak RSS of
-/// `examples/settle_box.yaml` from 2016 to 20 160 spheres (a taller lattice, energy ledger
-/// and VTK output on, 50 steps), 1.40 MB over 18 144 particles, measured on 2026-12-24 with
-/// `/usr/bin/time -v` (docs/outputs.md; the coupled plate's own memory is not counted).
+/// Peak resident memory per particle of the simulation \[B\]: the growth of the peak RSS
+/// of `examples/settle_box.yaml` (50 steps, energy ledger on, `output.vtk: false`) from 2016
+/// to 20 160 and 40 320 spheres (a taller lattice) was 405 and 400 B per particle, measured on
+/// 2026-12-24 with `/usr/bin/time -v`; the settled-bed benchmark's 411–428 B (more contacts,
+/// docs/benchmarks.md) sets the value. A coupled plate's own memory is not counted.
 pub const BYTES_PER_PARTICLE: usize = 420;
+
+/// Further peak memory per particle of writing `.vtp` frames \[B\]: the same runs with
+/// `output.vtk: true` grew by 1278 and 1220 B per particle, 850 more than without.
+pub const VTK_BYTES_PER_PARTICLE: usize = 850;
 
 /// The particles a scene will hold.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -48,9 +53,20 @@ impl ExpectedParticles {
         self.initial + self.streams.iter().sum::<usize>()
     }
 
-    /// Memory estimate of the run at its end \[B\]: [`BYTES_PER_PARTICLE`] × [`total`](Self::total).
-    pub fn memory_bytes(&self) -> usize {
-        BYTES_PER_PARTICLE * self.total()
+    /// Memory estimate of `scene`'s run at its end \[B\]: [`BYTES_PER_PARTICLE`] (plus
+    /// [`VTK_BYTES_PER_PARTICLE`] with `output.vtk`) × [`total`](Self::total).
+    pub fn memory_bytes(&self, scene: &Scene) -> usize {
+        self.bytes_per_particle(scene) * self.total()
+    }
+
+    /// The bytes per particle [`memory_bytes`](Self::memory_bytes) counts for `scene`.
+    pub fn bytes_per_particle(&self, scene: &Scene) -> usize {
+        BYTES_PER_PARTICLE
+            + if scene.output.vtk {
+                VTK_BYTES_PER_PARTICLE
+            } else {
+                0
+            }
     }
 
     /// Σ over the steps of the particles present: each initial particle every step, each

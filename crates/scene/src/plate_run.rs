@@ -22,6 +22,9 @@ pub struct PlateProgress {
     pub fraction: f64,
     /// Simulated time \[s\] (0 for static and modal runs).
     pub time: f64,
+    /// The phase a static or modal run (or a Newmark run before its first step) has just
+    /// begun: `factorising`, `solving` or `writing`; `None` while time stepping.
+    pub phase: Option<&'static str>,
 }
 
 /// Wall-clock seconds per phase.
@@ -400,25 +403,38 @@ fn analyse<F: FnMut(PlateProgress)>(
     let dynamic = scene.analysis.stepping().is_some();
     let mut out = PlateWriter::new(scene, dir, dynamic)?;
     let seconds = &mut summary.wall_clock_seconds;
+    let mut phase = |name| {
+        observer(PlateProgress {
+            fraction: 0.0,
+            time: 0.0,
+            phase: Some(name),
+        })
+    };
     match scene.analysis {
         Analysis::Static => {
+            phase("factorising");
             let start = Instant::now();
             let solver = StaticSolver::try_new(model)?;
             seconds.factorisation = start.elapsed().as_secs_f64();
+            phase("solving");
             let start = Instant::now();
             let u = solver.solve(model, &scene.load);
             seconds.solve = start.elapsed().as_secs_f64();
+            phase("writing");
             out.frame(scene, 0.0, &u, None)?;
             out.sync()?;
             finish(scene, &u, None, summary);
         }
         Analysis::Modal { count } => {
+            phase("factorising");
             let start = Instant::now();
             let factor = model.factorize(model.stiffness_values())?;
             seconds.factorisation = start.elapsed().as_secs_f64();
+            phase("solving");
             let start = Instant::now();
             let modes = natural_frequencies_with(model, &factor, count, MODAL_TOLERANCE)?;
             seconds.solve = start.elapsed().as_secs_f64();
+            phase("writing");
             for (k, shape) in modes.shapes.iter().enumerate() {
                 out.frame(scene, (k + 1) as f64, shape, None)?;
             }
@@ -426,6 +442,7 @@ fn analyse<F: FnMut(PlateProgress)>(
             summary.frequencies = Some(modes.frequencies);
         }
         Analysis::Newmark { step, damping, .. } => {
+            phase("factorising");
             let start = Instant::now();
             let integrator = Newmark::try_new(model, step, damping)?;
             seconds.factorisation = start.elapsed().as_secs_f64();
@@ -442,6 +459,7 @@ fn analyse<F: FnMut(PlateProgress)>(
     observer(PlateProgress {
         fraction: 1.0,
         time: summary.simulated_time,
+        phase: None,
     });
     Ok(())
 }
@@ -520,6 +538,7 @@ fn step_in_time<I: TimeIntegrator, F: FnMut(PlateProgress)>(
         observer(PlateProgress {
             fraction,
             time: run.time(),
+            phase: None,
         })
     })?;
     if let Some(e) = failure {
