@@ -38,7 +38,7 @@ impl RunProgress {
     fn recent_rate(&mut self, steps: u64) -> Option<f64> {
         let now = Instant::now();
         self.samples.push_back((now, steps));
-        while self.samples.len() > 2 && now - self.samples[1].0 > RATE_WINDOW {
+        while self.samples.len() > 2 && now - self.samples[0].0 > RATE_WINDOW {
             self.samples.pop_front();
         }
         let (t0, s0) = *self.samples.front()?;
