@@ -13,10 +13,11 @@ use tephra_scene::prelude::*;
 /// Steps of the timed probe at most.
 const PROBE_STEPS: u64 = 200;
 
-/// How far the probe's run-time estimate may be from the run, as a factor: the probe times
-/// the first steps, and a bed that settles into contact costs more per particle-step later
-/// (measured side by side on 2026-12-24, release build: settle_box estimated 90.6 s, ran
-/// 272 s; sand_impact to 0.3 s estimated 4.73 s, ran 4.45 s).
+/// How much longer than the probe's rate implies a run may take: the probe times the first
+/// steps, cheaper than a bed in contact later. Measured side by side on 2026-12-24 (release,
+/// 2 threads, a loaded machine), run / estimate: sand_impact to 0.3 s 0.94, drum_cohesive to
+/// 0.2 s 2.2, drum to 0.3 s 2.4, settle_box 3.0; sphere_on_plate 6.4, its 21 TET10 plate
+/// frames (outputs, not probed) dominating.
 const PROBE_FACTOR: f64 = 3.0;
 
 /// A vector as `(x, y, z)`.
@@ -264,8 +265,9 @@ fn print_run_time(
                 p.steps
             ),
             Some(t) => println!(
-                "run time estimate: {} on {} thread(s), within a factor {PROBE_FACTOR}, the first steps being cheaper than a settled bed's (a probe of {} steps took {:.3} s: {:.3e} particle-steps/s, for {particle_steps:.4e} particle-steps; outputs not counted)",
+                "run time estimate: {} to {} on {} thread(s), outputs not counted (a probe of {} steps took {:.3} s: {:.3e} particle-steps/s, for {particle_steps:.4e} particle-steps; a bed in contact is up to {PROBE_FACTOR} × slower than the first steps)",
                 duration(t),
+                duration(PROBE_FACTOR * t),
                 p.threads,
                 p.steps,
                 p.seconds,
