@@ -579,7 +579,7 @@ pub enum InsertionRegion {
 impl InsertionRegion {
     /// The region as a face extruded along its unit normal by a depth [m]: a box is its
     /// bottom rectangle extruded along +z, a cylinder its base disk extruded along the axis.
-    fn extruded(&self) -> (InsertionFace, f64) {
+    pub fn extruded(&self) -> (InsertionFace, f64) {
         match *self {
             InsertionRegion::Box { min, max } => {
                 let half = (max - min) * 0.5;

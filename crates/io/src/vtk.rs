@@ -275,7 +275,7 @@ fn attributes(path: &Path, kind: &str, n: usize, fields: &[NamedField]) -> Resul
 /// Serialises `data` as VTK XML and writes it atomically to `path`.
 fn write_vtk(path: &Path, data: DataSet) -> Result<()> {
     let vtk = Vtk {
-        version: Version::new((1, 0)),
+        version: Version::new_xml(1, 0),
         title: String::new(),
         byte_order: ByteOrder::LittleEndian,
         data,
@@ -284,8 +284,29 @@ fn write_vtk(path: &Path, data: DataSet) -> Result<()> {
     let mut bytes = Vec::new();
     vtk.write_xml(&mut bytes)
         .map_err(|e| IoError::invalid(path, format!("VTK XML encoding failed: {e}")))?;
-    bytes.push(b'\n');
+    let bytes = with_zero_counts(bytes);
     write_atomic(path, &bytes)
+}
+
+/// `xml` with `NumberOfPoints="0"` and `NumberOfCells="0"` put back into an empty `<Piece>`
+/// (vtkio 0.7 leaves zero counts out; ParaView refuses a piece without them, as a stream's
+/// frame at t = 0 has no particle), and a final newline.
+fn with_zero_counts(mut xml: Vec<u8>) -> Vec<u8> {
+    let has = |xml: &[u8], key: &[u8]| xml.windows(key.len()).any(|w| w == key);
+    let mut missing: Vec<u8> = Vec::new();
+    if !has(&xml, b"NumberOfPoints=") {
+        missing.extend(b" NumberOfPoints=\"0\"");
+    }
+    if has(&xml, b"<UnstructuredGrid") && !has(&xml, b"NumberOfCells=") {
+        missing.extend(b" NumberOfCells=\"0\"");
+    }
+    let piece = b"<Piece";
+    if let Some(at) = xml.windows(piece.len()).position(|w| w == piece) {
+        let end = at + piece.len();
+        xml.splice(end..end, missing);
+    }
+    xml.push(b'\n');
+    xml
 }
 
 /// The opening of a `.pvd` collection, up to its first entry.
@@ -471,6 +492,24 @@ mod tests {
         let (conn, offsets) = piece.verts.clone().unwrap().into_xml();
         assert_eq!(conn, [0, 1, 2]);
         assert_eq!(offsets, [1, 2, 3]);
+    }
+
+    #[test]
+    fn an_empty_frame_keeps_its_zero_point_count() {
+        // a stream's frame at t = 0: ParaView refuses a piece without NumberOfPoints
+        let dir = TempDir::new("vtp-empty");
+        let path = dir.path().join("empty.vtp");
+        let radius: [f64; 0] = [];
+        write_points_vtp(&path, &[], &[NamedField::scalar("radius", &radius)]).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.matches("NumberOfPoints=\"0\"").count(), 1, "{text}");
+        let DataSet::PolyData { pieces, .. } = import(&path) else {
+            panic!("not PolyData")
+        };
+        let Piece::Inline(piece) = &pieces[0] else {
+            panic!("not inline")
+        };
+        assert!(f64s(&piece.points).is_empty());
     }
 
     #[test]

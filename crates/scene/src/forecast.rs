@@ -111,16 +111,7 @@ impl Probe {
         max_steps: u64,
         max_seconds: f64,
     ) -> Result<Probe, RunError> {
-        let threads = threads
-            .or(scene.threads)
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| RunError::Threads {
-                threads,
-                reason: e.to_string(),
-            })?;
+        let (pool, threads) = crate::run::worker_pool(threads.or(scene.threads))?;
         let max_steps = max_steps.min(scene.step_count());
         pool.install(|| match plate {
             None => probe(scene, scene.build_simulation()?, max_steps, max_seconds),

@@ -244,10 +244,18 @@ pub(crate) fn thread_pool(
     options: &RunOptions,
     scene_threads: Option<usize>,
 ) -> Result<(rayon::ThreadPool, usize), RunError> {
-    let threads = options
-        .threads
-        .or(scene_threads)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let (pool, threads) = worker_pool(options.threads.or(scene_threads))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| IoError::Os {
+        path: out_dir.to_path_buf(),
+        source: e,
+    })?;
+    Ok((pool, threads))
+}
+
+/// A pool of `threads` workers (all cores if `None`) and its size.
+pub(crate) fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), RunError> {
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -255,10 +263,6 @@ pub(crate) fn thread_pool(
             threads,
             reason: e.to_string(),
         })?;
-    std::fs::create_dir_all(out_dir).map_err(|e| IoError::Os {
-        path: out_dir.to_path_buf(),
-        source: e,
-    })?;
     Ok((pool, threads))
 }
 

@@ -92,28 +92,31 @@ fn a_streams_expected_particles_are_the_ones_it_inserts() {
     }
 }
 
+/// A 20 × 20 × 4 mm stream region without gravity, at `rate` particles/s and `velocity`
+/// m/s out of it, for 10 ms; and its expected-shortfall warnings.
+fn small_region(rate: u32, velocity: f64) -> (Scene, Vec<String>) {
+    let s = scene(
+        "{step: auto, duration: 0.01}",
+        NO_FRICTION,
+        &stream(
+            0.05,
+            0.004,
+            &format!("{{particles_per_second: {rate}}}"),
+            velocity,
+        ),
+        "[0, 0, 0]",
+    );
+    let w = warned(&s, "expected shortfall");
+    (s, w)
+}
+
 #[test]
 fn a_stream_its_region_cannot_hold_is_warned_and_falls_short() {
-    // 10 000 particles/s at rest in a 20 × 20 × 4 mm region without gravity: the 100 due in
-    // 10 ms stay, 100 × 4.19 mm³ = 0.26 of 1.6 cm³, below the limit 0.3; 20 000/s asks for 0.52
-    let quiet = scene(
-        "{step: auto, duration: 0.01}",
-        NO_FRICTION,
-        &stream(0.05, 0.004, "{particles_per_second: 10000}", 0.0),
-        "[0, 0, 0]",
-    );
-    assert!(
-        warned(&quiet, "expected shortfall").is_empty(),
-        "{:?}",
-        quiet.warnings
-    );
-    let crowded = scene(
-        "{step: auto, duration: 0.01}",
-        NO_FRICTION,
-        &stream(0.05, 0.004, "{particles_per_second: 20000}", 0.0),
-        "[0, 0, 0]",
-    );
-    let w = warned(&crowded, "expected shortfall");
+    // 10 000 particles/s at rest: the 100 due in 10 ms stay, 100 × 4.19 mm³ = 0.26 of 1.6 cm³,
+    // below the limit 0.3; 20 000/s asks for 0.52
+    let (_, w) = small_region(10_000, 0.0);
+    assert!(w.is_empty(), "{w:?}");
+    let (crowded, w) = small_region(20_000, 0.0);
     assert_eq!(w.len(), 1, "{:?}", crowded.warnings);
     assert!(w[0].contains("solid fraction of 0.52"), "{}", w[0]);
     let summary = tephra_scene::run(&crowded, &scratch(), &RunOptions::default(), |_| {}).unwrap();
@@ -123,17 +126,8 @@ fn a_stream_its_region_cannot_hold_is_warned_and_falls_short() {
         summary.sources[0].inserted
     );
     // the same rate moving out at 1 m/s stays 2 ms on average: 40 particles at a time, 0.10
-    let moving = scene(
-        "{step: auto, duration: 0.01}",
-        NO_FRICTION,
-        &stream(0.05, 0.004, "{particles_per_second: 20000}", 1.0),
-        "[0, 0, 0]",
-    );
-    assert!(
-        warned(&moving, "expected shortfall").is_empty(),
-        "{:?}",
-        moving.warnings
-    );
+    let (_, w) = small_region(20_000, 1.0);
+    assert!(w.is_empty(), "{w:?}");
 }
 
 #[test]
@@ -193,20 +187,27 @@ fn a_mesh_wall_through_a_region_is_warned_but_one_along_its_boundary_is_not() {
 /// Two spheres at rest without gravity or friction: only the Rayleigh bound applies.
 const AT_REST: &str = "  - list: [{position: [0, 0, 0.01], radius: 0.001, material: glass}, {position: [0.01, 0, 0.01], radius: 0.001, material: glass}]";
 
+/// The two spheres at rest with `contact` at `step: auto` with `factor`, asserting that the
+/// Rayleigh bound controls (Δt = factor × T_R).
+fn at_rest(contact: &str, factor: f64) -> Scene {
+    let s = scene(
+        &format!("{{step: auto, step_factor: {factor}, duration: 0.001}}"),
+        contact,
+        AT_REST,
+        "[0, 0, 0]",
+    );
+    let fraction = s.time_step.step / s.time_step.rayleigh_time;
+    assert!(
+        (fraction - factor).abs() < 1e-12,
+        "Rayleigh controls: {fraction}"
+    );
+    s
+}
+
 #[test]
 fn an_auto_step_above_the_customary_fifth_of_the_rayleigh_time_is_warned() {
     for (factor, warns) in [(0.15, false), (0.2, false), (0.25, true)] {
-        let s = scene(
-            &format!("{{step: auto, step_factor: {factor}, duration: 0.001}}"),
-            NO_FRICTION,
-            AT_REST,
-            "[0, 0, 0]",
-        );
-        let fraction = s.time_step.step / s.time_step.rayleigh_time;
-        assert!(
-            (fraction - factor).abs() < 1e-12,
-            "Rayleigh controls: {fraction}"
-        );
+        let s = at_rest(NO_FRICTION, factor);
         assert_eq!(
             !warned(&s, "above the customary 0.2 T_R").is_empty(),
             warns,
@@ -222,26 +223,11 @@ fn a_cohesive_step_too_coarse_for_the_ledger_is_warned() {
     // at 0.15 √(1/0.32) = 0.265 T_R
     let cohesive = "{normal: hertz, tangential: none, cohesion: sjkr}";
     for (factor, warns) in [(0.25, false), (0.28, true)] {
-        let s = scene(
-            &format!("{{step: auto, step_factor: {factor}, duration: 0.001}}"),
-            cohesive,
-            AT_REST,
-            "[0, 0, 0]",
-        );
-        let fraction = s.time_step.step / s.time_step.rayleigh_time;
-        assert!(
-            (fraction - factor).abs() < 1e-12,
-            "Rayleigh controls: {fraction}"
-        );
+        let s = at_rest(cohesive, factor);
         let w = warned(&s, "too coarse for the energy ledger");
         assert_eq!(!w.is_empty(), warns, "{factor}: {:?}", s.warnings);
     }
     // without cohesion the same step is not warned about the ledger
-    let s = scene(
-        "{step: auto, step_factor: 0.28, duration: 0.001}",
-        NO_FRICTION,
-        AT_REST,
-        "[0, 0, 0]",
-    );
+    let s = at_rest(NO_FRICTION, 0.28);
     assert!(warned(&s, "energy ledger").is_empty(), "{:?}", s.warnings);
 }

@@ -18,39 +18,6 @@ pub(crate) const INSERTION_FILL_LIMIT: f64 = 0.3;
 /// Sizes sampled to estimate a distribution's mean particle volume.
 const VOLUME_SAMPLES: usize = 2000;
 
-/// A region as a face extruded along its unit normal by a depth \[m\] (a box: its bottom
-/// rectangle along +z; a cylinder: its base disk along the axis).
-fn extruded(region: &InsertionRegion) -> (InsertionFace, f64) {
-    match *region {
-        InsertionRegion::Box { min, max } => {
-            let half = (max - min) * 0.5;
-            (
-                InsertionFace::Rectangle {
-                    center: Vector3::new(min.x + half.x, min.y + half.y, min.z),
-                    u: Vector3::x() * half.x,
-                    v: Vector3::y() * half.y,
-                    normal: Vector3::z(),
-                },
-                max.z - min.z,
-            )
-        }
-        InsertionRegion::Cylinder {
-            base_center,
-            axis,
-            radius,
-            height,
-        } => (
-            InsertionFace::Disk {
-                center: base_center,
-                normal: axis,
-                radius,
-            },
-            height,
-        ),
-        InsertionRegion::Extruded { face, depth } => (face, depth),
-    }
-}
-
 /// Points of a regular grid over `face` (cell centres, `n` per direction).
 fn face_points(face: &InsertionFace, n: usize) -> Vec<Vector3<f64>> {
     let s = |i: usize| (2 * i + 1) as f64 / n as f64 - 1.0;
@@ -86,7 +53,7 @@ fn face_points(face: &InsertionFace, n: usize) -> Vec<Vector3<f64>> {
 
 /// Sample points filling `region` and the spacing of their grid \[m\].
 fn region_points(region: &InsertionRegion) -> (Vec<Vector3<f64>>, f64) {
-    let (face, depth) = extruded(region);
+    let (face, depth) = region.extruded();
     let n = SAMPLES_PER_AXIS;
     let normal = face.unit_normal();
     let mut points = Vec::new();
@@ -127,7 +94,7 @@ pub(crate) fn crossing_warnings(
             ));
         }
     }
-    let (face, depth) = extruded(region);
+    let (face, depth) = region.extruded();
     for m in &walls.meshes {
         let (vertices, triangles) = (m.mesh.vertices(), m.mesh.triangles());
         let enters = triangles.iter().any(|t| {
