@@ -151,9 +151,38 @@ pub struct SourceSummary {
     pub shortfall: usize,
 }
 
+/// What made a `summary.json`: its schema version and the tephra build (docs/outputs.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Provenance {
+    /// Version of the output schema of docs/outputs.md, raised when a key changes meaning or
+    /// goes away.
+    pub schema_version: u32,
+    /// The tephra version (`Cargo.toml`).
+    pub tephra_version: &'static str,
+    /// The git commit that built tephra, `"unknown"` outside a git checkout.
+    pub git_commit: &'static str,
+}
+
+impl Provenance {
+    /// The schema version docs/outputs.md describes.
+    pub const SCHEMA_VERSION: u32 = 1;
+
+    /// This build's provenance.
+    pub const fn current() -> Self {
+        Provenance {
+            schema_version: Self::SCHEMA_VERSION,
+            tephra_version: env!("CARGO_PKG_VERSION"),
+            git_commit: env!("TEPHRA_GIT_COMMIT"),
+        }
+    }
+}
+
 /// The content of `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// Schema version, tephra version and git commit (flattened into the top level).
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// `"ok"`, `"failed"` or `"interrupted"` (Ctrl-C: a checkpoint was written).
     pub status: &'static str,
     /// The error message of a failed run.
@@ -251,10 +280,18 @@ pub(crate) fn thread_pool(
     options: &RunOptions,
     scene_threads: Option<usize>,
 ) -> Result<(rayon::ThreadPool, usize), RunError> {
-    let threads = options
-        .threads
-        .or(scene_threads)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let (pool, threads) = worker_pool(options.threads.or(scene_threads))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| IoError::Os {
+        path: out_dir.to_path_buf(),
+        source: e,
+    })?;
+    Ok((pool, threads))
+}
+
+/// A pool of `threads` workers (all cores if `None`) and its size.
+pub(crate) fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), RunError> {
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -262,10 +299,6 @@ pub(crate) fn thread_pool(
             threads,
             reason: e.to_string(),
         })?;
-    std::fs::create_dir_all(out_dir).map_err(|e| IoError::Os {
-        path: out_dir.to_path_buf(),
-        source: e,
-    })?;
     Ok((pool, threads))
 }
 
@@ -706,6 +739,7 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         .max(initial.kinetic_translational + initial.kinetic_rotational + initial.potential.abs())
         .max(inserted_energy.abs());
     let summary = Summary {
+        provenance: Provenance::current(),
         status: match stop {
             Stop::Done => "ok",
             Stop::Failed(_) => "failed",
