@@ -165,9 +165,12 @@ fn main() -> ExitCode {
                     // A scene rejected before the first step is bad input too.
                     let bad_input = match &e {
                         RunError::Threads { .. } => true,
-                        RunError::Dem(d) => {
-                            !matches!(d, DemError::Unstable { .. } | DemError::Panicked { .. })
-                        }
+                        RunError::Dem(d) => !matches!(
+                            d,
+                            DemError::Unstable { .. }
+                                | DemError::Panicked { .. }
+                                | DemError::LeftDomain { .. }
+                        ),
                         RunError::Fem(f) => matches!(f, FemError::NotPositiveDefinite { .. }),
                         RunError::Io(_) | RunError::Couple(_) => false,
                     };

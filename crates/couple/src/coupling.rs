@@ -22,7 +22,7 @@ use tephra_dem::error::DemError;
 use tephra_dem::insertion::Template;
 use tephra_dem::materials::MaterialTable;
 use tephra_dem::particles::Particles;
-use tephra_dem::simulation::{Simulation, SimulationConfig};
+use tephra_dem::simulation::{Limits, Simulation, SimulationConfig};
 use tephra_dem::walls::{WallMaterial, WallSet};
 use tephra_fem::boundary::add_nodal_force;
 use tephra_fem::modal::natural_frequencies;
@@ -384,8 +384,52 @@ impl Coupling {
         if self.in_interval == self.every {
             self.in_interval = 0;
             self.advance_structure()?;
+            self.check_plate()?;
         }
         Ok(())
+    }
+
+    /// The largest extent of the loaded surface [m]: no displacement of a sane plate
+    /// reaches it.
+    pub fn plate_size(&self) -> f64 {
+        let x = self.surface.reference_positions();
+        let (lo, hi) = x.iter().fold(
+            (V3::repeat(f64::INFINITY), V3::repeat(f64::NEG_INFINITY)),
+            |(lo, hi), x| (lo.inf(x), hi.sup(x)),
+        );
+        (hi - lo).max()
+    }
+
+    /// An error if a loaded node's displacement is not finite or exceeds the plate's size
+    /// ([`Coupling::plate_size`]): the node of the largest (a non-finite one first), its
+    /// displacement, and the plate's explicit critical step against the step it takes.
+    fn check_plate(&self) -> Result<(), CoupleError> {
+        let size = self.plate_size();
+        let magnitude = |u: &V3| {
+            if u.iter().all(|c| c.is_finite()) {
+                u.norm()
+            } else {
+                f64::INFINITY
+            }
+        };
+        let Some((k, u)) = self
+            .current
+            .iter()
+            .enumerate()
+            .max_by(|a, b| magnitude(a.1).total_cmp(&magnitude(b.1)))
+            .filter(|(_, u)| !(magnitude(u) <= size))
+        else {
+            return Ok(());
+        };
+        let interval = self.every as f64 * self.sim.time_step();
+        Err(CoupleError::Diverged {
+            step: self.sim.steps(),
+            node: self.surface.nodes()[k],
+            displacement: (*u).into(),
+            bound: size,
+            critical_step: critical_time_step(&self.model),
+            plate_step: interval / self.substeps.max(1) as f64,
+        })
     }
 
     /// Advances `n` DEM steps.
@@ -518,6 +562,11 @@ impl Coupling {
         self.support_reaction = reaction;
         self.support_impulse += reaction * interval;
         self.last_load = load;
+    }
+
+    /// Sets what stops the DEM side ([`Simulation::set_limits`]).
+    pub fn set_limits(&mut self, limits: Limits) -> Result<(), CoupleError> {
+        Ok(self.sim.set_limits(limits)?)
     }
 
     /// The DEM simulation (the plate's wall is `walls().meshes[plate_wall()]`).

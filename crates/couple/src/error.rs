@@ -11,6 +11,23 @@ pub enum CoupleError {
     /// The structure side failed.
     #[error("FEM: {0}")]
     Fem(#[from] FemError),
+    /// The plate's state diverged: a loaded node's displacement is not finite or exceeds the
+    /// plate's size.
+    #[error("the plate diverged at DEM step {step}: node {node} is displaced by {displacement:?} m, beyond the plate's size {bound:e} m (or not finite); the plate's explicit critical step is {critical_step:e} s, its step {plate_step:e} s")]
+    Diverged {
+        /// DEM step at which it was found.
+        step: u64,
+        /// The FEM node.
+        node: usize,
+        /// Its displacement [m].
+        displacement: [f64; 3],
+        /// The bound it exceeds, the largest extent of the loaded surface [m].
+        bound: f64,
+        /// The explicit (central difference) critical step of the plate [s].
+        critical_step: f64,
+        /// The step the plate takes [s].
+        plate_step: f64,
+    },
     /// The loaded surface names no boundary face, or a schedule parameter is out of range.
     #[error("invalid coupling input: {0}")]
     InvalidInput(String),

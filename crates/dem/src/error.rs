@@ -58,6 +58,22 @@ pub enum DemError {
         /// contact's partner (a particle or a wall by its scene name), the mode, ω and ζ.
         bound: String,
     },
+    /// A particle left the domain of a scene that asks for it to be an error.
+    #[error("particle {particle} left the domain [{min:?}, {max:?}] m at step {step}: position {position:?} m, velocity {velocity:?} m/s")]
+    LeftDomain {
+        /// Step at which it was found outside.
+        step: u64,
+        /// Stable id of the particle.
+        particle: u32,
+        /// Its position [m].
+        position: [f64; 3],
+        /// Its velocity [m/s].
+        velocity: [f64; 3],
+        /// The domain's lower corner [m].
+        min: [f64; 3],
+        /// The domain's upper corner [m].
+        max: [f64; 3],
+    },
     /// A task of the step panicked: a defect of tephra, not of the scene. The other tasks
     /// stopped, the state is that of the step left half done, and the simulation refuses to
     /// go on.

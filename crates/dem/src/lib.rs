@@ -26,6 +26,7 @@ pub mod diagnostics;
 pub mod error;
 pub mod insertion;
 mod integrator;
+mod limits;
 pub mod materials;
 pub mod neighbor;
 mod pair_kernel;

@@ -287,6 +287,35 @@ impl<H: ContactHistory> NeighborList<H> {
         wall_candidates: &mut [WallCandidates<H>],
         reach: f64,
     ) -> Vec<u32> {
+        self.rebuild_keeping(particles, walls, wall_candidates, reach, None)
+    }
+
+    /// [`NeighborList::rebuild`] that first removes the particles whose `keep` entry is
+    /// false (with their pair and wall histories); their entry of the returned map is
+    /// [`REMOVED`]. The kept particles keep their relative order before the sort, so that
+    /// the list is that of a rebuild of the kept particles alone.
+    pub fn rebuild_keeping(
+        &mut self,
+        particles: &mut Particles,
+        walls: &[WallShape],
+        wall_candidates: &mut [WallCandidates<H>],
+        reach: f64,
+        keep: Option<&[bool]>,
+    ) -> Vec<u32> {
+        let listed = particles.len();
+        // the index after the removal of each index before it
+        let removal = keep.map(|keep| {
+            let (kept, gone): (Vec<u32>, Vec<u32>) =
+                (0..listed as u32).partition(|&i| keep[i as usize]);
+            let mut after = vec![REMOVED; listed];
+            for (k, &old) in kept.iter().enumerate() {
+                after[old as usize] = k as u32;
+            }
+            let n = kept.len();
+            particles.permute(&[kept, gone].concat());
+            particles.truncate(n);
+            after
+        });
         let n = particles.len();
         self.builds += 1;
         // wall histories to carry, by particle index before the sort
@@ -315,7 +344,7 @@ impl<H: ContactHistory> NeighborList<H> {
                 cand.particle.clear();
                 cand.history.clear();
             }
-            return Vec::new();
+            return vec![REMOVED; listed];
         }
         // the old list stays until its histories have moved; its particle indices still name
         // the same particles until the sort below (particles are only appended between
@@ -354,6 +383,19 @@ impl<H: ContactHistory> NeighborList<H> {
             new_index[old as usize] = k as u32;
         }
         drop(order);
+        // indexed from here by the index before the removal
+        if let Some(after) = removal {
+            new_index = after
+                .iter()
+                .map(|&k| {
+                    if k == REMOVED {
+                        REMOVED
+                    } else {
+                        new_index[k as usize]
+                    }
+                })
+                .collect();
+        }
 
         let n_cells = grid.dims[0] * grid.dims[1] * grid.dims[2];
         let mut cell_start = vec![0u32; n_cells + 1];
@@ -382,6 +424,10 @@ impl<H: ContactHistory> NeighborList<H> {
                 .flat_map_iter(|rows| {
                     held(rows).filter_map(move |(old_i, h)| {
                         let (i, j) = sorted_pair(new_index, old_i, old_partner[h] as usize);
+                        if j >= n {
+                            // a removed particle's
+                            return None;
+                        }
                         let d2 = (pos[i] - pos[j]).norm_squared();
                         (!closer_than(d2, rad[i], rad[j], near_skin))
                             .then_some((i as u32, j as u32))
@@ -481,6 +527,11 @@ impl<H: ContactHistory> NeighborList<H> {
                     ended = h + 1;
                     let slot = &mut destination[h - base];
                     let (i, j) = sorted_pair(&new_index, old_i, *slot as usize);
+                    if j >= n {
+                        // a removed particle's history ends with it
+                        *slot = NONE;
+                        continue;
+                    }
                     let j = j as u32;
                     // a history lies in the near tier (the whole row, without a split)
                     let (first, h0) = (row_start[i] as usize, history_start[i]);
@@ -688,6 +739,9 @@ impl<H: ContactHistory> NeighborList<H> {
 
 /// Marks a slot without a destination.
 const NONE: u32 = u32::MAX;
+
+/// The entry of a removed particle in the map [`NeighborList::rebuild_keeping`] returns.
+pub const REMOVED: u32 = u32::MAX;
 
 /// Marks, in the partner slot of a near-tier pair, a pair holding a history, from
 /// [`NeighborList::split_near`]'s ordering of the rows until its histories have moved (particle

@@ -15,7 +15,7 @@ use crate::contact::{
 use crate::integrator::{Accumulators, ParticleView};
 use crate::materials::MaterialId;
 use crate::particles::sphere_mass;
-use crate::simulation::{Blowup, OVERLAP_LIMIT};
+use crate::simulation::Deepest;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -53,12 +53,12 @@ struct Batch<Roots> {
 }
 
 /// What one slab writes: its pair histories, the accumulators of its particles and the next
-/// slab's, its energies [J] and its first blow-up.
+/// slab's, its energies [J] and its deepest contact.
 struct SlabOutput<'a, H> {
     history: &'a mut [H],
     acc: Accumulators<'a>,
     energy: ContactEnergy,
-    blowup: Option<Blowup>,
+    deepest: Option<Deepest>,
 }
 
 /// The material data the kernel reads for a pair: with `UNIFORM`, those of the one material
@@ -141,14 +141,14 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
     /// Forces of the pairs whose first particle lies in `rows`, read from `p` (positions
     /// and velocities predicted at the end of the step; it holds the slab and the next), into
     /// the accumulators `acc` (which start at particle `p.offset`); `history` starts at the
-    /// first pair of the slab. Returns the slab's contact energies and its first blow-up.
+    /// first pair of the slab. Returns the slab's contact energies and its deepest contact.
     pub(crate) fn slab(
         &self,
         p: &ParticleView,
         rows: std::ops::Range<usize>,
         history: &mut [LawHistory<T, R>],
         acc: Accumulators<'_>,
-    ) -> (ContactEnergy, Option<Blowup>) {
+    ) -> (ContactEnergy, Option<Deepest>) {
         if rows.is_empty() {
             // no particle, and perhaps no material to look up
             return (ContactEnergy::default(), None);
@@ -174,7 +174,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
         history: &mut [LawHistory<T, R>],
         acc: Accumulators<'_>,
         materials: &PairMaterials<'_, UNIFORM>,
-    ) -> (ContactEnergy, Option<Blowup>) {
+    ) -> (ContactEnergy, Option<Deepest>) {
         let p = &p.cut();
         let n = p.position.len();
         let hist_base = self.history_start[rows.start] as usize;
@@ -208,7 +208,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 ledger: &mut acc.ledger[..ledger_len],
             },
             energy: ContactEnergy::default(),
-            blowup: None,
+            deepest: None,
         };
         for gi in rows {
             let i = gi - off;
@@ -245,7 +245,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
             }
         }
         self.flush(&mut batch, p, &mut out, materials);
-        (out.energy, out.blowup)
+        (out.energy, out.deepest)
     }
 
     /// The kinematics of gathered pair `l` after stage 2, from the predicted velocities of `p`.
@@ -362,12 +362,15 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel>
                 acc.ledger[i].add(&normal, &parts);
                 acc.ledger[j].add(&-normal, &parts.on_partner());
             }
-            if overlap + self.reach > OVERLAP_LIMIT * ri.min(rj) && sink.blowup.is_none() {
-                sink.blowup = Some(Blowup {
-                    i: p.offset + i,
-                    j: Some(p.offset + j),
+            let r_min = ri.min(rj);
+            if Deepest::deeper_than(sink.deepest, overlap + self.reach, r_min) {
+                sink.deepest = Some(Deepest::new(
+                    p.offset + i,
+                    Some(p.offset + j),
                     overlap,
-                });
+                    self.reach,
+                    r_min,
+                ));
             }
         }
         b.len = 0;

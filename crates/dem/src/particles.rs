@@ -165,6 +165,20 @@ impl Particles {
         self.material.swap(a, b);
     }
 
+    /// Keeps the first `n` particles of every array.
+    pub fn truncate(&mut self, n: usize) {
+        self.id.truncate(n);
+        self.position.truncate(n);
+        self.velocity.truncate(n);
+        self.angular_velocity.truncate(n);
+        self.force.truncate(n);
+        self.torque.truncate(n);
+        self.predictor_force.truncate(n);
+        self.predictor_torque.truncate(n);
+        self.radius.truncate(n);
+        self.material.truncate(n);
+    }
+
     /// Releases spare capacity of every array.
     pub fn shrink_to_fit(&mut self) {
         self.id.shrink_to_fit();

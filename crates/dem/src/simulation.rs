@@ -45,9 +45,12 @@ use std::panic::{self, AssertUnwindSafe};
 
 mod build;
 mod diagnosis;
+mod domain;
 mod pair_colours;
 mod wall_contacts;
 
+pub(crate) use crate::limits::Deepest;
+pub use crate::limits::{Left, Limits, OVERLAP_LIMIT};
 use build::{with_tangential, Parts};
 use pair_colours::{ColourResults, Colours};
 use wall_contacts::{CarriedSlots, MeshCandidates, MeshContactOut, MAX_MESH_CONTACTS};
@@ -108,6 +111,9 @@ trait Engine: Send {
     fn pair_count(&self) -> usize;
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError>;
     fn time_step(&self) -> f64;
+    fn set_limits(&mut self, limits: Limits) -> Result<(), DemError>;
+    fn deepest_fraction(&self) -> f64;
+    fn left_domain(&self) -> &[Left];
     fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError>;
     /// Test hook: the first-colour pair task `task` panics when step `step` evaluates its
     /// contacts.
@@ -258,6 +264,29 @@ impl Simulation {
         self.engine.time_step()
     }
 
+    /// Sets what stops the run from the next step on (the largest overlap, the domain) and
+    /// checks the current overlaps against it: an error names the deepest contact.
+    pub fn set_limits(&mut self, limits: Limits) -> Result<(), DemError> {
+        if !(limits.max_overlap.is_finite() && limits.max_overlap > 0.0) {
+            return Err(DemError::InvalidParameter(format!(
+                "the largest overlap must be a positive fraction of the radius, got {}",
+                limits.max_overlap
+            )));
+        }
+        self.guarded(|e| e.set_limits(limits))
+    }
+
+    /// The largest (overlap + the step's reach) / smaller radius of any contact at any
+    /// evaluation so far [-]: the quantity [`Limits::max_overlap`] bounds.
+    pub fn max_overlap_fraction(&self) -> f64 {
+        self.engine.deepest_fraction()
+    }
+
+    /// The particles removed so far on leaving the domain ([`Limits::domain`]).
+    pub fn left_domain(&self) -> &[Left] {
+        self.engine.left_domain()
+    }
+
     /// Moves the vertices of mesh wall `wall` (index in [`WallSet::meshes`], a wall with
     /// [`crate::walls::MeshMotion::Static`] motion) to `positions` [m] with `velocities`
     /// [m/s], for the next step's contacts (a surface driven from outside, such as a
@@ -334,21 +363,18 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     critical_dt: f64,
     /// Whether the forces see predicted velocities ([`ContactVelocity::Predicted`]).
     predict: bool,
+    /// What stops the run ([`Simulation::set_limits`]).
+    limits: Limits,
+    /// Largest (overlap + reach) / smaller radius of any evaluation so far [-].
+    deepest_fraction: f64,
+    /// The deepest contact of the last evaluation (`None` once a rebuild has moved the
+    /// particles since).
+    last_deepest: Option<Deepest>,
+    /// The particles removed on leaving the domain, in the order of removal.
+    left: Vec<Left>,
     /// Test hook: (step, first-colour pair task) that panics.
     #[cfg(test)]
     injected_panic: Option<(u64, usize)>,
-}
-
-/// A contact that overlaps, or can overlap within half a step, by more than this fraction of
-/// the smaller radius is a blow-up.
-pub const OVERLAP_LIMIT: f64 = 0.5;
-
-/// A contact found too deep: particle `i`, partner `j` (`None`: a wall), overlap [m].
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Blowup {
-    pub i: usize,
-    pub j: Option<usize>,
-    pub overlap: f64,
 }
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> EngineImpl<N, T, C, R> {
@@ -383,6 +409,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 
     fn rebuild(&mut self) {
+        self.rebuild_keeping(None);
+    }
+
+    /// Rebuilds the neighbour list, first removing the particles whose `keep` entry is false
+    /// ([`NeighborList::rebuild_keeping`]); the mesh slots and ledger forces follow.
+    fn rebuild_keeping(&mut self, keep: Option<&[bool]>) {
+        self.last_deepest = None;
         // mesh contact slots to carry, by particle index before the rebuild's sort
         let carried: Vec<CarriedSlots<LawHistory<T, R>>> = self
             .mesh_candidates
@@ -396,11 +429,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                     .collect()
             })
             .collect();
-        let new_index = self.list.rebuild(
+        let new_index = self.list.rebuild_keeping(
             &mut self.particles,
             &self.shapes,
             &mut self.wall_candidates,
             self.reach,
+            keep,
         );
         self.wall_travel = 0.0;
         let skin = self.list.skin;
@@ -565,14 +599,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         } else {
             let first = self.pair_colours(dt_history, None, Colours::First).first;
             let mesh = self.mesh_forces(dt_history);
-            if let Some(b) = first.1.or(mesh.1) {
-                return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
-            }
+            self.check_overlap(Deepest::deeper(first.1, mesh.1))?;
             let second = self.pair_colours(dt_history, update, Colours::Second);
             (ColourResults { first, ..second }, mesh)
         };
-        let (wall_energy, wall_blowup) = self.commit_walls(&pairs.walls, dt_history);
-        let blowup = pairs.first.1.or(pairs.second.1).or(wall_blowup);
+        let (wall_energy, wall_deepest) = self.commit_walls(&pairs.walls, dt_history);
+        let deepest = Deepest::deeper(Deepest::deeper(pairs.first.1, pairs.second.1), wall_deepest);
         let outcome = pairs.outcome;
         let energy = {
             let mut e = pairs.first.0;
@@ -586,9 +618,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         self.dissipated_damping += energy.damping;
         self.dissipated_friction += energy.friction;
         self.cohesion_potential += energy.cohesion;
-        if let Some(b) = blowup {
-            return Err(self.unstable(b.i, b.j, b.overlap, "overlap exceeds half the radius"));
-        }
+        self.check_overlap(deepest)?;
         if let Some(i) = outcome.unstable {
             return Err(self.unstable(i, None, 0.0, "velocity is not finite"));
         }
@@ -631,6 +661,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let drifted = self.integrate(&update);
         let (mut v_max, mut displacement) = (drifted.speed2.sqrt(), drifted.displacement);
         for k in 0..n {
+            self.remove_left()?;
             self.prepare_step(v_max, displacement)?;
             // the correction of this step and the drift of the next in one pass
             update.correct = true;
@@ -687,6 +718,20 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
 
     fn time_step(&self) -> f64 {
         self.dt
+    }
+
+    fn set_limits(&mut self, limits: Limits) -> Result<(), DemError> {
+        self.limits = limits;
+        // the deepest contact of the last evaluation, against the new bound
+        self.check_overlap(self.last_deepest)
+    }
+
+    fn deepest_fraction(&self) -> f64 {
+        self.deepest_fraction
+    }
+
+    fn left_domain(&self) -> &[Left] {
+        &self.left
     }
 
     fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError> {

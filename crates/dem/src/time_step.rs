@@ -226,6 +226,12 @@ pub fn hertz_max_overlap(m_eff: f64, r_eff: f64, youngs_eff: f64, speed: f64) ->
     (15.0 * m_eff * speed * speed / (16.0 * youngs_eff * r_eff.sqrt())).powf(0.4)
 }
 
+/// Speed v [m/s] of the elastic Hertz impact whose largest overlap is `overlap` [m], the
+/// inverse of [`hertz_max_overlap`]: v = √(16 Y* √R* δ^{5/2} / (15 m*)).
+pub fn hertz_impact_speed(m_eff: f64, r_eff: f64, youngs_eff: f64, overlap: f64) -> f64 {
+    (16.0 * youngs_eff * r_eff.sqrt() * overlap.powf(2.5) / (15.0 * m_eff)).sqrt()
+}
+
 /// Overlap [m] at which the SJKR pull 2π k_c R* δ (the contact area π·2R*δ to first order)
 /// balances the Hertz force (4/3) Y* √R* δ^{3/2}: δ_eq = (9/4) π² k_c² R* / Y*².
 pub fn cohesive_equilibrium_overlap(cohesion_energy_density: f64, r_eff: f64, y: f64) -> f64 {

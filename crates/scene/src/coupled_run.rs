@@ -266,6 +266,8 @@ where
             },
             plate.schedule,
         )?;
+        let mut coupling = coupling;
+        coupling.set_limits(scene.limits)?;
         let ledger = !scene.contact.no_energy_ledger;
         let mut outputs = PlateOutputs::new(&coupling, out_dir, scene.output.vtk, ledger)?;
         let (mut summary, run, failure) = run_dem(

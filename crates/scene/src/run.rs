@@ -164,14 +164,21 @@ pub struct Summary {
     pub particle_steps_per_second: f64,
     /// Neighbour-list rebuilds.
     pub neighbor_builds: u64,
+    /// Particles removed on leaving the scene's `domain`.
+    pub left_domain: usize,
+    /// The largest (overlap + the step's reach) / smaller radius of any contact at any step
+    /// \[-\], the quantity `limits.max_overlap` bounds.
+    pub max_overlap_fraction: f64,
     /// Worker threads.
     pub threads: usize,
     /// The energy ledger at the end.
     pub final_energy: EnergySummary,
     /// Kinetic plus potential energy the streams brought in \[J\].
     pub inserted_energy: f64,
-    /// |total_end − total_start − inserted| / max(|total_start|, kinetic + |potential| at the
-    /// start, |inserted|); null without the energy ledger.
+    /// Kinetic plus potential energy the particles that left the domain took out \[J\].
+    pub left_energy: f64,
+    /// |total_end + left − total_start − inserted| / max(|total_start|, kinetic + |potential|
+    /// at the start, |inserted|); null without the energy ledger.
     pub energy_balance_relative_error: Option<f64>,
     /// The plane and cylinder walls' forces and impulses at the end.
     pub walls: Vec<WallSummary>,
@@ -536,6 +543,15 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
     }
     let time = sim.time();
     let end = sim.energy();
+    let left = sim.left_domain();
+    let left_energy: f64 = left.iter().map(|l| l.energy).sum();
+    if let Some(first) = left.first() {
+        let (x, v) = (first.position, first.velocity);
+        warnings.push(format!(
+            "{} particles left the domain and were removed; the first, particle {} at step {}, at [{:.4e}, {:.4e}, {:.4e}] m moving at [{:.4e}, {:.4e}, {:.4e}] m/s",
+            left.len(), first.id, first.step, x.x, x.y, x.z, v.x, v.y, v.z
+        ));
+    }
     let booked = !scene.contact.no_energy_ledger;
     let scale = initial
         .total()
@@ -561,15 +577,18 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         particle_steps,
         particle_steps_per_second: particle_steps as f64 / wall_clock_seconds.max(1e-12),
         neighbor_builds: sim.neighbor_builds(),
+        left_domain: left.len(),
+        max_overlap_fraction: sim.max_overlap_fraction(),
         threads,
         final_energy: EnergySummary {
             ledger: end,
             booked,
         },
         inserted_energy,
+        left_energy,
         energy_balance_relative_error: booked.then(|| {
             if scale > 0.0 {
-                (end.total() - initial.total() - inserted_energy).abs() / scale
+                (end.total() + left_energy - initial.total() - inserted_energy).abs() / scale
             } else {
                 0.0
             }

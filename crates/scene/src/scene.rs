@@ -78,6 +78,8 @@ pub struct Scene {
     pub output: OutputSchedule,
     /// Threads requested by the scene.
     pub threads: Option<usize>,
+    /// What stops the run besides a non-finite state (`limits:`, `domain:`).
+    pub limits: tephra_dem::simulation::Limits,
     /// The time step and its bounds.
     pub time_step: TimeStep,
     /// Non-fatal findings (a step above the customary fractions, initial overlaps, …).
@@ -117,13 +119,15 @@ impl Scene {
 
     /// Builds the DEM simulation of this scene (the initial state; the scene is unchanged).
     pub fn build_simulation(&self) -> Result<Simulation, DemError> {
-        Simulation::build(
+        let mut sim = Simulation::build(
             self.config,
             self.contact,
             self.materials.clone(),
             self.particles.clone(),
             self.walls.clone(),
-        )
+        )?;
+        sim.set_limits(self.limits)?;
+        Ok(sim)
     }
 
     /// Number of steps to reach the duration.

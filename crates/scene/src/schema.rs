@@ -964,6 +964,30 @@ pub struct SceneDto {
     pub coupling: Option<CouplingDto>,
     /// Output schedule.
     pub output: Option<OutputDto>,
+    /// What stops a run (overlap, leaving the domain).
+    pub limits: Option<LimitsDto>,
+    /// The box the particles must stay in.
+    pub domain: Option<DomainDto>,
+}
+
+/// `limits:` — what stops a run besides a non-finite state.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsDto {
+    /// Largest (overlap + the step's reach) / smaller radius \[-\], default 0.5.
+    pub max_overlap: Option<Positive>,
+    /// Whether a particle leaving `domain` stops the run (default: it is removed).
+    pub fail_on_leaving: Option<bool>,
+}
+
+/// `domain:` — the box \[m\] the particle centres must stay in.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainDto {
+    /// Lower corner \[m\].
+    pub min: Vec3,
+    /// Upper corner \[m\].
+    pub max: Vec3,
 }
 
 /// The plain value of a [`Vec3`].

@@ -7,7 +7,6 @@ use tephra_dem::contact::PairCoefficients;
 use tephra_dem::insertion::{SizeDistribution, StreamSpec};
 use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
-use tephra_dem::simulation::OVERLAP_LIMIT;
 use tephra_dem::time_step::{impact_overlap, step_bounds, ContactClass, StepBounds};
 use tephra_dem::walls::WallShape;
 
@@ -80,11 +79,12 @@ pub(crate) fn choose(
             ),
         ));
     }
+    let limit = scene.limits.max_overlap;
     for c in &classes {
         let overlap = impact_overlap(c, scene.contact.normal);
-        if overlap > OVERLAP_LIMIT * c.min_radius {
+        if overlap > limit * c.min_radius {
             warnings.push(format!(
-                "the impact of {} at {:.4} m/s reaches an overlap of {overlap:.4e} m, {:.2} of the radius {:.4e} m (more than {OVERLAP_LIMIT}): the material is too soft for that speed, and the run stops as a blow-up at any step",
+                "the impact of {} at {:.4} m/s reaches an overlap of {overlap:.4e} m, {:.2} of the radius {:.4e} m (more than limits.max_overlap = {limit}): the material is too soft for that speed, and the run stops as a blow-up at any step",
                 c.label,
                 c.speed,
                 overlap / c.min_radius,

@@ -1,7 +1,9 @@
 //! Building the engine: the dispatch of the sub-model choice to types, and the checks and
 //! tables of [`Simulation::build`].
 use super::wall_contacts::MeshCandidates;
-use super::{uniform_material, within_particle_limit, Engine, EngineImpl, SimulationConfig, V3};
+use super::{
+    uniform_material, within_particle_limit, Engine, EngineImpl, Limits, SimulationConfig, V3,
+};
 use crate::contact::{
     CohesionChoice, CohesionModel, ContactChoice, ContactLaw, ContactVelocity, Frictionless,
     Ledger, MindlinHistory, NoCohesion, NoLedger, NoRolling, NormalModel, PairCoefficients,
@@ -267,6 +269,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_speed,
             critical_dt,
             predict: choice.velocity == ContactVelocity::Predicted,
+            limits: Limits::default(),
+            deepest_fraction: 0.0,
+            last_deepest: None,
+            left: Vec::new(),
             #[cfg(test)]
             injected_panic: None,
         };

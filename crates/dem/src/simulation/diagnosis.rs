@@ -5,9 +5,101 @@ use crate::blowup::{describe, Loaded, Modes, Partner, Share};
 use crate::contact::{
     CohesionModel, ContactVelocity, NormalModel, PairCoefficients, RollingModel, TangentialModel,
 };
+use crate::diagnostics::hertz_time;
 use crate::error::DemError;
+use crate::simulation::Deepest;
+use crate::time_step::hertz_impact_speed;
 
 impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> EngineImpl<N, T, C, R> {
+    /// Books the deepest contact `d` of an evaluation and stops the run if it is deeper than
+    /// [`crate::simulation::Limits::max_overlap`].
+    pub(super) fn check_overlap(&mut self, d: Option<Deepest>) -> Result<(), DemError> {
+        let Some(d) = d else {
+            return Ok(());
+        };
+        self.last_deepest = Some(d);
+        self.deepest_fraction = self.deepest_fraction.max(d.fraction);
+        if d.fraction <= self.limits.max_overlap {
+            return Ok(());
+        }
+        let (i, p) = (d.i, &self.particles);
+        let (r_min, coefficients, partner) = match d.j {
+            Some(j) => (
+                p.radius[i].min(p.radius[j]),
+                Some((
+                    self.pairs.get(p.material[i].0, p.material[j].0).youngs_eff,
+                    p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
+                    p.mass(i) * p.mass(j) / (p.mass(i) + p.mass(j)),
+                )),
+                format!("particle {}", p.id[j]),
+            ),
+            None => {
+                let wall = self.deepest_wall(i);
+                let coefficients = wall.as_ref().map(|(_, y)| (*y, p.radius[i], p.mass(i)));
+                let name = wall.map_or("a wall".into(), |(name, _)| format!("wall `{name}`"));
+                (p.radius[i], coefficients, name)
+            }
+        };
+        // the Hertz contact of an impact that reaches this overlap
+        let contact_time = coefficients.map_or(String::new(), |(y, r_eff, m_eff)| {
+            let v = hertz_impact_speed(m_eff, r_eff, y, d.overlap);
+            let t_c = hertz_time(m_eff, r_eff, y, v);
+            format!(
+                "; the Hertz contact time of an impact reaching it (at {v:.4e} m/s) is \
+                 t_c = {t_c:.4e} s, {:.1} steps of {:e} s",
+                t_c / self.dt,
+                self.dt
+            )
+        });
+        let reason = format!(
+            "its contact with {partner} overlaps {:.4e} m; with the step's reach {:.4e} m that \
+             is {:.4} of the smaller radius {r_min:.4e} m, beyond limits.max_overlap = {}{contact_time}",
+            d.overlap,
+            self.reach,
+            d.fraction,
+            self.limits.max_overlap
+        );
+        Err(self.unstable(i, d.j, d.overlap, &reason))
+    }
+
+    /// The plane, cylinder or mesh wall that particle `i` overlaps the most: its scene name
+    /// and the effective Young's modulus Y* [Pa] of the contact.
+    fn deepest_wall(&self, i: usize) -> Option<(String, f64)> {
+        let (x, r) = (&self.particles.position[i], self.particles.radius[i]);
+        let material = self.particles.material[i].0 as usize;
+        let planes = self.walls.walls.iter().enumerate().map(|(w, wall)| {
+            let y = self.wall_coeffs[w][material].youngs_eff;
+            (r - wall.shape.distance(x).0, &wall.name, y)
+        });
+        let (mut candidates, mut contacts) = (Vec::new(), Vec::new());
+        let meshes: Vec<_> = self
+            .walls
+            .meshes
+            .iter()
+            .enumerate()
+            .filter_map(|(w, wall)| {
+                wall.mesh
+                    .sphere_contacts(x, r, 0.0, &mut candidates, &mut contacts);
+                let deepest = contacts
+                    .iter()
+                    .map(|c| c.overlap)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                (deepest > f64::NEG_INFINITY).then(|| {
+                    (
+                        deepest,
+                        &wall.name,
+                        self.mesh_coeffs[w][material].youngs_eff,
+                    )
+                })
+            })
+            .collect();
+        planes
+            .chain(meshes)
+            .filter(|c| c.0 > 0.0)
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, name, y)| (name.clone(), y))
+    }
+
     pub(super) fn unstable(
         &self,
         i: usize,

@@ -2,7 +2,7 @@
 //! and cylinder wall contacts of the odd slabs' tasks and the slab updates, scheduled by
 //! [`map_balanced`].
 use super::wall_contacts::{split_candidates, wall_range, RangeCandidates, WallPartial};
-use super::{Blowup, EngineImpl};
+use super::{Deepest, EngineImpl};
 use crate::contact::{
     CohesionModel, ContactEnergy, ContactLaw, LawHistory, NormalModel, PairTable, RollingModel,
     TangentialModel,
@@ -32,20 +32,20 @@ enum PairTask<'a, H> {
     Update(usize),
 }
 
-/// What a task gave: a pair task its pairs' energies [J] and first blow-up, and for the
+/// What a task gave: a pair task its pairs' energies [J] and deepest contact, and for the
 /// second colour its wall contacts; an update task the outcome of its update.
 enum TaskOutput {
-    First((ContactEnergy, Option<Blowup>)),
-    Second((ContactEnergy, Option<Blowup>), WallPartial),
+    First((ContactEnergy, Option<Deepest>)),
+    Second((ContactEnergy, Option<Deepest>), WallPartial),
     Update(RangeOutcome),
 }
 
-/// What the pair colours of an evaluation gave: the energies [J] and first blow-up of each
+/// What the pair colours of an evaluation gave: the energies [J] and deepest contact of each
 /// colour, the wall contacts of every second-colour task and the outcome of their update.
 #[derive(Default)]
 pub(super) struct ColourResults {
-    pub(super) first: (ContactEnergy, Option<Blowup>),
-    pub(super) second: (ContactEnergy, Option<Blowup>),
+    pub(super) first: (ContactEnergy, Option<Deepest>),
+    pub(super) second: (ContactEnergy, Option<Deepest>),
     pub(super) walls: Vec<WallPartial>,
     pub(super) outcome: RangeOutcome,
 }
@@ -262,9 +262,12 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     }
 }
 
-/// Adds a slab's energies to `sum` and keeps its first blow-up if `sum` has none (slabs added
-/// in order).
-fn add_result(sum: &mut (ContactEnergy, Option<Blowup>), (e, b): (ContactEnergy, Option<Blowup>)) {
+/// Adds a slab's energies to `sum` and keeps the deeper contact, the earlier on a tie (slabs
+/// added in order, so that the contact named is the same at any thread count).
+fn add_result(
+    sum: &mut (ContactEnergy, Option<Deepest>),
+    (e, b): (ContactEnergy, Option<Deepest>),
+) {
     sum.0 += e;
-    sum.1 = sum.1.or(b);
+    sum.1 = Deepest::deeper(sum.1, b);
 }

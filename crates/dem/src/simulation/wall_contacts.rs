@@ -1,6 +1,6 @@
 //! Wall contacts of an evaluation: plane and cylinder walls per particle range (run by the
 //! second pair colour), mesh walls between the colours, and the booking of the wall ledgers.
-use super::{Blowup, EngineImpl, OVERLAP_LIMIT, V3};
+use super::{Deepest, EngineImpl, V3};
 use crate::contact::{
     CohesionModel, ContactEnergy, ContactForce, ContactHistory, ContactLaw, Kinematics, LawHistory,
     NormalModel, PairCoefficients, RollingModel, TangentialModel,
@@ -12,13 +12,13 @@ use crate::walls::Wall;
 use rayon::prelude::*;
 
 /// What the wall contacts of one particle range gave: per wall the force on the wall and the
-/// normal force [N, N]; energies [J], the power of the moving walls [W], the first blow-up.
+/// normal force [N, N]; energies [J], the power of the moving walls [W], the deepest contact.
 #[derive(Debug, Clone, Default)]
 pub(super) struct WallPartial {
     per_wall: Vec<(V3, f64)>,
     energy: ContactEnergy,
     power: f64,
-    blowup: Option<Blowup>,
+    deepest: Option<Deepest>,
 }
 
 /// Most contacts one particle can have with one mesh in a step (a sphere in a corner of three
@@ -67,10 +67,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         &mut self,
         partials: &[WallPartial],
         dt_history: f64,
-    ) -> (ContactEnergy, Option<Blowup>) {
+    ) -> (ContactEnergy, Option<Deepest>) {
         let h = 0.5 * self.dt;
         let mut energy = ContactEnergy::default();
-        let mut blowup = None;
+        let mut deepest = None;
         for (w, wall) in self.walls.walls.iter_mut().enumerate() {
             let (mut wall_force, mut wall_normal) = (V3::zeros(), 0.0);
             for part in partials {
@@ -88,16 +88,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         for part in partials {
             energy += part.energy;
             power += part.power;
-            blowup = blowup.or(part.blowup);
+            deepest = Deepest::deeper(deepest, part.deepest);
         }
         if dt_history > 0.0 {
             self.wall_work += h * (self.wall_power + power);
         }
         self.wall_power = power;
-        (energy, blowup)
+        (energy, deepest)
     }
 
-    pub(super) fn mesh_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Blowup>) {
+    pub(super) fn mesh_forces(&mut self, dt_history: f64) -> (ContactEnergy, Option<Deepest>) {
         let dt = self.dt;
         let reach = self.reach;
         let EngineImpl {
@@ -117,7 +117,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let (p, acc) = whole.view_and_accumulators();
         let law = &*law;
         let mut energy = ContactEnergy::default();
-        let mut blowup = None;
+        let mut deepest = None;
         for (m, wall) in walls.meshes.iter_mut().enumerate() {
             let mesh = &wall.mesh;
             let wall_spin = wall.angular_velocity();
@@ -202,19 +202,16 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         tri_normal[t as usize] += share * o.law.normal;
                     }
                     wall.log_contact(&o.contact, -o.force);
-                    if o.contact.overlap + reach > OVERLAP_LIMIT * p.radius[i] && blowup.is_none() {
-                        blowup = Some(Blowup {
-                            i,
-                            j: None,
-                            overlap: o.contact.overlap,
-                        });
+                    let (d, r) = (o.contact.overlap, p.radius[i]);
+                    if Deepest::deeper_than(deepest, d + reach, r) {
+                        deepest = Some(Deepest::new(i, None, d, reach, r));
                     }
                 }
             }
             let half = if dt_history > 0.0 { 0.5 * dt } else { 0.0 };
             wall.commit_forces(tri_force, tri_normal, half);
         }
-        (energy, blowup)
+        (energy, deepest)
     }
 }
 
@@ -299,12 +296,8 @@ pub(super) fn wall_range<N: NormalModel, T: TangentialModel, C: CohesionModel, R
                 // power of the moving surface: force and rolling torque
                 part.power += force.dot(&vw) + c.rolling_torque.dot(&shape.angular_velocity());
             }
-            if overlap + reach > OVERLAP_LIMIT * r && part.blowup.is_none() {
-                part.blowup = Some(Blowup {
-                    i: gi as usize,
-                    j: None,
-                    overlap,
-                });
+            if Deepest::deeper_than(part.deepest, overlap + reach, r) {
+                part.deepest = Some(Deepest::new(gi as usize, None, overlap, reach, r));
             }
         }
         part.per_wall.push((wall_force, wall_normal));

@@ -2,6 +2,7 @@
 //! (materials and pairs, walls, particle sources, the time step; the plate in
 //! [`crate::plate`]) and reports cross-reference errors at their place in the source.
 mod coupling;
+mod limits;
 mod materials;
 mod plate;
 mod sources;
@@ -147,6 +148,7 @@ impl Builder<'_> {
             .as_ref()
             .map_or(Vector3::new(0.0, 0.0, -9.81), v3);
         let threads = self.threads(dto.threads)?;
+        let limits = self.limits(&dto, &placed.particles)?;
 
         let mut scene = Scene {
             file: self.file.to_path_buf(),
@@ -170,6 +172,7 @@ impl Builder<'_> {
                 vtk: output.vtk,
             },
             threads,
+            limits,
             time_step: TimeStep {
                 step: 0.0,
                 auto: true,
