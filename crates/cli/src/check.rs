@@ -35,6 +35,14 @@ pub fn print_time_step(ts: &TimeStep) {
             b.reason
         );
     }
+    println!(
+        "  neighbour skin       {:.4e} m ({}): a step carries a particle at the expected {:.4} m/s by {:.4e} m, {:.3} of the skin (the run stops at 0.5)",
+        ts.skin,
+        if ts.skin_given { "given" } else { "auto" },
+        ts.travel_speed,
+        ts.travel_speed * ts.step,
+        ts.travel_speed * ts.step / ts.skin
+    );
     if let Some(s) = &ts.bounds.stability {
         println!(
             "  stability limit      {:.4e} s ({:.2} × Δt): {}",

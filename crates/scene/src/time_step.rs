@@ -7,7 +7,7 @@ use tephra_dem::contact::PairCoefficients;
 use tephra_dem::insertion::{SizeDistribution, StreamSpec};
 use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
-use tephra_dem::time_step::{impact_overlap, step_bounds, ContactClass, StepBounds};
+use tephra_dem::time_step::{impact_overlap, step_bounds, ContactClass, StepBound, StepBounds};
 use tephra_dem::walls::WallShape;
 
 /// Default fraction of the Rayleigh time for `step: auto`.
@@ -30,6 +30,29 @@ pub struct TimeStep {
     pub max_speed: f64,
     /// Every sub-model's bound and the stability limit.
     pub bounds: StepBounds,
+    /// The neighbour skin the run uses \[m\] and whether the scene gave it (else
+    /// [`auto_skin`]).
+    pub skin: f64,
+    /// Whether `neighbor.skin` was given.
+    pub skin_given: bool,
+    /// Largest expected particle speed plus wall surface speed \[m/s\]: what one step may
+    /// carry a particle toward another or a wall.
+    pub travel_speed: f64,
+}
+
+/// Default skin as a fraction of the largest radius (the DEM's default).
+pub const SKIN_RADIUS_FRACTION: f64 = 0.4;
+
+/// Margin of the skin over twice a step's travel: the run stops when a particle moves half
+/// the skin in one step (contacts could close unseen); the skin is kept at least twice that.
+pub const SKIN_TRAVEL_MARGIN: f64 = 2.0;
+
+/// The skin of a scene that gives none \[m\]: 0.4 × the largest radius `r_max`, or
+/// 2 × (2 v Δt) if a step of `dt` \[s\] at the expected speed `travel_speed` \[m/s\] carries
+/// a particle farther, so that a soft scene with a large step runs (as LIGGGHTS runs it,
+/// rebuilding its list) rather than stopping at its first step.
+pub fn auto_skin(r_max: f64, travel_speed: f64, dt: f64) -> f64 {
+    (SKIN_RADIUS_FRACTION * r_max).max(SKIN_TRAVEL_MARGIN * 2.0 * travel_speed * dt)
 }
 
 /// An error of the `time:` section: (field, path, reason).
@@ -62,6 +85,18 @@ pub(crate) fn choose(
         .map(|c| hertz_time(c.m_eff, c.r_eff, c.coefficients.youngs_eff, c.speed))
         .reduce(f64::min);
     let max_speed = classes.iter().map(|c| c.speed).fold(0.0, f64::max);
+    let travel_speed = travel_speed(scene);
+    let mut bounds = bounds;
+    // a given skin bounds the step: one step may carry a particle at most half of it
+    if let Some(skin) = scene.config.skin.filter(|_| travel_speed > 0.0) {
+        bounds.bounds.push(StepBound {
+            name: "skin travel",
+            value_s: skin / (SKIN_TRAVEL_MARGIN * 2.0 * travel_speed),
+            reason: format!(
+                "neighbor.skin {skin:.4e} m / ({SKIN_TRAVEL_MARGIN} × 2 × {travel_speed:.4} m/s, the largest expected particle and wall speed)"
+            ),
+        });
+    }
     let (step, auto) = match time.step {
         StepDto::Auto => (
             bounds.controlling().map_or(f64::INFINITY, |b| b.value_s),
@@ -69,6 +104,19 @@ pub(crate) fn choose(
         ),
         StepDto::Given(dt) => (dt.0, false),
     };
+    if let Some(skin) = scene.config.skin {
+        if 2.0 * travel_speed * step >= skin {
+            return Err((
+                "step",
+                "time.step".into(),
+                format!(
+                    "Δt = {step:.4e} s carries a particle at the expected {travel_speed:.4} m/s by {:.4e} m per step, half the neighbor.skin {skin:.4e} m or more: the run would stop at its first step; take a smaller step, or a skin of at least {:.4e} m (or none: tephra then sizes it)",
+                    travel_speed * step,
+                    SKIN_TRAVEL_MARGIN * 2.0 * travel_speed * step
+                ),
+            ));
+        }
+    }
     if let Some(s) = bounds.stability.as_ref().filter(|s| step > s.value_s) {
         return Err((
             "step",
@@ -103,6 +151,7 @@ pub(crate) fn choose(
             ));
         }
     }
+    let r_max = scene.config.max_radius.unwrap_or(0.0);
     Ok(TimeStep {
         step,
         auto,
@@ -110,7 +159,67 @@ pub(crate) fn choose(
         hertz_time,
         max_speed,
         bounds,
+        skin: scene
+            .config
+            .skin
+            .unwrap_or_else(|| auto_skin(r_max, travel_speed, step)),
+        skin_given: scene.config.skin.is_some(),
+        travel_speed,
     })
+}
+
+/// Largest expected speed of a particle, √(max|v₀|² + 2|g|H) (the fall over the scene's
+/// height, see [`contact_classes`]), plus the largest wall surface speed \[m/s\].
+fn travel_speed(scene: &Scene) -> f64 {
+    let (_, v_max, fall) = expected_speeds(scene);
+    let surface = wall_surfaces(scene).map(|(.., s)| s).fold(0.0, f64::max);
+    (v_max * v_max + fall).sqrt() + surface
+}
+
+/// The spread of the initial and inserted velocities together with rest (at most
+/// 2 max|v₀|) \[m/s\], max|v₀| \[m/s\], and 2|g|H \[m²/s²\] with H the scene's extent along
+/// gravity.
+fn expected_speeds(scene: &Scene) -> (f64, f64, f64) {
+    let velocities: Vec<Vector3<f64>> = scene
+        .particles
+        .velocity
+        .iter()
+        .copied()
+        .chain(scene.streams.iter().map(|s| s.spec.velocity))
+        .chain([Vector3::zeros()])
+        .collect();
+    let (lo, hi) = velocities.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), v| (lo.inf(v), hi.sup(v)),
+    );
+    let v_max = velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let spread = (hi - lo).norm().min(2.0 * v_max);
+    (
+        spread,
+        v_max,
+        2.0 * scene.config.gravity.norm() * fall_height(scene),
+    )
+}
+
+/// Every plane, cylinder and mesh wall: its name, material and largest surface speed
+/// \[m/s\].
+fn wall_surfaces(scene: &Scene) -> impl Iterator<Item = (&str, WallMaterial, f64)> {
+    let planes = scene.walls.walls.iter().map(|w| {
+        let surface = match w.shape {
+            WallShape::Plane(p) => p.velocity.norm(),
+            WallShape::Cylinder(c) => c.angular_velocity.abs() * c.radius,
+        };
+        (w.name.as_str(), w.material, surface)
+    });
+    let meshes = scene
+        .walls
+        .meshes
+        .iter()
+        .map(|m| (m.name.as_str(), m.material, m.max_surface_speed()));
+    planes.chain(meshes)
 }
 
 /// The smallest radius of each material in use, initial particles and streams \[m\].
@@ -192,24 +301,7 @@ fn fall_height(scene: &Scene) -> f64 {
 /// surface speed: a particle falling the whole height onto one at rest or onto the wall.
 pub fn contact_classes(scene: &Scene) -> Vec<ContactClass> {
     let table = &scene.materials;
-    let velocities: Vec<Vector3<f64>> = scene
-        .particles
-        .velocity
-        .iter()
-        .copied()
-        .chain(scene.streams.iter().map(|s| s.spec.velocity))
-        .chain([Vector3::zeros()])
-        .collect();
-    let (lo, hi) = velocities.iter().fold(
-        (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), v| (lo.inf(v), hi.sup(v)),
-    );
-    let v_max = velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    let spread = (hi - lo).norm().min(2.0 * v_max);
-    let fall = 2.0 * scene.config.gravity.norm() * fall_height(scene);
+    let (spread, v_max, fall) = expected_speeds(scene);
     let speed = |v_rel: f64| (v_rel * v_rel + fall).sqrt();
     let smallest = smallest_radii(scene);
     let used: Vec<(MaterialId, f64)> = smallest
@@ -245,19 +337,7 @@ pub fn contact_classes(scene: &Scene) -> Vec<ContactClass> {
                 speed: speed(spread),
             });
         }
-        let planes = scene.walls.walls.iter().map(|w| {
-            let surface = match w.shape {
-                WallShape::Plane(p) => p.velocity.norm(),
-                WallShape::Cylinder(c) => c.angular_velocity.abs() * c.radius,
-            };
-            (w.name.as_str(), w.material, surface)
-        });
-        let meshes = scene
-            .walls
-            .meshes
-            .iter()
-            .map(|m| (m.name.as_str(), m.material, m.max_surface_speed()));
-        for (wall, wm, surface) in planes.chain(meshes) {
+        for (wall, wm, surface) in wall_surfaces(scene) {
             let Some(props) = table.pair(a, wm.material) else {
                 continue;
             };

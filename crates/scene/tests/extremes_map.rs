@@ -89,12 +89,17 @@ const FACTORS: [f64; 3] = [0.5, 1.0, 2.0];
 
 /// Every case: twice the limit is refused by the check, naming the normal-mode bound; an
 /// impact deeper than half the radius (E = 1e5 at 100 m/s: δ_max = 12 R) is warned about and
-/// stops with the blow-up diagnosis, as does a soft sphere whose step carries it more than
-/// half the skin (E = 1e5 at 1 m/s but e = 0.01 at 0.5 ×); every other case rebounds without gaining energy
-/// (|v_out| ≤ |v_in|, a dissipative contact: the bound is exact, 1e-12 for rounding) and
-/// with 0 ≤ e_n ≤ 1.
+/// stops with the blow-up diagnosis, as does a soft sphere at 1 × whose step is 2.5 per
+/// contact time (E = 1e5, 1 m/s, e = 0.99: check warns the step is 24.7 × the Hertz impact
+/// bound; its overlap plus one step's travel passes half the radius); every other case
+/// rebounds without gaining energy (|v_out| ≤ |v_in|, a dissipative contact: the bound is
+/// exact, 1e-12 for rounding) and with 0 ≤ e_n ≤ 1. The skin follows the step
+/// (`neighbor.skin` unset): no case stops on it.
 #[test]
 fn every_extreme_runs_or_is_stopped_with_the_bound() {
+    // soft (E = 1e5) cases that run: e = 0.01 at 0.5 and 1 ×, e = 0.99 at 0.5 ×, the last two
+    // of which stopped at step 0 on the skin before the skin followed the step
+    let mut soft_ran = 0;
     for e in ES {
         for y in YS {
             for v in VS {
@@ -110,12 +115,24 @@ fn every_extreme_runs_or_is_stopped_with_the_bound() {
                             );
                         }
                         (_, Outcome::BlewUp(m, w)) => {
-                            // the too-soft impact is warned about at check; a soft sphere's
-                            // large step moves it more than half the skin per step, which
-                            // the diagnosis names (check has no skin bound yet)
+                            // the too-soft impact is warned about at check; so is a step of
+                            // fewer than 5 per contact time (10 × the Hertz impact bound
+                            // t_c/50), whose overlap plus one step's travel passes half the
+                            // radius: the diagnosis names the limit and t_c in steps
                             let warned = w.iter().any(|w| w.contains("too soft"));
+                            let coarse = w.iter().any(|w| {
+                                w.contains("Hertz impact bound")
+                                    && w.split(" s (").nth(1).is_some_and(|r| {
+                                        r.split(' ').next().and_then(|x| x.parse::<f64>().ok())
+                                            > Some(10.0)
+                                    })
+                            });
                             assert!(m.contains("unstable"), "{case}: {m}");
-                            assert!(warned || m.contains("half the skin"), "{case}: {m} {w:?}");
+                            assert!(warned || coarse, "{case}: {m} {w:?}");
+                            assert!(
+                                warned || m.contains("limits.max_overlap") && m.contains("t_c = "),
+                                "{case}: {m}"
+                            );
                             assert!(too_soft == warned, "{case}: {w:?}");
                         }
                         (
@@ -125,6 +142,7 @@ fn every_extreme_runs_or_is_stopped_with_the_bound() {
                             },
                         ) => {
                             assert!(f <= 1.0 && !too_soft, "{case}: ran, e_n = {e_n}");
+                            soft_ran += (y == 1e5) as usize;
                             assert!(
                                 speed_ratio <= 1.0 + 1e-12,
                                 "{case}: gained energy {speed_ratio}"
@@ -136,6 +154,7 @@ fn every_extreme_runs_or_is_stopped_with_the_bound() {
             }
         }
     }
+    assert_eq!(soft_ran, 3, "the soft cases that run");
 }
 
 /// The table of docs/stability.md §8 and the cases file the LIGGGHTS runner reads:
@@ -154,7 +173,7 @@ fn extremes_map_table() {
                     cases += &format!("{e},{y:e},{v},{f},{dt:e}\n");
                     let what = match o {
                         Outcome::Refused(m) => format!("refused by check: `{m}`"),
-                        Outcome::BlewUp(m, _) => format!("warned (too soft), stopped: `{m}`"),
+                        Outcome::BlewUp(m, _) => format!("stopped: `{m}`"),
                         Outcome::Rebound {
                             e_n, speed_ratio, ..
                         } => {

@@ -1,6 +1,6 @@
 //! The diagnosis of an unstable step: the particle, its contact, and the stiffest contact
 //! mode against the stable step (see [`crate::blowup`]).
-use super::EngineImpl;
+use super::{EngineImpl, V3};
 use crate::blowup::{describe, Loaded, Modes, Partner, Share};
 use crate::contact::{
     CohesionModel, ContactVelocity, NormalModel, PairCoefficients, RollingModel, TangentialModel,
@@ -23,38 +23,47 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             return Ok(());
         }
         let (i, p) = (d.i, &self.particles);
+        // (Y* [Pa], R* [m], m* [kg], normal approach speed [m/s]) of the contact
         let (r_min, coefficients, partner) = match d.j {
-            Some(j) => (
-                p.radius[i].min(p.radius[j]),
-                Some((
+            Some(j) => {
+                let n = (p.position[i] - p.position[j]).normalize();
+                let coefficients = (
                     self.pairs.get(p.material[i].0, p.material[j].0).youngs_eff,
                     p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
                     p.mass(i) * p.mass(j) / (p.mass(i) + p.mass(j)),
-                )),
-                format!("particle {}", p.id[j]),
-            ),
+                    (p.velocity[j] - p.velocity[i]).dot(&n),
+                );
+                let r_min = p.radius[i].min(p.radius[j]);
+                (r_min, Some(coefficients), format!("particle {}", p.id[j]))
+            }
             None => {
                 let wall = self.deepest_wall(i);
-                let coefficients = wall.as_ref().map(|(_, y)| (*y, p.radius[i], p.mass(i)));
-                let name = wall.map_or("a wall".into(), |(name, _)| format!("wall `{name}`"));
+                let coefficients = wall
+                    .as_ref()
+                    .map(|(_, y, n)| (*y, p.radius[i], p.mass(i), p.velocity[i].dot(n)));
+                let name = wall.map_or("a wall".into(), |(name, ..)| format!("wall `{name}`"));
                 (p.radius[i], coefficients, name)
             }
         };
-        // the Hertz contact of an impact that reaches this overlap
-        let contact_time = coefficients.map_or(String::new(), |(y, r_eff, m_eff)| {
-            let v = hertz_impact_speed(m_eff, r_eff, y, d.overlap);
+        // the Hertz contact of the impact that reaches this overlap: its speed at first touch
+        // from the approach speed and the elastic energy stored,
+        // ½ m* v² = ½ m* v_n² + (8/15) Y* √R* δ^{5/2}
+        let contact_time = coefficients.map_or(String::new(), |(y, r_eff, m_eff, v_n)| {
+            let stored = hertz_impact_speed(m_eff, r_eff, y, d.overlap.max(0.0));
+            let v = (v_n * v_n + stored * stored).sqrt();
             let t_c = hertz_time(m_eff, r_eff, y, v);
             format!(
-                "; the Hertz contact time of an impact reaching it (at {v:.4e} m/s) is \
-                 t_c = {t_c:.4e} s, {:.1} steps of {:e} s",
+                "; the Hertz contact time of that impact (at {v:.4e} m/s) is t_c = {t_c:.4e} s, \
+                 {:.1} steps of {:e} s",
                 t_c / self.dt,
                 self.dt
             )
         });
         let reason = format!(
-            "its contact with {partner} overlaps {:.4e} m; with the step's reach {:.4e} m that \
+            "its contact with {partner} {} {:.4e} m; with the step's reach {:.4e} m that \
              is {:.4} of the smaller radius {r_min:.4e} m, beyond limits.max_overlap = {}{contact_time}",
-            d.overlap,
+            if d.overlap > 0.0 { "overlaps" } else { "is open by" },
+            d.overlap.abs(),
             self.reach,
             d.fraction,
             self.limits.max_overlap
@@ -62,14 +71,19 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         Err(self.unstable(i, d.j, d.overlap, &reason))
     }
 
-    /// The plane, cylinder or mesh wall that particle `i` overlaps the most: its scene name
-    /// and the effective Young's modulus Y* [Pa] of the contact.
-    fn deepest_wall(&self, i: usize) -> Option<(String, f64)> {
-        let (x, r) = (&self.particles.position[i], self.particles.radius[i]);
+    /// The plane, cylinder or mesh wall that particle `i` overlaps the most: its scene name,
+    /// the effective Young's modulus Y* [Pa] of the contact and its normal (into the wall).
+    fn deepest_wall(&self, i: usize) -> Option<(String, f64, V3)> {
+        let (x, r, reach) = (
+            &self.particles.position[i],
+            self.particles.radius[i],
+            self.reach,
+        );
         let material = self.particles.material[i].0 as usize;
         let planes = self.walls.walls.iter().enumerate().map(|(w, wall)| {
             let y = self.wall_coeffs[w][material].youngs_eff;
-            (r - wall.shape.distance(x).0, &wall.name, y)
+            let (distance, normal) = wall.shape.distance(x);
+            (r - distance, &wall.name, y, -normal)
         });
         let (mut candidates, mut contacts) = (Vec::new(), Vec::new());
         let meshes: Vec<_> = self
@@ -79,25 +93,19 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             .enumerate()
             .filter_map(|(w, wall)| {
                 wall.mesh
-                    .sphere_contacts(x, r, 0.0, &mut candidates, &mut contacts);
+                    .sphere_contacts(x, r, reach, &mut candidates, &mut contacts);
                 let deepest = contacts
                     .iter()
-                    .map(|c| c.overlap)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                (deepest > f64::NEG_INFINITY).then(|| {
-                    (
-                        deepest,
-                        &wall.name,
-                        self.mesh_coeffs[w][material].youngs_eff,
-                    )
-                })
+                    .max_by(|a, b| a.overlap.total_cmp(&b.overlap))?;
+                let y = self.mesh_coeffs[w][material].youngs_eff;
+                Some((deepest.overlap, &wall.name, y, -deepest.normal))
             })
             .collect();
         planes
             .chain(meshes)
-            .filter(|c| c.0 > 0.0)
+            .filter(|c| c.0 + reach > 0.0)
             .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, name, y)| (name.clone(), y))
+            .map(|(_, name, y, n)| (name.clone(), y, n))
     }
 
     pub(super) fn unstable(

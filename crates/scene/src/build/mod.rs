@@ -180,6 +180,9 @@ impl Builder<'_> {
                 hertz_time: None,
                 max_speed: 0.0,
                 bounds: Default::default(),
+                skin: 0.0,
+                skin_given: false,
+                travel_speed: 0.0,
             },
             warnings,
         };
@@ -187,6 +190,12 @@ impl Builder<'_> {
         scene.time_step = self.time_step(&scene, &time, &mut w)?;
         scene.warnings.extend(w);
         scene.config.time_step = scene.time_step.step;
+        // a skin sized to the step only where the default is too thin for it (elsewhere the
+        // DEM's default, bitwise as before)
+        let r_max = scene.config.max_radius.unwrap_or(0.0);
+        if scene.time_step.skin > crate::time_step::SKIN_RADIUS_FRACTION * r_max {
+            scene.config.skin = Some(scene.time_step.skin);
+        }
         if plate_material.is_some() {
             scene.walls.meshes.pop();
         }
