@@ -417,7 +417,7 @@ impl Coupling {
             .iter()
             .enumerate()
             .max_by(|a, b| magnitude(a.1).total_cmp(&magnitude(b.1)))
-            .filter(|(_, u)| !(magnitude(u) <= size))
+            .filter(|(_, u)| magnitude(u) > size)
         else {
             return Ok(());
         };
