@@ -253,7 +253,10 @@ fn exit_code(result: Result<(), RunError>) -> ExitCode {
     eprintln!("error: {e}");
     let bad_input = match &e {
         RunError::Threads { .. } | RunError::Checkpoint(_) => true,
-        RunError::Dem(d) => !matches!(d, DemError::Unstable { .. } | DemError::Panicked { .. }),
+        RunError::Dem(d) => !matches!(
+            d,
+            DemError::Unstable { .. } | DemError::Panicked { .. } | DemError::LeftDomain { .. }
+        ),
         RunError::Fem(f) => matches!(f, FemError::NotPositiveDefinite { .. }),
         RunError::Io(_) | RunError::Couple(_) | RunError::Interrupted { .. } => false,
     };

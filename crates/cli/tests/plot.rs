@@ -213,7 +213,10 @@ fn a_sweep_plots_each_headline_number_against_the_swept_value() {
     // The step count is the same in every run: no plot, and the report says why.
     assert!(!out.join("plots/sweep_steps.png").exists());
     let said = text(&o.stdout) + &text(&o.stderr);
-    assert!(said.contains("sweep `steps`: the same in every run"), "{said}");
+    assert!(
+        said.contains("sweep `steps`: the same in every run"),
+        "{said}"
+    );
     // A sweep.csv that is not one.
     std::fs::write(out.join("sweep.csv"), "a,b\n1,2\n").unwrap();
     let o = tephra(&["plot", out.to_str().unwrap()]);

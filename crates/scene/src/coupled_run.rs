@@ -168,6 +168,7 @@ impl PlateOutputs {
             }
             outputs.reaction_peak = r.f64().map_err(unfit)?;
             outputs.max_deflection = r.f64().map_err(unfit)?;
+            outputs.deflection = r.f64().map_err(unfit)?;
             outputs.balance_error = r.f64().map_err(unfit)?;
             remove_frames_from(dir, outputs.frames, |k| format!("plate_{k:06}.vtu"));
         }
@@ -301,6 +302,7 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
         self.reaction.iter().for_each(|&x| w.f64(x));
         w.f64(self.reaction_peak);
         w.f64(self.max_deflection);
+        w.f64(self.deflection);
         w.f64(self.balance_error);
         Ok(())
     }
@@ -308,7 +310,7 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
 
 /// The coupling of `scene`'s particles to `plate`, at its initial state.
 pub(crate) fn build_coupling(scene: &Scene, plate: CoupledPlate) -> Result<Coupling, RunError> {
-    Ok(Coupling::build(
+    let mut coupling = Coupling::build(
         scene.config,
         scene.contact,
         scene.materials.clone(),
@@ -321,7 +323,9 @@ pub(crate) fn build_coupling(scene: &Scene, plate: CoupledPlate) -> Result<Coupl
             damping: plate.damping,
         },
         plate.schedule,
-    )?)
+    )?;
+    coupling.set_limits(scene.limits)?;
+    Ok(coupling)
 }
 
 /// Runs the coupled `scene` into `out_dir` (created if needed): the outputs of [`crate::run()`]

@@ -3,6 +3,7 @@
 //! [`crate::plate`]) and reports cross-reference errors at their place in the source.
 mod coupling;
 mod insertion_checks;
+mod limits;
 mod materials;
 mod plate;
 mod sources;
@@ -149,6 +150,7 @@ impl Builder<'_> {
             .as_ref()
             .map_or(Vector3::new(0.0, 0.0, -9.81), v3);
         let threads = self.threads(dto.threads)?;
+        let limits = self.limits(&dto, &placed.particles)?;
 
         let mut scene = Scene {
             file: self.file.to_path_buf(),
@@ -174,6 +176,7 @@ impl Builder<'_> {
                 checkpoint_every: output.checkpoint_every.map(|c| c.0),
             },
             threads,
+            limits,
             time_step: TimeStep {
                 step: 0.0,
                 auto: true,
@@ -181,6 +184,9 @@ impl Builder<'_> {
                 hertz_time: None,
                 max_speed: 0.0,
                 bounds: Default::default(),
+                skin: 0.0,
+                skin_given: false,
+                travel_speed: 0.0,
             },
             warnings,
         };
@@ -205,6 +211,12 @@ impl Builder<'_> {
         let expected = crate::forecast::ExpectedParticles::of(&scene);
         insertion_checks::shortfall_warnings(&scene, &expected.streams, &mut w);
         scene.warnings.extend(w);
+        // a skin sized to the step only where the default is too thin for it (elsewhere the
+        // DEM's default, bitwise as before)
+        let r_max = scene.config.max_radius.unwrap_or(0.0);
+        if scene.time_step.skin > crate::time_step::SKIN_RADIUS_FRACTION * r_max {
+            scene.config.skin = Some(scene.time_step.skin);
+        }
         if plate_material.is_some() {
             scene.walls.meshes.pop();
         }
