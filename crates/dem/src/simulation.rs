@@ -579,11 +579,21 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 i,
                 None,
                 0.0,
-                &format!(
-                    "it moves {:e} m per step, more than half the skin {:e} m",
-                    v_max * self.dt,
-                    self.list.skin
-                ),
+                &if self.wall_speed > 0.0 {
+                    format!(
+                        "it moves {:e} m per step and the fastest mesh wall has moved {:e} m \
+                         per step: together more than half the skin {:e} m",
+                        v_max * self.dt,
+                        self.wall_speed * self.dt,
+                        self.list.skin
+                    )
+                } else {
+                    format!(
+                        "it moves {:e} m per step, more than half the skin {:e} m",
+                        v_max * self.dt,
+                        self.list.skin
+                    )
+                },
             ));
         }
         let displacement = if self
