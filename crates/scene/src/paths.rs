@@ -14,6 +14,8 @@ pub(crate) fn resolve(scene: &Path, file: &str) -> Result<PathBuf, String> {
     } else {
         folder
     };
+    // the folder as the user can find it, also when the scene was named relative to `.`
+    let shown = std::fs::canonicalize(shown).unwrap_or_else(|_| shown.to_path_buf());
     Err(format!(
         "no file `{file}` in {} (relative paths resolve against the scene file's folder)",
         shown.display()
