@@ -2,7 +2,7 @@
 //! `coupling: rigid` (the same triangles held fixed), one after the other with the same
 //! threads, and one table of what the plate's deformability changes: `comparison.csv` and a
 //! markdown copy `comparison.md` (issue 24, item 8).
-use crate::sweep::{run_child, Outcome};
+use crate::sweep::{child_inputs, run_child, Outcome};
 use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -186,20 +186,10 @@ pub fn compare(args: &CompareArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let source = match std::fs::read_to_string(&args.scene) {
-        Ok(s) => s,
+    let (source, exe) = match child_inputs(&args.scene) {
+        Ok(inputs) => inputs,
         Err(e) => {
-            eprintln!(
-                "error: {}: cannot read the scene: {e}",
-                args.scene.display()
-            );
-            return ExitCode::from(2);
-        }
-    };
-    let exe = match std::env::current_exe() {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: cannot find the tephra binary: {e}");
+            eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };

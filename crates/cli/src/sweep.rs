@@ -114,6 +114,14 @@ fn numeric_leaves(value: &serde_json::Value, path: String, out: &mut BTreeMap<St
     }
 }
 
+/// The text of `scene` and the path of this `tephra` binary, what every child run needs.
+pub(crate) fn child_inputs(scene: &Path) -> Result<(String, PathBuf), String> {
+    let source = std::fs::read_to_string(scene)
+        .map_err(|e| format!("{}: cannot read the scene: {e}", scene.display()))?;
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find the tephra binary: {e}"))?;
+    Ok((source, exe))
+}
+
 /// One child run and what it gave.
 pub(crate) struct Outcome {
     /// `ok`, or `exit N` / `killed` for a failed run.
@@ -236,20 +244,10 @@ pub fn sweep(args: &SweepArgs) -> ExitCode {
             }
         }
     }
-    let source = match std::fs::read_to_string(&args.scene) {
-        Ok(s) => s,
+    let (source, exe) = match child_inputs(&args.scene) {
+        Ok(inputs) => inputs,
         Err(e) => {
-            eprintln!(
-                "error: {}: cannot read the scene: {e}",
-                args.scene.display()
-            );
-            return ExitCode::from(2);
-        }
-    };
-    let exe = match std::env::current_exe() {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: cannot find the tephra binary: {e}");
+            eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
