@@ -376,7 +376,8 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     mesh_power: f64,
     /// Largest distance [m] a contact can close within half a step, this step.
     reach: f64,
-    /// Largest wall surface speed [m/s].
+    /// Largest prescribed wall surface speed [m/s] (driven mesh vertices add theirs each
+    /// step).
     wall_speed: f64,
     critical_dt: f64,
     /// Whether the forces see predicted velocities ([`ContactVelocity::Predicted`]).
@@ -561,12 +562,15 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
     /// rebuilds the neighbour list if the particles (largest `displacement` from the reference
     /// positions [m]) or the walls may have left it, and keeps its near tiers valid.
     fn prepare_step(&mut self, v_max: f64, displacement: f64) -> Result<(), DemError> {
+        // the prescribed surface speeds, and the driven vertices' speeds of this step (a
+        // plate that rang once must not widen every later step's reach)
+        let mut wall_speed = self.wall_speed;
         for m in &mut self.walls.meshes {
             m.advance(self.dt);
             self.wall_travel += m.take_travel(self.dt);
-            self.wall_speed = self.wall_speed.max(m.driven_speed());
+            wall_speed = wall_speed.max(m.driven_speed());
         }
-        self.reach = (v_max + self.wall_speed) * self.dt;
+        self.reach = (v_max + wall_speed) * self.dt;
         if 2.0 * self.reach >= self.list.skin {
             let i = self
                 .particles
@@ -579,12 +583,22 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 i,
                 None,
                 0.0,
-                &if self.wall_speed > 0.0 {
+                &if wall_speed > 0.0 {
+                    // the wall that sets the speed: a driven one (a plate) by name
+                    let driven = self
+                        .walls
+                        .meshes
+                        .iter()
+                        .filter(|m| m.driven_speed() > self.wall_speed)
+                        .max_by(|a, b| a.driven_speed().total_cmp(&b.driven_speed()))
+                        .map_or("the fastest mesh wall".to_string(), |m| {
+                            format!("a vertex of the driven mesh wall `{}`", m.name)
+                        });
                     format!(
-                        "it moves {:e} m per step and the fastest mesh wall has moved {:e} m \
-                         per step: together more than half the skin {:e} m",
+                        "it moves {:e} m per step and {driven} has moved {:e} m per step: \
+                         together more than half the skin {:e} m",
                         v_max * self.dt,
-                        self.wall_speed * self.dt,
+                        wall_speed * self.dt,
                         self.list.skin
                     )
                 } else {

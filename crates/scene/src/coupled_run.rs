@@ -43,6 +43,10 @@ impl Dem for Coupling {
     }
 }
 
+/// Coupled energy-balance error [-] above which the summary warns: the resolved single
+/// impact of docs/coupling.md, "The interface bound" closes to 1.9e-3, a step past the interface bound to 0.06–130.
+pub const COUPLED_BALANCE_WARNING: f64 = 0.05;
+
 /// The `plate` object of a coupled run's `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlateCouplingSummary {
@@ -249,8 +253,17 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
         self.deflection = deflection;
         let e: CoupledEnergy = coupling.energy();
         let total = e.total();
-        self.balance_error = if self.scale > 0.0 {
-            (total - self.initial - run.inserted_energy).abs() / self.scale
+        // the energy the streams brought in joins the scale, as in a DEM run's summary: a
+        // scene that starts empty has no initial energy to measure the error against
+        let scale = self.scale.max(run.inserted_energy.abs());
+        let left: f64 = coupling
+            .simulation()
+            .left_domain()
+            .iter()
+            .map(|l| l.energy)
+            .sum();
+        self.balance_error = if scale > 0.0 {
+            (total + left - self.initial - run.inserted_energy).abs() / scale
         } else {
             0.0
         };
@@ -349,6 +362,7 @@ where
 
 /// [`run_coupled`] with checkpoints, an interrupt and a resume, as [`crate::run_with`]: the
 /// plate's state (integrator, sub-step counter, pending impulses) is in every checkpoint.
+/// A coupled balance error above [`COUPLED_BALANCE_WARNING`] is a warning of the summary.
 pub fn run_coupled_with<F>(
     scene: CoupledScene,
     out_dir: &Path,
@@ -384,6 +398,12 @@ where
             observer,
         )?;
         let plate = outputs.summary(&out.run.engine);
+        if ledger && plate.energy_balance_error > COUPLED_BALANCE_WARNING {
+            out.summary.warnings.push(format!(
+                "the coupled energy balance is off by {:.1} % of the energy in play: the interface did not conserve energy at this step (see `tephra check`'s coupling bound, docs/coupling.md, 'The interface bound')",
+                100.0 * plate.energy_balance_error
+            ));
+        }
         out.summary.energy_balance_relative_error = ledger.then_some(plate.energy_balance_error);
         out.summary.plate = Some(plate);
         finish_run(out_dir, out.summary, out.stop)

@@ -3,6 +3,7 @@
 use super::Builder;
 use crate::coupled::{CoupledPlate, CoupledScene};
 use crate::error::SceneError;
+use crate::interface_bound::interface_warning;
 use crate::plate::DEFAULT_SAFETY;
 use crate::schema::{self, CouplingDto, CouplingName, PlateDto, SceneDto};
 use tephra_couple::prelude::{LoadedSurface, Schedule};
@@ -84,19 +85,21 @@ impl Builder<'_> {
                 every: quasi_static.every.0 as u32,
             },
         };
-        let (scene, material) = self.build_on(dto, sources, Some((&surface, &wall_material)))?;
-        Ok(CoupledScene {
-            scene,
-            plate: CoupledPlate {
-                model,
-                fixed,
-                loaded,
-                loaded_nodes,
-                material: material.expect("a plate wall"),
-                damping,
-                schedule,
-                probes,
-            },
-        })
+        let (mut scene, material, classes) =
+            self.build_on(dto, sources, Some((&surface, &wall_material)))?;
+        let plate = CoupledPlate {
+            model,
+            fixed,
+            loaded,
+            loaded_nodes,
+            material: material.expect("a plate wall"),
+            damping,
+            schedule,
+            probes,
+        };
+        if let Some(w) = interface_warning(&scene, &plate, &classes) {
+            scene.warnings.push(w);
+        }
+        Ok(CoupledScene { scene, plate })
     }
 }

@@ -1,0 +1,98 @@
+//! The coupled interface bound (docs/coupling.md, "The interface bound"), both sides: a 9.7 m/s sand sphere
+//! (r = 20 mm, 0.0905 kg) onto a clamped aluminium plate of 25 mm × 5 mm TET10 elements,
+//! whose lightest loaded node has 4.17e-4 kg, at Δt = 1e-5 s. The contact's normal dashpot
+//! γ_n (restitution against a rigid wall, with the particle's mass) acts on the surface
+//! nodes through the booked impulse, stable for Δt < 2M/γ_n. At Δt = 1e-6 s (t_c/80, the
+//! impact resolved) and e = 0.1, γ_n = 4.33e3 kg/s and the step is 5 × the bound: `check`
+//! warns and the run's coupled energy balance is off by more than the input. At e = 0.99,
+//! γ_n = 23 kg/s, the bound 3.6e-5 s: no warning, and the balance closes.
+use std::path::Path;
+use tephra_scene::prelude::*;
+
+/// The impact scene at restitution `e` against the plate.
+fn scene(e: f64) -> String {
+    format!(
+        "
+time: {{step: 1.0e-6, duration: 1.0e-3}}
+gravity: [0, 0, -9.81]
+materials:
+  sand: {{youngs_modulus: 66.3e9, poisson_ratio: 0.15, density: 2700}}
+  aluminium: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
+pairs:
+  - {{materials: [sand, sand], restitution: 0.2, friction: 0.7}}
+  - {{materials: [sand, aluminium], restitution: {e}, friction: 0.6}}
+particles:
+  - list: [{{position: [0.1, 0.1, 0.0303], velocity: [0, 0, -9.7], radius: 0.02, material: sand}}]
+plate:
+  material: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
+  mesh: {{box: {{size: [0.2, 0.2, 0.01], divisions: [8, 8, 2], element: tet10}}}}
+  fixed: [{{set: x_min}}, {{set: x_max}}, {{set: y_min}}, {{set: y_max}}]
+  loaded: z_max
+  wall_material: aluminium
+coupling: explicit
+output: {{every: 1.0e-3, vtk: false}}
+"
+    )
+}
+
+/// The scene's interface warning, if any, and the run's coupled balance error.
+fn check_and_run(e: f64) -> (Option<String>, f64) {
+    let file = Path::new("coupled_interface_bound.yaml");
+    let SceneFile::Coupled(scene) = SceneFile::parse(&scene(e), file).unwrap() else {
+        panic!("a coupled scene");
+    };
+    let warning = scene
+        .scene
+        .warnings
+        .iter()
+        .find(|w| w.starts_with("coupling:"))
+        .cloned();
+    let dir = std::env::temp_dir().join(format!(
+        "tephra_coupled_interface_bound_{e}_{}",
+        std::process::id()
+    ));
+    let s = run_coupled(*scene, &dir, &RunOptions { threads: Some(1) }, |_| {}).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let error = s.plate.unwrap().energy_balance_error;
+    eprintln!("e = {e}: coupled balance error {error:.4e}");
+    (warning, error)
+}
+
+/// The number after `key` in `text`.
+fn number_after(text: &str, key: &str) -> f64 {
+    let rest = &text[text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len()..];
+    rest.split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn damping_beyond_the_interface_bound_is_warned_and_breaks_the_balance() {
+    let (warning, error) = check_and_run(0.1);
+    let w = warning.expect("a warning at e = 0.1");
+    // γ_n = 2√(5/6) β √(S_n m) at the Hertz impact (physics.md §1, §7), by hand:
+    // Y* = 1/((1 − 0.15²)/66.3e9 + (1 − 0.334²)/69e9), v the fall from 0.0103 m onto 9.7 m/s
+    let y = 1.0 / ((1.0 - 0.15f64.powi(2)) / 66.3e9 + (1.0 - 0.334f64.powi(2)) / 69.0e9);
+    let m = 4.0 / 3.0 * std::f64::consts::PI * 0.02f64.powi(3) * 2700.0;
+    let gamma = number_after(&w, "γ_n = ");
+    let speed = number_after(&w, "(wall plate) at ");
+    let delta = (15.0 * m * speed * speed / (16.0 * y * 0.02f64.sqrt())).powf(0.4);
+    let s_n = 2.0 * y * (0.02 * delta).sqrt();
+    let beta = 0.1f64.ln() / (0.1f64.ln().powi(2) + std::f64::consts::PI.powi(2)).sqrt();
+    let expected = 2.0 * (5.0f64 / 6.0).sqrt() * beta.abs() * (s_n * m).sqrt();
+    assert!(
+        (gamma / expected - 1.0).abs() < 1e-3,
+        "γ_n {gamma} against {expected}"
+    );
+    let factor = number_after(&w, "Δt = 1.0000e-6 s is ");
+    assert!(factor > 5.0, "{w}");
+    // past the bound by 5 ×: the plate gains more energy than the sphere had (measured 129 ×
+    // the input)
+    assert!(error > 1.0, "balance error {error}");
+}
+
+#[test]
+fn damping_within_the_interface_bound_is_quiet_and_balances() {
+    let (warning, error) = check_and_run(0.99);
+    assert!(warning.is_none(), "{warning:?}");
+    // measured 1.9e-3 (the explicit plate's lag of one step at t_c/80); 2.6 × margin
+    assert!(error < 5e-3, "balance error {error}");
+}
