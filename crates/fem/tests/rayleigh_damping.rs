@@ -92,84 +92,96 @@ fn energy(model: &FemModel, u: &[f64], v: &[f64], lumped: bool) -> f64 {
 /// - over one damped period the mode returns to rest at its extreme, so the energy left is
 ///   E_0 e^{−2ζω₁T_d} and D = E_0 (1 − e^{−2ζω₁T_d}) (the exact oscillator); Newmark's
 ///   O(Ω²) error at Ω = 2π/400 is ~1e-5 of the decay, so 1e-4 relative to D (measured 3.6e-5);
-/// - central difference (lumped mass, mass-proportional damping of the same ζ₁, half the
-///   critical step): E + D = E_0 to its O((ω₁Δt)²) energy error, (2π/4700)² ≈ 2e-6 of D
-///   (tolerance 1e-5).
+/// - central difference (lumped mass, half the damped critical step): E + D = E_0 to its
+///   O((ω₁Δt)²) energy error, (2π/4700)² ≈ 2e-6 of D (tolerance 1e-5; measured 5.4e-7 with
+///   mass-proportional damping, 5.4e-11 with stiffness-proportional, whose bound takes
+///   139 562 steps per period).
+///
+/// Each for Rayleigh damping (Newmark only), mass- and stiffness-proportional damping of the
+/// same ζ₁ = 0.02, so that every coefficient's branch of the booked work is exercised.
 #[test]
 fn the_dissipated_energy_closes_the_plates_energy_balance() {
     let (model, _) = clamped_plate(ElementKind::Tet10, 6, 1);
     let modes = natural_frequencies(&model, 1, 1e-12).unwrap();
     let omega = 2.0 * std::f64::consts::PI * modes.frequencies[0];
     let zeta = 0.02;
-    let damping = RayleighDamping {
+    // Rayleigh, mass-proportional and stiffness-proportional damping of the same ζ₁ (the
+    // booked work takes each coefficient's own branch)
+    let both = RayleighDamping {
         alpha: zeta * omega,
         beta: zeta / omega,
+    };
+    let mass_damping = RayleighDamping {
+        alpha: 2.0 * zeta * omega,
+        beta: 0.0,
+    };
+    let stiffness_damping = RayleighDamping {
+        alpha: 0.0,
+        beta: 2.0 * zeta / omega,
     };
     let phi = &modes.shapes[0];
     let zero = vec![0.0; model.dofs().n_dofs()];
     let e0 = energy(&model, phi, &zero, false);
     let period_d = 2.0 * std::f64::consts::PI / (omega * (1.0 - zeta * zeta).sqrt());
-    let steps = 400;
-    let mut nm = Newmark::try_new(&model, period_d / steps as f64, damping).unwrap();
-    nm.set_initial_state(&model, phi, &zero, &zero).unwrap();
-    let mut worst = 0.0f64;
-    for _ in 0..steps {
-        nm.step(&model, &zero).unwrap();
-        let e = energy(&model, nm.displacement(), nm.velocity(), false);
-        worst = worst.max((e + nm.damping_dissipation() - e0).abs() / e0);
-    }
     let exact = e0 * (1.0 - (-2.0 * zeta * omega * period_d).exp());
-    let d = nm.damping_dissipation();
-    println!(
-        "Newmark: worst |E + D − E0|/E0 {worst:.1e}; D/E0 {:.6} against exact {:.6} ({:.1e})",
-        d / e0,
-        exact / e0,
-        d / exact - 1.0
-    );
-    assert!(worst < 5e-10);
-    assert!((d / exact - 1.0).abs() < 1e-4);
-
-    let mass_damping = RayleighDamping {
-        alpha: 2.0 * zeta * omega,
-        beta: 0.0,
-    };
-    let dt = 0.5 * damped_critical_time_step(&model, mass_damping);
-    let cd_steps = (period_d / dt).round() as usize;
-    let mut cd = CentralDifference::new(&model, dt, mass_damping);
-    cd.set_initial_state(&model, phi, &zero, &zero);
-    let e0_lumped = energy(&model, phi, &zero, true);
-    for _ in 0..cd_steps {
-        cd.step(&model, &zero).unwrap();
+    let steps = 400;
+    for damping in [both, mass_damping, stiffness_damping] {
+        let mut nm = Newmark::try_new(&model, period_d / steps as f64, damping).unwrap();
+        nm.set_initial_state(&model, phi, &zero, &zero).unwrap();
+        let mut worst = 0.0f64;
+        for _ in 0..steps {
+            nm.step(&model, &zero).unwrap();
+            let e = energy(&model, nm.displacement(), nm.velocity(), false);
+            worst = worst.max((e + nm.damping_dissipation() - e0).abs() / e0);
+        }
+        let d = nm.damping_dissipation();
+        println!(
+            "Newmark {damping:?}: worst |E + D − E0|/E0 {worst:.1e}; D/E0 {:.6} against exact {:.6} ({:.1e})",
+            d / e0,
+            exact / e0,
+            d / exact - 1.0
+        );
+        assert!(worst < 5e-10);
+        assert!((d / exact - 1.0).abs() < 1e-4);
     }
-    let e = energy(&model, cd.displacement(), cd.velocity(), true);
-    let d = cd.damping_dissipation();
-    let residual = (e + d - e0_lumped).abs() / d;
-    println!(
-        "central difference: {cd_steps} steps, D/E0 {:.6}, |E + D − E0|/D {residual:.1e}",
-        d / e0_lumped
-    );
-    assert!(d > 0.1 * e0_lumped && residual < 1e-5);
+
+    let e0_lumped = energy(&model, phi, &zero, true);
+    for damping in [mass_damping, stiffness_damping] {
+        let dt = 0.5 * damped_critical_time_step(&model, damping);
+        let cd_steps = (period_d / dt).round() as usize;
+        let mut cd = CentralDifference::new(&model, dt, damping);
+        cd.set_initial_state(&model, phi, &zero, &zero);
+        for _ in 0..cd_steps {
+            cd.step(&model, &zero).unwrap();
+        }
+        let e = energy(&model, cd.displacement(), cd.velocity(), true);
+        let d = cd.damping_dissipation();
+        let residual = (e + d - e0_lumped).abs() / d;
+        println!(
+            "central difference {damping:?}: {cd_steps} steps, D/E0 {:.6}, |E + D − E0|/D {residual:.1e}",
+            d / e0_lumped
+        );
+        assert!(d > 0.1 * e0_lumped && residual < 1e-5);
+    }
 }
 
-/// Stiffness-proportional damping shrinks central difference's stable step
-/// (`damped_critical_time_step`, physics.md §6b: ω_max Δt < 2(√(1 + ζ²) − ζ) for the highest
-/// mode's ζ = βω_max/2): with β = 2/ω_max (ζ_max = 1, bound 0.41 × 2/ω_max), released in the
-/// first mode, the plate stays bounded at 0.9 × the damped bound and blows up (energy beyond
-/// 1e6 E_0 within 3000 steps) at 1.1 × it, a step still well below the undamped 2/ω_max.
-#[test]
-fn stiffness_damping_shrinks_the_explicit_critical_step_as_derived() {
+/// Central difference under `damping` with ζ_max its damping ratio of the highest mode:
+/// `damped_critical_time_step` is 2(√(1 + ζ_max²) − ζ_max)/ω_max (physics.md §6b, ω_max =
+/// 2/`critical_time_step`) to rounding, and released in the first mode the plate stays
+/// bounded at 0.9 × that bound and blows up (energy beyond 1e6 E_0 within 3000 steps) at
+/// 1.1 × it, a step still below the undamped 2/ω_max.
+fn damped_bound_holds(damping: impl Fn(f64) -> RayleighDamping, zeta_max: f64) {
     let (model, _) = clamped_plate(ElementKind::Tet10, 6, 1);
     let modes = natural_frequencies(&model, 1, 1e-12).unwrap();
     let undamped = critical_time_step(&model);
     let omega_max = 2.0 / undamped;
-    let damping = RayleighDamping {
-        alpha: 0.0,
-        beta: 2.0 / omega_max,
-    };
+    let damping = damping(omega_max);
     let bound = damped_critical_time_step(&model, damping);
+    let expected = (1.0 + zeta_max * zeta_max).sqrt() - zeta_max;
     assert!(
-        (bound / undamped - 2.0_f64.sqrt() + 1.0).abs() < 1e-12,
-        "{bound} {undamped}"
+        (bound / undamped - expected).abs() < 1e-12,
+        "{bound} {undamped}: ratio {} against {expected}",
+        bound / undamped
     );
     let phi = &modes.shapes[0];
     let zero = vec![0.0; model.dofs().n_dofs()];
@@ -189,4 +201,29 @@ fn stiffness_damping_shrinks_the_explicit_critical_step_as_derived() {
     println!("largest E/E0: {below:.3e} at 0.9 × the damped bound, {above:.3e} at 1.1 ×");
     assert!(below <= 1.0 + 1e-9, "{below}");
     assert!(above > 1e6, "{above}");
+}
+
+/// Stiffness-proportional damping β = 2/ω_max (ζ_max = βω_max/2 = 1, the bound 0.41 × 2/ω_max).
+#[test]
+fn stiffness_damping_shrinks_the_explicit_critical_step_as_derived() {
+    damped_bound_holds(
+        |omega_max| RayleighDamping {
+            alpha: 0.0,
+            beta: 2.0 / omega_max,
+        },
+        1.0,
+    );
+}
+
+/// Mass-proportional damping α = ω_max (ζ_max = α/(2ω_max) = 0.5, the bound 0.618 × 2/ω_max):
+/// the α term of ζ, and a ζ ≠ 1, where ζ² and ζ/ζ differ.
+#[test]
+fn mass_damping_shrinks_the_explicit_critical_step_as_derived() {
+    damped_bound_holds(
+        |omega_max| RayleighDamping {
+            alpha: omega_max,
+            beta: 0.0,
+        },
+        0.5,
+    );
 }
