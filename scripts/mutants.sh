@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Mutation testing of tephra's physics code (issue 22 item 4) with cargo-mutants
 # (`cargo install cargo-mutants --locked`), configured by mutants.toml. Not run by CI: the
-# whole scope is 1848 mutants, each a rebuild of the mutated crate and its test targets
+# whole scope is 2487 mutants (af88078), each a rebuild of the mutated crate and its test targets
 # (docs/mutants.md).
 # Usage: scripts/mutants.sh AREA [cargo-mutants args]   (from the repository root)
 #   AREA: dem-contact | dem-materials | dem-integrator | dem-walls
@@ -30,7 +30,7 @@ case "$AREA" in
     tests="hertz_impact restitution_table tangential_oscillation stability_bounds
       rolling_friction conservation" ;;
   dem-walls)
-    package=tephra-dem; files=(crates/dem/src/walls.rs crates/dem/src/mesh_wall.rs)
+    package=tephra-dem; files=("crates/dem/src/walls/**/*.rs")
     tests="cylinder_walls moving_walls mesh_walls dissimilar_materials input_bounds
       plane_wall_velocity" ;;
   fem-element)
@@ -46,7 +46,10 @@ case "$AREA" in
       suddenly_applied_pressure explicit_critical_time_step calculix_plate" ;;
   *) echo "unknown area $AREA" >&2; exit 2 ;;
 esac
-args=(--config mutants.toml --package "$package" --jobs 1 --cargo-test-arg=--lib)
+args=(--config mutants.toml --package "$package" --cargo-test-arg=--lib)
+# MUTANTS_IN_PLACE=1 mutates this tree itself (a worktree kept for it, its target/ already
+# built) instead of a copy that rebuilds every dependency; otherwise one copy at a time.
+if [[ ${MUTANTS_IN_PLACE:-0} == 1 ]]; then args+=(--in-place); else args+=(--jobs 1); fi
 for f in "${files[@]}"; do args+=(--file "$f"); done
 for t in $tests; do args+=("--cargo-test-arg=--test=$t"); done
 out=${MUTANTS_OUT:-../mutants-out}/$AREA
