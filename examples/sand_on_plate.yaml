@@ -3,10 +3,11 @@
 # four side faces, TET10, two-way coupled (Newmark every 10 DEM steps). The scene is shifted
 # by (0.2, 0.2) m against sand_impact.yaml, as the plate's box mesh spans [0, 0.4]².
 # Run: tephra run examples/sand_on_plate.yaml --out out/sand_on_plate
-# Known limit (docs/coupling.md, "The interface bound"): at the thesis step 1e-5 s the
-# sand–aluminium dashpot (e = 0.1) on the plate's light surface nodes is 52 × past the
-# interface bound 2M/γ_n = 1.9e-7 s. `tephra check` warns; the run stops near t = 0.21 s, as the
-# bed forms, with the diagnosis and its output up to then. `--set coupling=rigid` completes.
+# Known limit (docs/coupling.md, "The interface bound"): the plate's surface nodes are light
+# against the grains (4.2e-4 kg against 0.09 kg), so the DEM limits the sand–aluminium dashpot
+# on the plate (`tephra check` says by how much), and at this step the run still stops near
+# t = 0.215 s, as the bed forms, with the diagnosis and its output up to then.
+# `--set coupling=rigid` completes.
 time: {step: 1.0e-5, duration: 0.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}

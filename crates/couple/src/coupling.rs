@@ -212,6 +212,29 @@ impl ModalPlate {
         }
     }
 
+    /// The mass [kg] the modes show a force on each of mesh `nodes` held over a step of
+    /// `tau` [s], along its most mobile direction: 1/max_d Σᵢ φᵢ,d² / (1 + ωᵢ²τ²/4)
+    /// (mass-normalised shapes; the modal form of M + K τ²/4; ∞ where no mode moves).
+    fn vertex_masses(&self, nodes: &[usize], tau: f64) -> Vec<f64> {
+        nodes
+            .iter()
+            .map(|&n| {
+                let mobility = (0..3)
+                    .map(|d| {
+                        self.shapes
+                            .iter()
+                            .zip(&self.omega)
+                            .map(|(phi, w)| {
+                                phi[3 * n + d].powi(2) / (1.0 + 0.25 * (w * tau).powi(2))
+                            })
+                            .sum::<f64>()
+                    })
+                    .fold(0.0, f64::max);
+                1.0 / mobility
+            })
+            .collect()
+    }
+
     /// Kinetic plus strain energy of mode `i`, ½q̇ᵢ² + ½ωᵢ²qᵢ² [J].
     fn mode_energy(&self, i: usize) -> f64 {
         0.5 * (self.qd[i] * self.qd[i] + (self.omega[i] * self.q[i]).powi(2))
@@ -315,9 +338,7 @@ impl Coupling {
         } = plate;
         let surface = LoadedSurface::try_new(&model, &loaded_nodes)?;
         let wall = walls.meshes.len();
-        walls.meshes.push(surface.mesh_wall("plate", material)?);
-        let sim = Simulation::build(config, choice, materials, particles, walls)?;
-        let dt = sim.time_step();
+        let dt = config.time_step;
         let (structure, every, substeps) = match schedule {
             Schedule::Rigid => (Structure::Rigid, 1, 0),
             Schedule::Explicit { safety } => {
@@ -363,6 +384,26 @@ impl Coupling {
                 )
             }
         };
+        // the surface mass a contact's force moves within a DEM step, which limits its
+        // dashpot (none for `rigid` and `quasi_static`, whose surface has no inertia in the
+        // loop)
+        let masses = match &structure {
+            Structure::Explicit(_) => Some(surface.vertex_masses(&model, model.lumped_mass(), dt)),
+            Structure::Implicit(_) => {
+                let consistent = model.pattern().diagonal(model.mass_values());
+                Some(surface.vertex_masses(&model, &consistent, dt))
+            }
+            Structure::Modal(plate) => Some(plate.vertex_masses(surface.nodes(), dt)),
+            Structure::Rigid | Structure::QuasiStatic(..) => None,
+        };
+        let mut plate_wall = surface.mesh_wall("plate", material)?;
+        if let Some(masses) = masses {
+            plate_wall = plate_wall
+                .with_vertex_masses(&masses)
+                .map_err(|e| CoupleError::InvalidInput(format!("loaded surface: {e}")))?;
+        }
+        walls.meshes.push(plate_wall);
+        let sim = Simulation::build(config, choice, materials, particles, walls)?;
         let supports = SupportRows::new(&model);
         let n_dofs = model.dofs().n_dofs();
         let nv = surface.nodes().len();

@@ -104,6 +104,17 @@ impl SparsityPattern {
         self.n
     }
 
+    /// The diagonal of the matrix with `values` on this pattern.
+    pub fn diagonal(&self, values: &[f64]) -> Vec<f64> {
+        (0..self.n)
+            .map(|j| {
+                (self.col_ptr[j]..self.col_ptr[j + 1])
+                    .find(|&p| self.row_idx[p] == j)
+                    .map_or(0.0, |p| values[p])
+            })
+            .collect()
+    }
+
     /// Stored entries (lower triangle).
     pub fn nnz(&self) -> usize {
         self.row_idx.len()

@@ -1,11 +1,12 @@
-//! The coupled interface bound (docs/coupling.md, "The interface bound"), both sides: a 9.7 m/s sand sphere
-//! (r = 20 mm, 0.0905 kg) onto a clamped aluminium plate of 25 mm × 5 mm TET10 elements,
-//! whose lightest loaded node has 4.17e-4 kg, at Δt = 1e-5 s. The contact's normal dashpot
-//! γ_n (restitution against a rigid wall, with the particle's mass) acts on the surface
-//! nodes through the booked impulse, stable for Δt < 2M/γ_n. At Δt = 1e-6 s (t_c/80, the
-//! impact resolved) and e = 0.1, γ_n = 4.33e3 kg/s and the step is 5 × the bound: `check`
-//! warns and the run's coupled energy balance is off by more than the input. At e = 0.99,
-//! γ_n = 23 kg/s, the bound 3.6e-5 s: no warning, and the balance closes.
+//! The coupled interface bound (docs/coupling.md, "The interface bound"), both sides: a
+//! 9.7 m/s sand sphere (r = 20 mm, 0.0905 kg) onto a clamped aluminium plate of 25 mm × 5 mm
+//! TET10 elements at Δt = 1e-6 s (t_c/80, the impact resolved). The contact's normal dashpot
+//! γ_n acts on the surface nodes through the booked impulse and is stable for
+//! Δt < 2M/γ_n, M the mass its force moves (M + KΔt²/4); the DEM limits it there to
+//! γ_n/(1 + γ_n Δt/M). At e = 0.1, γ_n = 4.33e3 kg/s and the step is past the bound: `check`
+//! warns with the fraction kept, and the run stays stable (without the limit the same run
+//! ended with 129 × its input energy in the plate). At e = 0.99, γ_n = 23 kg/s, within it:
+//! no warning, and the balance closes.
 use std::path::Path;
 use tephra_scene::prelude::*;
 
@@ -65,7 +66,7 @@ fn number_after(text: &str, key: &str) -> f64 {
 }
 
 #[test]
-fn damping_beyond_the_interface_bound_is_warned_and_breaks_the_balance() {
+fn damping_beyond_the_interface_bound_is_warned_and_limited() {
     let (warning, error) = check_and_run(0.1);
     let w = warning.expect("a warning at e = 0.1");
     // γ_n = 2√(5/6) β √(S_n m) at the Hertz impact (physics.md §1, §7), by hand:
@@ -82,11 +83,11 @@ fn damping_beyond_the_interface_bound_is_warned_and_breaks_the_balance() {
         (gamma / expected - 1.0).abs() < 1e-3,
         "γ_n {gamma} against {expected}"
     );
-    let factor = number_after(&w, "Δt = 1.0000e-6 s is ");
-    assert!(factor > 5.0, "{w}");
-    // past the bound by 5 ×: the plate gains more energy than the sphere had (measured 129 ×
-    // the input)
-    assert!(error > 1.0, "balance error {error}");
+    let kept = number_after(&w, "which keeps ");
+    assert!(kept > 0.0 && kept < 0.9, "{w}");
+    // the limited dashpot holds: the coupled balance closes to a few per cent (measured
+    // 3.9e-2, against 129 without the limit; the remainder is not yet explained)
+    assert!(error < 0.1, "balance error {error}");
 }
 
 #[test]

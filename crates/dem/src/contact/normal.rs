@@ -38,6 +38,13 @@ pub trait NormalModel: Copy + Send + Sync + 'static {
     /// vectorises.
     fn roots(&self, youngs_eff: f64, overlap: f64, r_eff: f64, m_eff: f64) -> Self::Roots;
 
+    /// Normal damping coefficient γ_n [kg/s] of `roots`.
+    fn damping(&self, c: &PairCoefficients, roots: &Self::Roots) -> f64;
+
+    /// `roots` with their damping (normal and tangential) scaled by `factor`, mass and
+    /// stiffness unchanged.
+    fn with_damping_scaled(&self, roots: Self::Roots, factor: f64) -> Self::Roots;
+
     /// Response at overlap δ [m] (negative: gap) with its `roots`, approach rate u = dδ/dt
     /// [m/s], effective radius R* [m] and mass m* [kg], over a step Δt [s]. Returns `None` if
     /// the contact is open during the whole kick interval.
@@ -111,6 +118,19 @@ impl NormalModel for Hertz {
         HertzRoots {
             q,
             root_sn_m: (2.0 * youngs_eff * m_eff * q).sqrt(),
+        }
+    }
+
+    #[inline(always)]
+    fn damping(&self, c: &PairCoefficients, roots: &HertzRoots) -> f64 {
+        2.0 * SQRT_5_6 * c.damping_ratio_normal * roots.root_sn_m
+    }
+
+    #[inline(always)]
+    fn with_damping_scaled(&self, roots: HertzRoots, factor: f64) -> HertzRoots {
+        HertzRoots {
+            root_sn_m: factor * roots.root_sn_m,
+            ..roots
         }
     }
 
@@ -196,6 +216,19 @@ impl NormalModel for Hooke {
         HookeRoots {
             stiffness,
             root_mk: (m_eff * stiffness).sqrt(),
+        }
+    }
+
+    #[inline(always)]
+    fn damping(&self, c: &PairCoefficients, roots: &HookeRoots) -> f64 {
+        2.0 * c.damping_ratio_normal * roots.root_mk
+    }
+
+    #[inline(always)]
+    fn with_damping_scaled(&self, roots: HookeRoots, factor: f64) -> HookeRoots {
+        HookeRoots {
+            root_mk: factor * roots.root_mk,
+            ..roots
         }
     }
 

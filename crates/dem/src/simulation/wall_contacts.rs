@@ -119,8 +119,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let mut energy = ContactEnergy::default();
         let mut deepest = None;
         for (m, wall) in walls.meshes.iter_mut().enumerate() {
-            let mesh = &wall.mesh;
             let wall_spin = wall.angular_velocity();
+            let surface = &*wall;
+            let mesh = &wall.mesh;
             let coeffs = &mesh_coeffs[m];
             let cand = &mut mesh_candidates[m];
             cand.particle
@@ -166,7 +167,25 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 m_eff: m_i,
                                 rolling_inertia: 1.4 * m_i * r * r,
                             };
-                            let roots = law.roots(c, &kin);
+                            let mut roots = law.roots(c, &kin);
+                            // a surface of mass M_c under the dashpot γ_n, its side taken
+                            // backward Euler over the step: γ_n / (1 + γ_n Δt / M_c), stable
+                            // for any M_c and γ_n itself as M_c → ∞ or Δt → 0
+                            // (docs/coupling.md, "The interface bound")
+                            let w = surface
+                                .inverse_contact_mass(contact.triangle, &contact.barycentric);
+                            let kin = if w > 0.0 {
+                                let gamma = law.normal.damping(c, &roots);
+                                let f = 1.0 / (1.0 + gamma * dt * w);
+                                roots = law.normal.with_damping_scaled(roots, f);
+                                // the partial-window dashpot of Hertz scales with √m*
+                                Kinematics {
+                                    m_eff: m_i * f * f,
+                                    ..kin
+                                }
+                            } else {
+                                kin
+                            };
                             if let Some(f) =
                                 law.resolve(c, &kin, &roots, &mut history, dt, dt_history)
                             {

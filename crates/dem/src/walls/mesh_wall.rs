@@ -63,6 +63,9 @@ pub struct MeshWall {
     driven_travel: f64,
     /// Largest vertex speed set by [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) [m/s].
     driven_speed: f64,
+    /// 1/M of each vertex [1/kg] of a wall whose vertices carry mass (a deformable plate's
+    /// surface nodes); `None`: the wall is infinitely heavy.
+    inverse_vertex_mass: Option<Vec<f64>>,
 }
 
 impl MeshWall {
@@ -86,6 +89,7 @@ impl MeshWall {
             contact_log: None,
             driven_travel: 0.0,
             driven_speed: 0.0,
+            inverse_vertex_mass: None,
         };
         wall.set_motion_velocities();
         wall
@@ -97,6 +101,43 @@ impl MeshWall {
     pub fn log_contacts(mut self) -> Self {
         self.contact_log = Some(Vec::new());
         self
+    }
+
+    /// The same wall with a mass at each vertex [kg] (`f64::INFINITY` for one that does not
+    /// move): the mass a contact's force moves within a step (a deformable plate's surface
+    /// nodes), which limits the contact's dashpot ([`MeshWall::inverse_contact_mass`]).
+    pub fn with_vertex_masses(mut self, masses: &[f64]) -> Result<Self, MeshError> {
+        if masses.len() != self.mesh.vertices().len() {
+            return Err(MeshError::LengthMismatch {
+                expected: self.mesh.vertices().len(),
+                got: masses.len(),
+            });
+        }
+        if let Some((vertex, &mass)) = masses
+            .iter()
+            .enumerate()
+            .find(|(_, m)| m.is_nan() || **m <= 0.0)
+        {
+            return Err(MeshError::NonPositiveMass { vertex, mass });
+        }
+        self.inverse_vertex_mass = Some(masses.iter().map(|m| 1.0 / m).collect());
+        Ok(self)
+    }
+
+    /// 1/M_c = Σ_a b_a²/M_a [1/kg] of a contact at the point with `barycentric` coordinates
+    /// in `triangle`: the inverse of the surface mass its force moves; 0 for a wall without
+    /// vertex masses (infinitely heavy).
+    #[inline]
+    pub fn inverse_contact_mass(&self, triangle: u32, barycentric: &[f64; 3]) -> f64 {
+        match &self.inverse_vertex_mass {
+            None => 0.0,
+            Some(inverse) => {
+                let tri = self.mesh.triangles()[triangle as usize];
+                (0..3)
+                    .map(|k| barycentric[k] * barycentric[k] * inverse[tri[k] as usize])
+                    .sum()
+            }
+        }
     }
 
     /// The contacts of the last evaluation, in a fixed order (empty unless logged): their
