@@ -74,3 +74,56 @@ fn driven_wall_hits_a_resting_sphere_as_a_moving_wall() {
     assert!(err.abs() < 2e-4, "{v}");
     assert!(sim.neighbor_builds() > 1);
 }
+
+/// A driven wall's speed bounds the reach of the steps it moves in, not of every later one:
+/// a surface that once moved at 0.35 skin per step and then stopped must not stop a sphere
+/// that speeds up (gravity along +z) from 0.1 to 0.3 skin per step, as if together they
+/// crossed half the skin. Before, the reach kept the largest driven speed ever seen and the
+/// run stopped "unstable" once the sphere passed 0.15 skin per step.
+#[test]
+fn a_wall_that_stopped_does_not_widen_the_reach() {
+    let mats = materials(0.5, 0.0);
+    let skin = 0.1 * RADIUS;
+    let dt = hertz_contact_time(0.5) / 200.0;
+    let steps = 100;
+    let mut p = Particles::default();
+    p.push(
+        Vector3::zeros(),
+        Vector3::new(0.0, 0.0, 0.1 * skin / dt),
+        RADIUS,
+        MaterialId(0),
+        &mats,
+    );
+    let square = |z: f64| {
+        let c = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+        c.map(|(x, y)| Vector3::new(0.02 * x, 0.02 * y, z)).to_vec()
+    };
+    let floor = -RADIUS - 3.0 * skin;
+    let mesh = TriangleMesh::try_new(square(floor), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    let material = WallMaterial {
+        material: MaterialId(1),
+        rigid: false,
+    };
+    let mut walls = WallSet::default();
+    walls
+        .meshes
+        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    let config = SimulationConfig {
+        time_step: dt,
+        gravity: Vector3::new(0.0, 0.0, 0.2 * skin / (dt * dt * steps as f64)),
+        skin: Some(skin),
+        ..Default::default()
+    };
+    let mut sim = Simulation::build(config, Default::default(), mats, p, walls).unwrap();
+    // one step with the surface moving at 0.35 skin per step (in place: only its velocity)
+    let fast = vec![Vector3::new(0.0, 0.0, 0.35 * skin / dt); 4];
+    sim.drive_mesh_wall(0, &square(floor), &fast).unwrap();
+    sim.step().unwrap();
+    let rest = vec![Vector3::zeros(); 4];
+    for _ in 0..steps {
+        sim.drive_mesh_wall(0, &square(floor), &rest).unwrap();
+        sim.step().unwrap();
+    }
+    let v = sim.particles().velocity[0].z * dt / skin;
+    assert!((v - 0.302).abs() < 1e-3, "{v} skin per step");
+}
