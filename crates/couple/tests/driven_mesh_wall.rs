@@ -13,6 +13,27 @@ use nalgebra::Vector3;
 use tephra_dem::contact::{ContactChoice, ContactVelocity};
 use tephra_dem::prelude::*;
 
+/// The vertices of a 40 mm square at height `z` [m].
+fn square(z: f64) -> Vec<Vector3<f64>> {
+    let c = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    c.map(|(x, y)| Vector3::new(0.02 * x, 0.02 * y, z)).to_vec()
+}
+
+/// The walls: the square at height `z` [m] as the static mesh wall `floor` of material 1, to
+/// be driven.
+fn floor_at(z: f64) -> WallSet {
+    let mesh = TriangleMesh::try_new(square(z), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    let material = WallMaterial {
+        material: MaterialId(1),
+        rigid: false,
+    };
+    let mut walls = WallSet::default();
+    walls
+        .meshes
+        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    walls
+}
+
 #[test]
 fn driven_wall_hits_a_resting_sphere_as_a_moving_wall() {
     let (speed, restitution) = (0.5, 0.5);
@@ -28,19 +49,7 @@ fn driven_wall_hits_a_resting_sphere_as_a_moving_wall() {
     );
     let skin = 0.1 * RADIUS;
     let start = -RADIUS - 3.0 * skin;
-    let square = |z: f64| {
-        let c = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
-        c.map(|(x, y)| Vector3::new(0.02 * x, 0.02 * y, z)).to_vec()
-    };
-    let mesh = TriangleMesh::try_new(square(start), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
-    let material = WallMaterial {
-        material: MaterialId(1),
-        rigid: false,
-    };
-    let mut walls = WallSet::default();
-    walls
-        .meshes
-        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    let walls = floor_at(start);
     let config = SimulationConfig {
         time_step: dt,
         gravity: Vector3::zeros(),
@@ -94,20 +103,8 @@ fn a_wall_that_stopped_does_not_widen_the_reach() {
         MaterialId(0),
         &mats,
     );
-    let square = |z: f64| {
-        let c = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
-        c.map(|(x, y)| Vector3::new(0.02 * x, 0.02 * y, z)).to_vec()
-    };
     let floor = -RADIUS - 3.0 * skin;
-    let mesh = TriangleMesh::try_new(square(floor), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
-    let material = WallMaterial {
-        material: MaterialId(1),
-        rigid: false,
-    };
-    let mut walls = WallSet::default();
-    walls
-        .meshes
-        .push(MeshWall::new("floor", mesh, material, MeshMotion::Static));
+    let walls = floor_at(floor);
     let config = SimulationConfig {
         time_step: dt,
         gravity: Vector3::new(0.0, 0.0, 0.2 * skin / (dt * dt * steps as f64)),

@@ -9,25 +9,8 @@
 //! as Δt → 0, and less damping than the scene names where the step is past 2M_c/γ_n.
 use crate::coupled::CoupledPlate;
 use crate::scene::Scene;
-use tephra_couple::prelude::Schedule;
+use tephra_couple::prelude::{LoadedSurface, Schedule};
 use tephra_dem::time_step::{impact_normal_damping, ContactClass};
-
-/// The lightest mass M + K Δt²/4 of a loaded node's free DOFs \[kg\] at step `dt` \[s\]
-/// (lumped mass, stiffness diagonal; `None` if all fixed).
-fn lightest_loaded_node(plate: &CoupledPlate, dt: f64) -> Option<f64> {
-    let (model, dofs) = (&plate.model, plate.model.dofs());
-    let stiffness = model.pattern().diagonal(model.stiffness_values());
-    plate
-        .loaded_nodes
-        .iter()
-        .flat_map(|&n| (0..3).map(move |d| 3 * n + d))
-        .filter(|&dof| !dofs.is_constrained(dof))
-        .map(|dof| {
-            let e = dofs.equation(dof);
-            model.lumped_mass()[e] + 0.25 * dt * dt * stiffness[e]
-        })
-        .reduce(f64::min)
-}
 
 /// Fraction of γ_n below which the limited dashpot is a warning.
 const LIMITED_DAMPING_WARNING: f64 = 0.9;
@@ -39,6 +22,7 @@ const LIMITED_DAMPING_WARNING: f64 = 0.9;
 pub(crate) fn interface_warning(
     scene: &Scene,
     plate: &CoupledPlate,
+    surface: &LoadedSurface,
     classes: &[ContactClass],
 ) -> Option<String> {
     if matches!(
@@ -48,7 +32,13 @@ pub(crate) fn interface_warning(
         return None;
     }
     let dt = scene.time_step.step;
-    let mass = lightest_loaded_node(plate, dt)?;
+    // the lightest loaded node, as the explicit schedule's wall masses take it
+    let model = &plate.model;
+    let mass = surface
+        .vertex_masses(model, model.lumped_mass(), dt)
+        .into_iter()
+        .filter(|m| m.is_finite())
+        .reduce(f64::min)?;
     let (class, gamma) = classes
         .iter()
         .filter(|c| c.speed > 0.0)

@@ -97,7 +97,7 @@ impl Builder<'_> {
             schedule,
             probes,
         };
-        if let Some(w) = interface_warning(&scene, &plate, &classes) {
+        if let Some(w) = interface_warning(&scene, &plate, &surface, &classes) {
             scene.warnings.push(w);
         }
         Ok(CoupledScene { scene, plate })
