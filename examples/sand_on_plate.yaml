@@ -3,10 +3,10 @@
 # four side faces, TET10, two-way coupled (Newmark every 10 DEM steps). The scene is shifted
 # by (0.2, 0.2) m against sand_impact.yaml, as the plate's box mesh spans [0, 0.4]².
 # Run: tephra run examples/sand_on_plate.yaml --out out/sand_on_plate
-# Known limit (docs/coupling.md, "The interface bound"): the plate's surface nodes are light
-# against the grains (4.2e-4 kg against 0.09 kg), so the DEM limits the sand–aluminium dashpot
-# on the plate (`tephra check` says by how much), and at this step the run still stops near
-# t = 0.215 s, as the bed forms, with the diagnosis and its output up to then.
+# Known limit (docs/coupling.md, "The contact dashpot pumps the plate"): the contacts' normal
+# dashpot acts on the plate's velocity one step late and pumps its fast surface modes, so at
+# this step the run stops near t = 0.215 s, as the bed forms, with the diagnosis and its
+# output up to then (every schedule; the repair is designed there, not yet built).
 # `--set coupling=rigid` completes.
 time: {step: 1.0e-5, duration: 0.5}
 gravity: [0, 0, -9.81]

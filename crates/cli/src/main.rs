@@ -449,16 +449,22 @@ fn run_plate_scene(
                 p.magnitude.peak_time.unwrap_or(0.0)
             )
         });
-        println!("probe {}: u = {:?} m{peak}", p.name, p.displacement);
+        println!("probe {}: u = {} m{peak}", p.name, triple(&p.displacement));
     }
     if let Some(r) = s.reaction_total {
         println!(
-            "applied load {:?} N, reaction total {r:?} N",
-            s.applied_load
+            "applied load {} N, reaction total {} N",
+            triple(&s.applied_load),
+            triple(&r)
         );
     }
     if let Some(f) = &s.frequencies {
         println!("frequencies [Hz]: {f:.2?}");
     }
     Ok(())
+}
+
+/// A 3-vector as a reader writes it: `(x, y, z)` to five significant digits.
+fn triple(v: &[f64; 3]) -> String {
+    format!("({:.4e}, {:.4e}, {:.4e})", v[0], v[1], v[2])
 }

@@ -13,7 +13,7 @@ pub enum CoupleError {
     Fem(#[from] FemError),
     /// The plate's state diverged: a loaded node's displacement is not finite or exceeds the
     /// plate's size.
-    #[error("the plate diverged at DEM step {step}: node {node} is displaced by {displacement:?} m, beyond the plate's size {bound:e} m (or not finite); the plate's explicit critical step is {critical_step:e} s, its step {plate_step:e} s")]
+    #[error("the plate diverged at DEM step {step}: node {node} is displaced by ({:.4e}, {:.4e}, {:.4e}) m, beyond the plate's size {bound:.4e} m (or not finite); the plate's explicit critical step is {critical_step:.4e} s, its step {plate_step:.4e} s", .displacement[0], .displacement[1], .displacement[2])]
     Diverged {
         /// DEM step at which it was found.
         step: u64,
