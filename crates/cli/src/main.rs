@@ -264,11 +264,24 @@ fn exit_code(result: Result<(), RunError>) -> ExitCode {
 }
 
 /// The flag a SIGINT (Ctrl-C) sets, the handler installed on the first call; `None` (with a
-/// warning) if it cannot be installed. The `ctrlc` crate's handler runs on a thread of its
-/// own, so no code runs in signal context and no `unsafe` is needed here.
+/// warning) if it cannot be installed. A second SIGINT exits at once with 130, without the
+/// checkpoint the first one asked for: every series is valid up to its last whole row, and an
+/// unfinished checkpoint never replaces the last one (it is renamed into place only whole).
+/// The `ctrlc` crate's handler runs on a thread of its own, so no code runs in signal
+/// context and no `unsafe` is needed here.
 fn interrupt_flag() -> Option<&'static AtomicBool> {
     static FLAG: AtomicBool = AtomicBool::new(false);
-    match ctrlc::set_handler(|| FLAG.store(true, Ordering::Relaxed)) {
+    let handler = || {
+        if FLAG.swap(true, Ordering::Relaxed) {
+            eprintln!(
+                "second interrupt: exiting now; the outputs hold every whole row written, \
+                 and the last complete checkpoint (if any) is the one `tephra resume` takes"
+            );
+            std::process::exit(INTERRUPTED.into());
+        }
+        eprintln!("interrupt: stopping after this chunk of steps with a checkpoint (Ctrl-C again exits at once)");
+    };
+    match ctrlc::set_handler(handler) {
         Ok(()) => Some(&FLAG),
         Err(e) => {
             eprintln!("warning: Ctrl-C will not checkpoint the run: {e}");

@@ -228,6 +228,43 @@ fn sigint_checkpoints_and_the_resumed_run_ends_as_the_uninterrupted_one() {
     resume_to_the_end(&out, &whole, &base);
 }
 
+/// A second SIGINT while the first one's checkpoint is being written (held 30 s before its
+/// rename by the test hook) exits at once with 130 and leaves valid outputs, the unfinished
+/// checkpoint not in place (this run had none whole yet, so `checkpoint.bin` is absent).
+#[test]
+fn a_second_sigint_exits_at_once_and_loses_nothing() {
+    let (scene, base, whole) = setup("sigint2");
+    let out = base.join("out");
+    let mut child = spawn_run(&scene, &out, Some(30.0));
+    wait_for(&mut child, "a checkpoint write", || {
+        writing_checkpoint(&out)
+    });
+    let interrupt = || {
+        let sent = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+    };
+    let start = Instant::now();
+    interrupt();
+    std::thread::sleep(Duration::from_millis(200));
+    interrupt();
+    let output = child.wait_with_output().unwrap();
+    let elapsed = start.elapsed();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("second interrupt: exiting now"), "{stderr}");
+    // the checkpoint write it interrupted would have held the run for 30 s
+    assert!(elapsed < Duration::from_secs(20), "{elapsed:?}");
+    assert!(
+        !out.join("checkpoint.bin").exists(),
+        "the first checkpoint never landed"
+    );
+    check_killed(&out, &whole);
+    std::fs::remove_dir_all(&base).unwrap();
+}
+
 /// A cut checkpoint, a garbled one and a changed scene copy are refused with exit code 2
 /// and a message naming the file and what does not match.
 #[test]
