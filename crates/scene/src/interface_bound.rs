@@ -5,8 +5,10 @@
 //! mass plus its stiffness over the step, M + K Δt²/4) is stable under it only for
 //! γ_n Δt / M_c < 2. Surface nodes are far lighter than a grain (sand_on_plate: 4.2e-4 kg
 //! against 0.09 kg), so the DEM takes the node's side of the dashpot backward Euler, which
-//! limits it to γ_n / (1 + γ_n Δt / M_c): stable at any step, γ_n itself on a stiff plate or
-//! as Δt → 0, and less damping than the scene names where the step is past 2M_c/γ_n.
+//! limits it to γ_n / (1 + γ_n Δt / M_c): a gain per step below 1 at any step, γ_n itself on a
+//! stiff plate or as Δt → 0, and less damping than the scene names where the step is past
+//! 2M_c/γ_n. (Its one-step delay still pumps the plate's fast modes: docs/coupling.md, "The
+//! contact dashpot pumps the plate".)
 use crate::coupled::CoupledPlate;
 use crate::scene::Scene;
 use tephra_couple::prelude::{LoadedSurface, Schedule};

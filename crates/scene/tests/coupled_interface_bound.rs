@@ -7,6 +7,8 @@
 //! warns with the fraction kept, and the run stays stable (without the limit the same run
 //! ended with 129 × its input energy in the plate). At e = 0.99, γ_n = 23 kg/s, within it:
 //! no warning, and the balance closes.
+mod common;
+
 use std::path::Path;
 use tephra_scene::prelude::*;
 
@@ -16,23 +18,15 @@ fn scene(e: f64) -> String {
         "
 time: {{step: 1.0e-6, duration: 1.0e-3}}
 gravity: [0, 0, -9.81]
-materials:
-  sand: {{youngs_modulus: 66.3e9, poisson_ratio: 0.15, density: 2700}}
-  aluminium: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
-pairs:
-  - {{materials: [sand, sand], restitution: 0.2, friction: 0.7}}
-  - {{materials: [sand, aluminium], restitution: {e}, friction: 0.6}}
+{materials}
 particles:
   - list: [{{position: [0.1, 0.1, 0.0303], velocity: [0, 0, -9.7], radius: 0.02, material: sand}}]
-plate:
-  material: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
-  mesh: {{box: {{size: [0.2, 0.2, 0.01], divisions: [8, 8, 2], element: tet10}}}}
-  fixed: [{{set: x_min}}, {{set: x_max}}, {{set: y_min}}, {{set: y_max}}]
-  loaded: z_max
-  wall_material: aluminium
+{plate}
 coupling: explicit
 output: {{every: 1.0e-3, vtk: false}}
-"
+",
+        materials = common::sand_and_aluminium((0.2, 0.7), (e, 0.6)),
+        plate = common::clamped_plate([8, 8, 2], "tet10"),
     )
 }
 

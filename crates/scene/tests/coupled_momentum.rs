@@ -4,6 +4,8 @@
 //! (every contact impulse is booked with the integrator's own trapezoidal weights, and gravity
 //! adds exactly g Δt per step); the plate's structure receives the particles' impulse; one and
 //! two threads give bitwise-identical runs.
+mod common;
+
 use std::path::Path;
 use tephra_scene::prelude::*;
 
@@ -14,12 +16,7 @@ fn scene(coupling: &str) -> String {
         "
 time: {{step: 1.0e-5, duration: 0.02}}
 gravity: [0, 0, -9.81]
-materials:
-  sand: {{youngs_modulus: 66.3e9, poisson_ratio: 0.15, density: 2700}}
-  aluminium: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
-pairs:
-  - {{materials: [sand, sand], restitution: 0.2, friction: 0.7}}
-  - {{materials: [sand, aluminium], restitution: 0.1, friction: 0.6}}
+{materials}
 walls:
   - {{name: x_min, plane: {{point: [0, 0, 0], normal: [1, 0, 0]}}, material: aluminium}}
   - {{name: x_max, plane: {{point: [0.2, 0, 0], normal: [-1, 0, 0]}}, material: aluminium}}
@@ -28,15 +25,12 @@ walls:
 particles:
   - lattice: {{material: sand, radius: 0.02, origin: [0.0205, 0.0205, 0.0305], spacing: 0.05,
               counts: [4, 2, 1], velocity: [0.3, 0, -2]}}
-plate:
-  material: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
-  mesh: {{box: {{size: [0.2, 0.2, 0.01], divisions: [4, 4, 1], element: tet4}}}}
-  fixed: [{{set: x_min}}, {{set: x_max}}, {{set: y_min}}, {{set: y_max}}]
-  loaded: z_max
-  wall_material: aluminium
+{plate}
 coupling: {coupling}
 output: {{every: 0.005, vtk: false}}
-"
+",
+        materials = common::sand_and_aluminium((0.2, 0.7), (0.1, 0.6)),
+        plate = common::clamped_plate([4, 4, 1], "tet4"),
     )
 }
 

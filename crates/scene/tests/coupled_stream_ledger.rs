@@ -3,6 +3,8 @@
 //! The balance error is measured against the energy the stream brought in, as in a DEM run's
 //! summary; before, a scene with no particles at the start had no scale and reported 0 at
 //! every frame (sand_on_plate's energy.csv read 0 while the plate gained 5 kJ).
+mod common;
+
 use std::path::Path;
 use tephra_scene::prelude::*;
 
@@ -13,25 +15,17 @@ fn scene(coupling: &str) -> String {
         "
 time: {{step: auto, step_factor: 0.1, duration: 0.04}}
 gravity: [0, 0, -9.81]
-materials:
-  sand: {{youngs_modulus: 66.3e9, poisson_ratio: 0.15, density: 2700}}
-  aluminium: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
-pairs:
-  - {{materials: [sand, sand], restitution: 0.5, friction: 0.5}}
-  - {{materials: [sand, aluminium], restitution: 0.5, friction: 0.5}}
+{materials}
 particles:
   - stream: {{face: {{rectangle: {{center: [0.1, 0.1, 0.03], u: [0.03, 0, 0], v: [0, 0.03, 0], normal: [0, 0, 1]}}}},
               extrusion: 0.012, rate: {{particles_per_second: 2000}}, velocity: [0, 0, -1],
               distribution: {{radius: 0.005, material: sand}}, seed: 5, end: 0.01}}
-plate:
-  material: {{youngs_modulus: 69.0e9, poisson_ratio: 0.334, density: 2700}}
-  mesh: {{box: {{size: [0.2, 0.2, 0.01], divisions: [4, 4, 1], element: tet4}}}}
-  fixed: [{{set: x_min}}, {{set: x_max}}, {{set: y_min}}, {{set: y_max}}]
-  loaded: z_max
-  wall_material: aluminium
+{plate}
 coupling: {coupling}
 output: {{every: 0.01, vtk: false}}
-"
+",
+        materials = common::sand_and_aluminium((0.5, 0.5), (0.5, 0.5)),
+        plate = common::clamped_plate([4, 4, 1], "tet4"),
     )
 }
 

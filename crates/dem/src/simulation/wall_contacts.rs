@@ -169,9 +169,10 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                             };
                             let mut roots = law.roots(c, &kin);
                             // a surface of mass M_c under the dashpot γ_n, its side taken
-                            // backward Euler over the step: γ_n / (1 + γ_n Δt / M_c), stable
-                            // for any M_c and γ_n itself as M_c → ∞ or Δt → 0
-                            // (docs/coupling.md, "The interface bound")
+                            // backward Euler over the step: γ_n / (1 + γ_n Δt / M_c), a gain
+                            // per step below 1 for any M_c and γ_n itself as M_c → ∞ or
+                            // Δt → 0 (docs/coupling.md, "The interface bound"; its one-step
+                            // delay is not cured: "The contact dashpot pumps the plate")
                             let w = surface
                                 .inverse_contact_mass(contact.triangle, &contact.barycentric);
                             let kin = if w > 0.0 {
