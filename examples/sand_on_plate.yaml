@@ -1,13 +1,13 @@
 # The sand-impact scene of physics.md §12 (2000 sand spheres, r = 20 mm, streamed at 8 m/s
 # downward) with its bottom replaced by the aluminium plate: 0.4 × 0.4 × 0.01 m, clamped on its
-# four side faces, TET10, two-way coupled (Newmark every 10 DEM steps). The scene is shifted
+# four side faces, TET10, two-way coupled (central difference sub-stepped inside each DEM step). The scene is shifted
 # by (0.2, 0.2) m against sand_impact.yaml, as the plate's box mesh spans [0, 0.4]².
 # Run: tephra run examples/sand_on_plate.yaml --out out/sand_on_plate
-# Known limit (docs/coupling.md, "The contact dashpot pumps the plate"): the contacts' normal
-# dashpot acts on the plate's velocity one step late and pumps its fast surface modes, so at
-# this step the run stops near t = 0.215 s, as the bed forms, with the diagnosis and its
-# output up to then (every schedule; the repair is designed there, not yet built).
-# `--set coupling=rigid` completes.
+# The contacts' dashpot is integrated in the plate's own steps (docs/coupling.md, "The dashpot
+# in the plate's step"): with `explicit` the run holds at this step (coupled balance 7.9e-3 at
+# 0.3 s; about 16 min for 0.3 s on 2 threads). Known limit: `implicit` still stops near
+# t = 0.24 s as the bed forms (the contact spring acts on the plate's position of the last
+# interval). `--set coupling=rigid` gives the rigid-wall reference.
 time: {step: 1.0e-5, duration: 0.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
@@ -40,5 +40,5 @@ plate:
   loaded: z_max
   wall_material: aluminium
   probes: {centre: [0.2, 0.2, 0.005]}
-coupling: {implicit: {every: 10}}
+coupling: explicit
 output: {every: 0.01, vtk: false}

@@ -7,13 +7,16 @@
 //! constant nodal force J/(kΔt), J the interval's booked impulse, so that the structure
 //! receives the particles' impulse whatever k. Over the next interval the wall moves along
 //! the trajectory of that advance, its positions interpolated linearly between the start and
-//! end states and its velocity the interval's mean, (u_end − u_start)/(kΔt), so that the
-//! velocity that enters contact damping and friction is the one the wall really moves with
-//! (for Newmark's average acceleration this is exactly the mean of its end velocities; for
-//! central difference the mean of its half-step velocities). The wall lags the plate by one
-//! interval: the staggering error of a partitioned scheme, O(kΔt) in the energy exchanged.
+//! end states and its velocity the interval's mean, (u_end − u_start)/(kΔt), the velocity the
+//! wall really moves with (for Newmark's average acceleration exactly the mean of its end
+//! velocities; for central difference the mean of its half-step velocities). The wall lags
+//! the plate by one interval: the staggering error of a partitioned scheme, O(kΔt) in the
+//! energy exchanged. The wall's side of each contact's normal dashpot does not go through the
+//! booked impulse, which would apply it a step late: the plate integrates it in its own steps
+//! and returns its impulse to the particle (`coupling/dashpot.rs`, docs/coupling.md, "The dashpot in the
+//! plate's step").
 use crate::error::CoupleError;
-use crate::reaction::{momentum_weights, SupportRows};
+use crate::reaction::SupportRows;
 use crate::surface::LoadedSurface;
 use nalgebra::Vector3;
 use tephra_dem::contact::ContactChoice;
@@ -25,7 +28,6 @@ use tephra_dem::particles::Particles;
 use tephra_dem::simulation::{Limits, Simulation, SimulationConfig};
 use tephra_dem::walls::{WallMaterial, WallSet};
 use tephra_fem::boundary::add_nodal_force;
-use tephra_fem::modal::natural_frequencies;
 use tephra_fem::model::FemModel;
 use tephra_fem::solver::{
     damped_critical_time_step, CentralDifference, Newmark, RayleighDamping, StaticSolver,
@@ -35,6 +37,11 @@ use tephra_fem::solver::{
 type V3 = Vector3<f64>;
 
 mod checkpoint;
+mod dashpot;
+mod modal;
+
+use dashpot::{DashpotContact, Dashpots};
+use modal::ModalPlate;
 
 /// How the plate advances with the particles.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,8 +55,8 @@ pub enum Schedule {
         /// Fraction of the critical step [-].
         safety: f64,
     },
-    /// Newmark average acceleration, factorised once, one step per `every` DEM steps under
-    /// their impulse as the mean force.
+    /// Newmark average acceleration with lumped mass, factorised once, one step per `every`
+    /// DEM steps under their impulse as the mean force.
     Implicit {
         /// DEM steps per coupling interval, k ≥ 1.
         every: u32,
@@ -89,19 +96,22 @@ pub struct Plate {
 /// Kinetic and strain energy of the plate, and what its damping dissipated [J].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PlateEnergy {
-    /// ½ vᵀ M v with the integrator's mass (lumped for `explicit`, consistent for `implicit`) [J].
+    /// ½ vᵀ M v with the lumped mass both time integrators carry (`explicit`, `implicit`) [J].
     pub kinetic: f64,
     /// ½ uᵀ K u [J].
     pub strain: f64,
     /// Energy the Rayleigh damping dissipated since the start (zero without damping) [J].
     pub damping: f64,
+    /// Energy the plate side of the contacts' normal dashpots dissipated since the start
+    /// (`explicit` and `modal`, which integrate it in the plate's steps; zero otherwise) [J].
+    pub contact_damping: f64,
 }
 
 impl PlateEnergy {
-    /// Kinetic plus strain energy plus the damping's dissipation: what the particles' work on
-    /// the plate went into [J].
+    /// Kinetic plus strain energy plus the dissipation of the plate's damping and of its side
+    /// of the contact dashpots: what the particles' work on the plate went into [J].
     pub fn total(&self) -> f64 {
-        self.kinetic + self.strain + self.damping
+        self.kinetic + self.strain + self.damping + self.contact_damping
     }
 }
 
@@ -114,136 +124,6 @@ enum Structure {
     Modal(ModalPlate),
     /// The factorised stiffness and the full displacement of the last solve [m].
     QuasiStatic(StaticSolver, Vec<f64>),
-}
-
-/// Modal coordinates of the plate's lowest modes, each a damped oscillator
-/// q̈ + 2ζωq̇ + ω²q = φᵀf.
-#[derive(Debug)]
-struct ModalPlate {
-    /// Circular frequencies ω [rad/s].
-    omega: Vec<f64>,
-    /// Damping ratios ζ [-].
-    zeta: Vec<f64>,
-    /// Mass-normalised shapes, full DOF vectors.
-    shapes: Vec<Vec<f64>>,
-    /// Modal displacements q [√kg m] and velocities q̇ [√kg m/s].
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    /// Momentum of each mode per unit q̇, Γᵢ = (m_x · φᵢ)_x with the full consistent mass
-    /// ([`momentum_weights`]) [√kg].
-    participation: Vec<V3>,
-    /// Energy the modal damping dissipated since the start [J].
-    dissipated: f64,
-}
-
-impl ModalPlate {
-    /// The `count` lowest modes of `model` with Rayleigh damping `damping`, at rest.
-    fn try_new(
-        model: &FemModel,
-        count: usize,
-        damping: RayleighDamping,
-    ) -> Result<Self, CoupleError> {
-        let modes = natural_frequencies(model, count, 1e-10)?;
-        let omega: Vec<f64> = modes
-            .frequencies
-            .iter()
-            .map(|f| 2.0 * std::f64::consts::PI * f)
-            .collect();
-        let zeta: Vec<f64> = omega
-            .iter()
-            .map(|w| damping.alpha / (2.0 * w) + 0.5 * damping.beta * w)
-            .collect();
-        if let Some(z) = zeta.iter().find(|z| !(**z >= 0.0 && **z < 1.0)) {
-            return Err(CoupleError::InvalidInput(format!(
-                "modal coupling needs underdamped modes, got a damping ratio {z}"
-            )));
-        }
-        let weights = momentum_weights(model);
-        let participation = modes
-            .shapes
-            .iter()
-            .map(|phi| V3::from_fn(|x, _| weights[x].iter().zip(phi).map(|(m, p)| m * p).sum()))
-            .collect();
-        Ok(Self {
-            omega,
-            zeta,
-            shapes: modes.shapes,
-            q: vec![0.0; count],
-            qd: vec![0.0; count],
-            participation,
-            dissipated: 0.0,
-        })
-    }
-
-    /// Mean over an interval of `tau` [s] that started at modal state (`q0`, `qd0`) of the
-    /// plate's momentum balance dP/dt + αP [N] (P = Σ Γᵢ q̇ᵢ, α the mass-proportional
-    /// Rayleigh coefficient): exact for the modes' exact motion.
-    fn mean_momentum_rate(&self, q0: &[f64], qd0: &[f64], tau: f64, alpha: f64) -> V3 {
-        (0..self.q.len())
-            .map(|i| {
-                let rate = (self.qd[i] - qd0[i]) / tau + alpha * (self.q[i] - q0[i]) / tau;
-                self.participation[i] * rate
-            })
-            .sum()
-    }
-
-    /// Advances every mode over `tau` [s] under the constant nodal forces `forces` [N] on
-    /// mesh `nodes`, exactly; a damped mode's dissipation over the interval is the work of its
-    /// constant force, pᵢ Δqᵢ, less the change of its energy ½q̇ᵢ² + ½ωᵢ²qᵢ² (exact for the
-    /// exact motion).
-    fn advance(&mut self, nodes: &[usize], forces: &[[f64; 3]], tau: f64) {
-        for (i, phi) in self.shapes.iter().enumerate() {
-            let load: f64 = nodes
-                .iter()
-                .zip(forces)
-                .map(|(&n, f)| (0..3).map(|d| phi[3 * n + d] * f[d]).sum::<f64>())
-                .sum();
-            let (w, z) = (self.omega[i], self.zeta[i]);
-            let wd = w * (1.0 - z * z).sqrt();
-            let (x0, v0) = (self.q[i] - load / (w * w), self.qd[i]);
-            let (e, c, s) = ((-z * w * tau).exp(), (wd * tau).cos(), (wd * tau).sin());
-            let (q_start, energy_start) = (self.q[i], self.mode_energy(i));
-            self.q[i] = load / (w * w) + e * (x0 * c + (v0 + z * w * x0) / wd * s);
-            self.qd[i] = e * (v0 * c - (w * w * x0 + z * w * v0) / wd * s);
-            if z > 0.0 {
-                self.dissipated +=
-                    load * (self.q[i] - q_start) - (self.mode_energy(i) - energy_start);
-            }
-        }
-    }
-
-    /// The mass [kg] the modes show a force on each of mesh `nodes` held over a step of
-    /// `tau` [s], along its most mobile direction: 1/max_d Σᵢ φᵢ,d² / (1 + ωᵢ²τ²/4)
-    /// (mass-normalised shapes; the modal form of M + K τ²/4; ∞ where no mode moves).
-    fn vertex_masses(&self, nodes: &[usize], tau: f64) -> Vec<f64> {
-        nodes
-            .iter()
-            .map(|&n| {
-                let mobility = (0..3)
-                    .map(|d| {
-                        self.shapes
-                            .iter()
-                            .zip(&self.omega)
-                            .map(|(phi, w)| {
-                                phi[3 * n + d].powi(2) / (1.0 + 0.25 * (w * tau).powi(2))
-                            })
-                            .sum::<f64>()
-                    })
-                    .fold(0.0, f64::max);
-                1.0 / mobility
-            })
-            .collect()
-    }
-
-    /// Kinetic plus strain energy of mode `i`, ½q̇ᵢ² + ½ωᵢ²qᵢ² [J].
-    fn mode_energy(&self, i: usize) -> f64 {
-        0.5 * (self.qd[i] * self.qd[i] + (self.omega[i] * self.q[i]).powi(2))
-    }
-
-    /// Σ φᵢ cᵢ at DOF `dof` for modal amplitudes `c`.
-    fn value(&self, c: &[f64], dof: usize) -> f64 {
-        self.shapes.iter().zip(c).map(|(phi, c)| phi[dof] * c).sum()
-    }
 }
 
 /// The energies of a coupled run [J].
@@ -316,6 +196,11 @@ pub struct Coupling {
     support_reaction: V3,
     /// Impulse of the support reactions since the start [N s].
     support_impulse: V3,
+    /// Energy the plate side of the contact dashpots dissipated since the start: what the
+    /// dampers took from the plate less the work their impulses did on the particles [J].
+    contact_damping: f64,
+    /// The contacts with a dashpot booked in the current interval.
+    dashpot_contacts: Vec<DashpotContact>,
 }
 
 impl Coupling {
@@ -358,7 +243,7 @@ impl Coupling {
                         "implicit coupling needs every ≥ 1".into(),
                     ));
                 }
-                let nm = Newmark::try_new(&model, every as f64 * dt, damping)?;
+                let nm = Newmark::try_new_lumped(&model, every as f64 * dt, damping)?;
                 (Structure::Implicit(nm), every, 1)
             }
             Schedule::Modal { modes, every } => {
@@ -384,23 +269,11 @@ impl Coupling {
                 )
             }
         };
-        // the surface mass a contact's force moves within a DEM step, which limits its
-        // dashpot (none for `rigid` and `quasi_static`, whose surface has no inertia in the
-        // loop)
-        let masses = match &structure {
-            Structure::Explicit(_) => Some(surface.vertex_masses(&model, model.lumped_mass(), dt)),
-            Structure::Implicit(_) => {
-                let consistent = model.pattern().diagonal(model.mass_values());
-                Some(surface.vertex_masses(&model, &consistent, dt))
-            }
-            Structure::Modal(plate) => Some(plate.vertex_masses(surface.nodes(), dt)),
-            Structure::Rigid | Structure::QuasiStatic(..) => None,
-        };
+        // a plate with inertia integrates the wall side of the contact dashpots in its own
+        // steps (`dashpot.rs`)
         let mut plate_wall = surface.mesh_wall("plate", material)?;
-        if let Some(masses) = masses {
-            plate_wall = plate_wall
-                .with_vertex_masses(&masses)
-                .map_err(|e| CoupleError::InvalidInput(format!("loaded surface: {e}")))?;
+        if !matches!(structure, Structure::Rigid | Structure::QuasiStatic(..)) {
+            plate_wall = plate_wall.with_structure_dashpot();
         }
         walls.meshes.push(plate_wall);
         let sim = Simulation::build(config, choice, materials, particles, walls)?;
@@ -433,6 +306,8 @@ impl Coupling {
             last_load: vec![0.0; n_dofs],
             support_reaction: V3::zeros(),
             support_impulse: V3::zeros(),
+            contact_damping: 0.0,
+            dashpot_contacts: Vec::new(),
         })
     }
 
@@ -518,8 +393,14 @@ impl Coupling {
     fn book_contacts(&mut self) {
         let h = 0.5 * self.sim.time_step();
         self.next_force.fill(V3::zeros());
-        let loads = self.sim.walls().meshes[self.wall].contact_loads();
+        let wall = &self.sim.walls().meshes[self.wall];
+        let loads = wall.contact_loads();
         self.surface.add_nodal_forces(loads, &mut self.next_force);
+        if wall.structure_dashpot() {
+            let ids = &self.sim.particles().id;
+            let contacts = DashpotContact::of_loads(loads, ids, self.sim.time_step());
+            self.dashpot_contacts.extend(contacts);
+        }
         for k in 0..self.force.len() {
             let j = h * (self.force[k] + self.next_force[k]);
             self.interval_impulse[k] += j;
@@ -528,8 +409,10 @@ impl Coupling {
         std::mem::swap(&mut self.force, &mut self.next_force);
     }
 
-    /// Advances the plate over the interval under its mean nodal force, takes the new
-    /// surface state and books the interval's mean support reaction.
+    /// Advances the plate over the interval under its mean nodal force and, for `explicit`
+    /// and `modal`, the wall side of the last evaluation's contact dashpots
+    /// ([`Dashpots`]); takes the new surface state, books the interval's mean support
+    /// reaction and gives the particles the dampers' impulses.
     fn advance_structure(&mut self) -> Result<(), CoupleError> {
         let interval = self.every as f64 * self.sim.time_step();
         let forces: Vec<[f64; 3]> = self
@@ -543,9 +426,11 @@ impl Coupling {
             add_nodal_force(&mut load, &[n], *f);
         }
         let total_force: V3 = forces.iter().map(|f| V3::from(*f)).sum();
+        let mut dashpots = Dashpots::new(&self.surface, &self.dashpot_contacts);
+        self.dashpot_contacts.clear();
         let damping = self.damping;
-        let explicit = matches!(self.structure, Structure::Explicit(_));
-        let integrator: &mut dyn TimeIntegrator = match &mut self.structure {
+        let model = &self.model;
+        let (u0, v0, u_mean) = match &mut self.structure {
             Structure::Rigid => {
                 self.impulse_to_structure += self.interval_impulse.iter().sum::<V3>();
                 self.interval_impulse.fill(V3::zeros());
@@ -556,6 +441,7 @@ impl Coupling {
             Structure::Modal(plate) => {
                 let (q0, qd0) = (plate.q.clone(), plate.qd.clone());
                 plate.advance(nodes, &forces, interval);
+                dashpots.act(1.0, |g, gamma, tau| plate.damp_along(g, gamma, tau));
                 self.impulse_to_structure +=
                     forces.iter().map(|f| V3::from(*f) * interval).sum::<V3>();
                 self.interval_impulse.fill(V3::zeros());
@@ -564,11 +450,13 @@ impl Coupling {
                     self.current[k] = V3::from_fn(|d, _| plate.value(&plate.q, 3 * n + d));
                 }
                 let rate = plate.mean_momentum_rate(&q0, &qd0, interval, damping.alpha);
-                self.book_reaction(rate - total_force, interval, load);
-                return Ok(());
+                let damper_force = dashpots.total_impulse() / interval;
+                dashpots.add_mean_force(&mut load, interval);
+                self.book_reaction(rate - total_force - damper_force, interval, load);
+                return self.return_dashpot_impulses(dashpots);
             }
             Structure::QuasiStatic(solver, u) => {
-                *u = solver.solve(&self.model, &load);
+                *u = solver.solve(model, &load);
                 self.impulse_to_structure +=
                     forces.iter().map(|f| V3::from(*f) * interval).sum::<V3>();
                 self.interval_impulse.fill(V3::zeros());
@@ -580,42 +468,87 @@ impl Coupling {
                 self.book_reaction(reaction, interval, load);
                 return Ok(());
             }
-            Structure::Explicit(cd) => cd,
-            Structure::Implicit(nm) => nm,
+            Structure::Explicit(cd) => {
+                let start = (cd.displacement().to_vec(), cd.velocity().to_vec());
+                let mut u_mean = vec![0.0; start.0.len()];
+                let weight = 1.0 / self.substeps as f64;
+                for _ in 0..self.substeps {
+                    cd.apply_nodal_forces(nodes, &forces);
+                    dashpots.act(weight, |g, gamma, tau| cd.damp_along(model, g, gamma, tau));
+                    let mean = (weight, &mut u_mean[..]);
+                    self.impulse_to_structure +=
+                        Self::sub_step(cd, model, &forces, &self.zero_load, mean)?;
+                }
+                (start.0, start.1, u_mean)
+            }
+            Structure::Implicit(nm) => {
+                let start = (nm.displacement().to_vec(), nm.velocity().to_vec());
+                let mut u_mean = vec![0.0; start.0.len()];
+                nm.apply_nodal_forces(nodes, &forces);
+                self.impulse_to_structure +=
+                    Self::sub_step(nm, model, &forces, &self.zero_load, (1.0, &mut u_mean[..]))?;
+                // the dampers act over the interval after the step (Lie splitting)
+                dashpots.act(1.0, |g, gamma, tau| nm.damp_along(model, g, gamma, tau));
+                nm.settle_kicks(model);
+                (start.0, start.1, u_mean)
+            }
         };
-        let (u0, v0) = (
-            integrator.displacement().to_vec(),
-            integrator.velocity().to_vec(),
-        );
-        let mut u_mean = vec![0.0; u0.len()];
-        for _ in 0..self.substeps {
-            integrator.apply_nodal_forces(nodes, &forces);
-            integrator.step(&self.model, &self.zero_load)?;
-            let dt = integrator.dt();
-            self.impulse_to_structure += forces.iter().map(|f| V3::from(*f) * dt).sum::<V3>();
-            let w = 1.0 / self.substeps as f64;
-            u_mean
-                .iter_mut()
-                .zip(integrator.displacement())
-                .for_each(|(m, u)| *m += w * u);
-        }
         self.interval_impulse.fill(V3::zeros());
         std::mem::swap(&mut self.previous, &mut self.current);
+        let integrator: &dyn TimeIntegrator = match &self.structure {
+            Structure::Explicit(cd) => cd,
+            Structure::Implicit(nm) => nm,
+            _ => unreachable!("the other schedules returned above"),
+        };
         let (u, v) = (integrator.displacement(), integrator.velocity());
         for (k, &n) in nodes.iter().enumerate() {
             self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
         }
-        let reaction = if explicit {
+        dashpots.add_mean_force(&mut load, interval);
+        let reaction = if matches!(self.structure, Structure::Explicit(_)) {
             let ends = (&u0[..], u);
             let supports = &self.supports;
             supports.central_difference_mean(&u_mean, ends, interval, &load, damping)
         } else {
             let (start, end) = ((&u0[..], &v0[..]), (u, v));
             let loads = (&self.last_load[..], &load[..]);
-            self.supports
-                .newmark_mean(start, end, interval, loads, damping)
+            self.supports.newmark_mean(start, end, loads, damping)
         };
         self.book_reaction(reaction, interval, load);
+        self.return_dashpot_impulses(dashpots)
+    }
+
+    /// One step of `integrator` under the nodal `forces` [N] already queued; adds its end
+    /// displacement times `weight` to `u_mean`; returns the impulse it handed to the
+    /// structure [N s].
+    fn sub_step(
+        integrator: &mut dyn TimeIntegrator,
+        model: &FemModel,
+        forces: &[[f64; 3]],
+        zero_load: &[f64],
+        (weight, u_mean): (f64, &mut [f64]),
+    ) -> Result<V3, CoupleError> {
+        integrator.step(model, zero_load)?;
+        u_mean
+            .iter_mut()
+            .zip(integrator.displacement())
+            .for_each(|(m, u)| *m += weight * u);
+        let dt = integrator.dt();
+        Ok(forces.iter().map(|f| V3::from(*f) * dt).sum::<V3>())
+    }
+
+    /// Books the dampers' impulses on the plate and gives the particles the opposite; the
+    /// dissipation of the plate side of the dashpots is what the dampers took from the plate
+    /// less the work their impulses did on the particles.
+    fn return_dashpot_impulses(&mut self, dashpots: Dashpots) -> Result<(), CoupleError> {
+        if dashpots.is_empty() {
+            return Ok(());
+        }
+        dashpots.add_nodal_impulses(&mut self.nodal_impulse);
+        self.impulse_to_structure += dashpots.total_impulse();
+        let impulses = dashpots.particle_impulses(&self.sim.particles().id);
+        let work = self.sim.apply_wall_impulses(self.wall, &impulses)?;
+        self.contact_damping += dashpots.dissipated - work;
         Ok(())
     }
 
@@ -745,6 +678,7 @@ impl Coupling {
                 kinetic: 0.5 * sum(&|i| plate.qd[i] * plate.qd[i]),
                 strain: 0.5 * sum(&|i| (plate.omega[i] * plate.q[i]).powi(2)),
                 damping: plate.dissipated,
+                contact_damping: self.contact_damping,
             };
         }
         let dofs = self.model.dofs();
@@ -756,6 +690,7 @@ impl Coupling {
                 kinetic: 0.0,
                 strain: strain(&dofs.restrict(u)),
                 damping: 0.0,
+                contact_damping: 0.0,
             };
         }
         let Some(integrator) = self.integrator() else {
@@ -764,17 +699,14 @@ impl Coupling {
         let u = dofs.restrict(integrator.displacement());
         let v = dofs.restrict(integrator.velocity());
         let strain = strain(&u);
-        let kinetic = match self.structure {
-            Structure::Explicit(_) => {
-                let m = self.model.lumped_mass();
-                0.5 * v.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>()
-            }
-            _ => 0.5 * dot(&v, &pattern.sym_mul(self.model.mass_values(), &v)),
-        };
+        // both time integrators carry the lumped mass
+        let m = self.model.lumped_mass();
+        let kinetic = 0.5 * v.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>();
         PlateEnergy {
             kinetic,
             strain,
             damping: integrator.damping_dissipation(),
+            contact_damping: self.contact_damping,
         }
     }
 

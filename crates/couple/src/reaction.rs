@@ -3,26 +3,25 @@
 //!
 //! At the constrained DOFs c the equation of motion gives the reaction
 //! r_c = (K u + C v + M a)_c − f_c with C = αM + βK, u, v, a the full DOF vectors
-//! (a_c = v_c = 0 at fixed supports) and f the applied nodal forces. Only its sum per
-//! direction is wanted, so [`SupportRows`] keeps, per direction x, the sums of the constrained
-//! rows of K and of the consistent M, s_K,x = Σ_{c ∈ x} K_c· and s_M,x = Σ_{c ∈ x} M_c·
-//! (assembled once from the elements that touch a support); a reaction is then six dot
-//! products: R_x = s_K,x · (u + βv) + s_M,x · (a + αv) − Σ_{c ∈ x} f_c.
+//! (a_c = v_c = 0 at fixed supports) and f the applied nodal forces. The coupled plate's
+//! integrators carry the lumped mass, whose constrained rows do not reach the free DOFs, so
+//! that r_c = (K (u + βv))_c − f_c. Only its sum per direction is wanted, so [`SupportRows`]
+//! keeps, per direction x, the sum of the constrained rows of K, s_K,x = Σ_{c ∈ x} K_c·
+//! (assembled once from the elements that touch a support); a reaction is then three dot
+//! products: R_x = s_K,x · (u + βv) − Σ_{c ∈ x} f_c.
 use nalgebra::Vector3;
-use tephra_fem::assembly::{mass_into, stiffness_into};
+use tephra_fem::assembly::stiffness_into;
 use tephra_fem::element::MAX_NODES;
 use tephra_fem::model::FemModel;
 use tephra_fem::solver::RayleighDamping;
 
 type V3 = Vector3<f64>;
 
-/// The constrained rows of a model's stiffness and consistent mass, summed per direction.
+/// The constrained rows of a model's stiffness, summed per direction.
 #[derive(Debug, Clone)]
 pub struct SupportRows {
     /// s_K,x for x = 0, 1, 2: full-DOF vectors [N/m].
     stiffness: [Vec<f64>; 3],
-    /// s_M,x for x = 0, 1, 2: full-DOF vectors [kg].
-    mass: [Vec<f64>; 3],
     /// Whether each full DOF is constrained.
     constrained: Vec<bool>,
 }
@@ -35,10 +34,6 @@ struct MeanState<'a> {
     displacement: Option<&'a [f64]>,
     /// v̄ [m/s].
     velocity: Option<&'a [f64]>,
-    /// ā [m/s²], with the consistent mass (`None` for a lumped mass).
-    acceleration: Option<&'a [f64]>,
-    /// Whether the mass is lumped (the α M v̄ term vanishes at the constrained rows too).
-    lumped: bool,
 }
 
 impl SupportRows {
@@ -46,10 +41,9 @@ impl SupportRows {
     pub fn new(model: &FemModel) -> Self {
         let n = model.dofs().n_dofs();
         let constrained: Vec<bool> = (0..n).map(|d| model.dofs().is_constrained(d)).collect();
-        let (stiffness, mass) = summed_rows(model, &|d| constrained[d], true);
+        let stiffness = summed_stiffness_rows(model, &|d| constrained[d]);
         SupportRows {
             stiffness,
-            mass,
             constrained,
         }
     }
@@ -64,34 +58,25 @@ impl SupportRows {
         self.reaction(&state, load, RayleighDamping::default())
     }
 
-    /// Mean reaction [N] over a Newmark average-acceleration step of `dt` [s] from the full
-    /// displacement and velocity `start` to `end` ([m], [m/s]) under the full nodal loads
-    /// `loads` [N] at its start and end: the trapezoidal mean of the end values, which the
-    /// scheme's equation holds at, with ū = (u₀ + u₁)/2, v̄ = (v₀ + v₁)/2 and
-    /// ā = (a₀ + a₁)/2 = (v₁ − v₀)/Δt.
+    /// Mean reaction [N] over a Newmark average-acceleration step with the
+    /// lumped mass from the full displacement and velocity `start` to `end` ([m], [m/s])
+    /// under the full nodal loads `loads` [N] at its start and end: the trapezoidal mean of
+    /// the end values, which the scheme's equation holds at, with ū = (u₀ + u₁)/2 and
+    /// v̄ = (v₀ + v₁)/2; the lumped mass has no M a or α M v at the constrained rows.
     pub fn newmark_mean(
         &self,
         start: (&[f64], &[f64]),
         end: (&[f64], &[f64]),
-        dt: f64,
         loads: (&[f64], &[f64]),
         damping: RayleighDamping,
     ) -> V3 {
         let mid = |a: &[f64], b: &[f64]| -> Vec<f64> {
             a.iter().zip(b).map(|(a, b)| 0.5 * (a + b)).collect()
         };
-        let rate: Vec<f64> = end
-            .1
-            .iter()
-            .zip(start.1)
-            .map(|(a, b)| (a - b) / dt)
-            .collect();
         let (u, v) = (mid(start.0, end.0), mid(start.1, end.1));
         let state = MeanState {
             displacement: Some(&u),
             velocity: Some(&v),
-            acceleration: Some(&rate),
-            lumped: false,
         };
         self.reaction(&state, &mid(loads.0, loads.1), damping)
     }
@@ -117,8 +102,6 @@ impl SupportRows {
         let state = MeanState {
             displacement: Some(u_mean),
             velocity: Some(&v),
-            acceleration: None,
-            lumped: true,
         };
         self.reaction(&state, load, damping)
     }
@@ -128,19 +111,13 @@ impl SupportRows {
     fn reaction(&self, state: &MeanState, force: &[f64], damping: RayleighDamping) -> V3 {
         let dot = |s: &[f64], w: &[f64]| s.iter().zip(w).map(|(s, w)| s * w).sum::<f64>();
         V3::from_fn(|x, _| {
-            let (s_k, s_m) = (&self.stiffness[x], &self.mass[x]);
+            let s_k = &self.stiffness[x];
             let mut r = 0.0;
             if let Some(u) = state.displacement {
                 r += dot(s_k, u);
             }
             if let Some(v) = state.velocity {
                 r += damping.beta * dot(s_k, v);
-                if !state.lumped {
-                    r += damping.alpha * dot(s_m, v);
-                }
-            }
-            if let Some(a) = state.acceleration {
-                r += dot(s_m, a);
             }
             let applied: f64 = (x..force.len())
                 .step_by(3)
@@ -152,49 +129,28 @@ impl SupportRows {
     }
 }
 
-/// Momentum weights of `model` per direction x: m_x = Σ_{rows a ∈ x} M_a·, the column sums
-/// of the full consistent mass over the rows of direction x [kg], so that the plate's
-/// momentum is P_x = m_x · v for a full velocity vector v.
-pub fn momentum_weights(model: &FemModel) -> [Vec<f64>; 3] {
-    summed_rows(model, &|_| true, false).1
-}
-
 /// Σ over the rows of direction x that `keep` selects (full DOF indices) of the full
-/// stiffness (if `with_stiffness`, else zero) and of the full consistent mass, assembled
-/// element by element over the elements that have such a row.
-fn summed_rows(
-    model: &FemModel,
-    keep: &dyn Fn(usize) -> bool,
-    with_stiffness: bool,
-) -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
+/// stiffness, assembled element by element over the elements that have such a row.
+fn summed_stiffness_rows(model: &FemModel, keep: &dyn Fn(usize) -> bool) -> [Vec<f64>; 3] {
     let mesh = model.mesh();
     let kind = mesh.kind();
     let nd = 3 * kind.nodes();
     let n = model.dofs().n_dofs();
-    let zero = || [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let (mut stiffness, mut mass) = (zero(), zero());
-    let (lame, density) = (model.material().lame, model.material().density);
+    let mut stiffness = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let lame = model.material().lame;
     let mut ke = [0.0; 9 * MAX_NODES * MAX_NODES];
-    let mut me = [0.0; 9 * MAX_NODES * MAX_NODES];
     for e in 0..mesh.n_elements() {
         let conn = mesh.element(e);
         let dof = |a: usize| 3 * conn[a / 3] + a % 3;
         if !(0..nd).any(|a| keep(dof(a))) {
             continue;
         }
-        let x = mesh.element_coords(e);
-        if with_stiffness {
-            stiffness_into(kind, &x, &lame, &mut ke);
-        }
-        mass_into(kind, &x, density, &mut me);
+        stiffness_into(kind, &mesh.element_coords(e), &lame, &mut ke);
         for a in (0..nd).filter(|&a| keep(dof(a))) {
             for b in 0..nd {
-                if with_stiffness {
-                    stiffness[a % 3][dof(b)] += ke[a * nd + b];
-                }
-                mass[a % 3][dof(b)] += me[a * nd + b];
+                stiffness[a % 3][dof(b)] += ke[a * nd + b];
             }
         }
     }
-    (stiffness, mass)
+    stiffness
 }

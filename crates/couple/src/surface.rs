@@ -153,30 +153,6 @@ impl LoadedSurface {
         Ok(MeshWall::new(name, mesh, material, MeshMotion::Static).log_contacts())
     }
 
-    /// The mass [kg] each wall vertex's node shows a force held over a step of `tau` [s],
-    /// min over its free directions of M_dd + K_dd τ²/4, with `mass` the mass diagonal the
-    /// schedule integrates (lumped or consistent) and K's diagonal: the node's own mass
-    /// where it is free to move within the step, growing to ∞ as the plate stiffens, so
-    /// that a rigid plate is the rigid wall; `f64::INFINITY` for a node with every DOF
-    /// constrained.
-    pub fn vertex_masses(&self, model: &FemModel, mass: &[f64], tau: f64) -> Vec<f64> {
-        let dofs = model.dofs();
-        let stiffness = model.pattern().diagonal(model.stiffness_values());
-        self.nodes
-            .iter()
-            .map(|&n| {
-                (0..3)
-                    .map(|d| 3 * n + d)
-                    .filter(|&dof| !dofs.is_constrained(dof))
-                    .map(|dof| {
-                        let e = dofs.equation(dof);
-                        mass[e] + 0.25 * tau * tau * stiffness[e]
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect()
-    }
-
     /// Natural coordinates (L₀, L₁, L₂) on the parent face of the point with `barycentric`
     /// coordinates in wall triangle `t`.
     pub fn natural_coordinates(&self, t: u32, barycentric: &[f64; 3]) -> [f64; 3] {

@@ -7,9 +7,9 @@
 //! dissipated energy) is conserved as well as without damping. Asserted for `explicit`,
 //! `implicit` k = 1 and `modal` (10 modes: with β = ζ₁/ω₁ the higher modes of 40 would be overdamped, which `modal` refuses) over the first contact:
 //! - the largest |E − E₀|/E₀ stays within the 1 % the issue asks of the undamped explicit
-//!   balance (the staggering error of the partitioned exchange; measured 1.8e-3, 1.3e-3 and
-//!   2.1e-3, against 9.9e-4, 5.4e-4 and 2.0e-3 undamped);
-//! - the dissipated energy is at least 5 % of E₀ (measured 10 %, 10 %, 8 %), five times that tolerance,
+//!   balance (the staggering error of the partitioned exchange; measured 1.8e-3, 1.5e-3 and
+//!   2.1e-3, against 9.9e-4, 7.7e-4 and 2.2e-3 undamped, every schedule with the lumped mass);
+//! - the dissipated energy is at least 5 % of E₀ (measured 10 %, 10 %, 8.5 %), five times that tolerance,
 //!   so a run that left it out of the balance would fail the first assertion.
 mod common;
 use common::*;

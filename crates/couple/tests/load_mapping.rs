@@ -60,6 +60,7 @@ fn one_contact_keeps_its_force_and_moment() {
                     triangle: t as u32,
                     barycentric: b,
                     force,
+                    ..Default::default()
                 };
                 let f = nodal(&s, &[load]);
                 let sum: V3 = f.iter().sum();
@@ -113,6 +114,7 @@ fn uniform_traction_gives_the_consistent_nodal_load() {
                         triangle: t as u32,
                         barycentric: b,
                         force: traction * (w * a),
+                        ..Default::default()
                     })
                 })
                 .collect();

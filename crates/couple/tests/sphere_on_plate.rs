@@ -17,8 +17,9 @@
 //!   (issue 24; measured 0.10 % for aluminium, 0.30 % for the ×0.1 plate).
 //! - `modal` (issue 24, item 4): with 5, 20 and 80 of the plate's modes, the rebound speed
 //!   approaches that of `implicit` on the full plate monotonically, to within 2e-4 at 80 modes
-//!   (measured 4.8e-3, 4.5e-4, 9.6e-5; 5.2e-5 at 160 modes, the remainder Newmark's
-//!   own time-step error against the modes' exact update).
+//!   (both with the lumped mass; measured 1.07e-2, 6.3e-4, 7.3e-5; with the consistent mass,
+//!   before 2026-12-25, 4.8e-3, 4.5e-4, 9.6e-5, and 5.2e-5 at 160 modes, the remainder
+//!   Newmark's own time-step error against the modes' exact update).
 mod common;
 use common::*;
 use tephra_couple::prelude::*;

@@ -15,7 +15,7 @@
 //!   free rows of Newmark's equation hold to the solve's rounding): 1e-9 relative.
 mod common;
 use common::*;
-use tephra_couple::reaction::{momentum_weights, SupportRows};
+use tephra_couple::reaction::SupportRows;
 use tephra_fem::prelude::*;
 
 type V3 = nalgebra::Vector3<f64>;
@@ -77,19 +77,27 @@ fn damped_reaction_decays_to_the_load_within_the_modal_envelope() {
     };
     // critical_time_step = 2/ω_max
     let dt = 0.1 * critical_time_step(&model);
-    let mut m_inv_f = model.dofs().restrict(&f);
-    let f_free = m_inv_f.clone();
-    model
-        .factorize(model.mass_values())
-        .unwrap()
-        .solve_in_place(&mut m_inv_f);
-    let f_m_f: f64 = f_free.iter().zip(&m_inv_f).map(|(a, b)| a * b).sum();
+    // the coupled plate's Newmark carries the lumped mass: fᵀ M⁻¹ f with it
+    let f_free = model.dofs().restrict(&f);
+    let f_m_f: f64 = f_free
+        .iter()
+        .zip(model.lumped_mass())
+        .map(|(f, m)| f * f / m)
+        .sum();
     let amplitude = 1.1 * (model.total_mass() * f_m_f).sqrt() / (1.0 - zeta_1 * zeta_1).sqrt();
     let supports = SupportRows::new(&model);
-    let weights = momentum_weights(&model);
-    let momentum =
-        |v: &[f64]| V3::from_fn(|x, _| weights[x].iter().zip(v).map(|(m, v)| m * v).sum());
-    let mut nm = Newmark::try_new(&model, dt, damping).unwrap();
+    // the plate's momentum with the lumped mass, Σ m_a v_a per direction
+    let (dofs, lumped) = (model.dofs(), model.lumped_mass());
+    let momentum = |v: &[f64]| {
+        V3::from_fn(|x, _| {
+            (x..v.len())
+                .step_by(3)
+                .filter(|&d| !dofs.is_constrained(d))
+                .map(|d| lumped[dofs.equation(d)] * v[d])
+                .sum()
+        })
+    };
+    let mut nm = Newmark::try_new_lumped(&model, dt, damping).unwrap();
     let zero = vec![0.0; f.len()];
     // e^{−αt/2} = 1e-10
     let steps = (2.0 * 10.0 * std::f64::consts::LN_10 / damping.alpha / dt).ceil() as usize;
@@ -101,7 +109,7 @@ fn damped_reaction_decays_to_the_load_within_the_modal_envelope() {
         let end = (nm.displacement(), nm.velocity());
         let previous_load = if n == 0 { &zero } else { &f };
         let reaction =
-            supports.newmark_mean((&start.0, &start.1), end, dt, (previous_load, &f), damping);
+            supports.newmark_mean((&start.0, &start.1), end, (previous_load, &f), damping);
         let mean_load = if n == 0 { 0.5 * total } else { total };
         let balance = (momentum(end.1) - momentum(&start.1)) / dt
             + damping.alpha * 0.5 * (momentum(end.1) + momentum(&start.1))

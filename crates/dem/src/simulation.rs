@@ -39,7 +39,7 @@ use crate::integrator::{LedgerForces, ParticleRange, RangeOutcome, Update};
 use crate::materials::MaterialTable;
 use crate::neighbor::{NeighborList, WallCandidates};
 use crate::particles::Particles;
-use crate::walls::{MeshMotion, WallSet, WallShape};
+use crate::walls::{MeshMotion, WallImpulse, WallSet, WallShape};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::panic::{self, AssertUnwindSafe};
@@ -117,6 +117,7 @@ trait Engine: Send {
     fn deepest_fraction(&self) -> f64;
     fn left_domain(&self) -> &[Left];
     fn drive_mesh_wall(&mut self, m: usize, x: &[V3], v: &[V3]) -> Result<(), DemError>;
+    fn apply_wall_impulses(&mut self, m: usize, impulses: &[WallImpulse]) -> Result<f64, DemError>;
     fn save_state(&self, w: &mut StateWriter);
     fn restore_state(&mut self, r: &mut StateReader) -> Result<(), CheckpointError>;
     /// Test hook: the first-colour pair task `task` panics when step `step` evaluates its
@@ -304,6 +305,21 @@ impl Simulation {
         self.engine.drive_mesh_wall(wall, positions, velocities)
     }
 
+    /// Gives particles the `impulses` [N s] of the structure behind mesh wall `wall` between
+    /// two steps (the wall side of the normal dashpots of a deformable plate,
+    /// [`MeshWall::with_structure_dashpot`](crate::walls::MeshWall::with_structure_dashpot)):
+    /// each particle's velocity changes by impulse/mass, the wall's triangles book the
+    /// opposite impulses and the wall work books the particles' kinetic energy change, which
+    /// this returns [J]. An error (no such wall, a particle or triangle out of range, an
+    /// impulse not finite) changes nothing.
+    pub fn apply_wall_impulses(
+        &mut self,
+        wall: usize,
+        impulses: &[WallImpulse],
+    ) -> Result<f64, DemError> {
+        self.engine.apply_wall_impulses(wall, impulses)
+    }
+
     /// Appends the complete state a step changes (particles in index order, neighbour list
     /// and contact histories, wall ledgers and mesh vertices, energy ledger, time and step
     /// count) to a checkpoint section.
@@ -374,6 +390,13 @@ struct EngineImpl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: Rolli
     wall_power: f64,
     /// Power of the mesh walls at this evaluation [W], booked by `commit_walls`.
     mesh_power: f64,
+    /// Dissipation rate [W] of the particle side of the normal dashpots of the walls whose
+    /// structure integrates the wall side ([`crate::walls::MeshWall::with_structure_dashpot`])
+    /// through the wall's normal velocity, at the last evaluation (booked with trapezoidal
+    /// weights, like the wall power).
+    dashpot_power: f64,
+    /// The same at this evaluation, booked by `commit_walls`.
+    mesh_dashpot_power: f64,
     /// Largest distance [m] a contact can close within half a step, this step.
     reach: f64,
     /// Largest prescribed wall surface speed [m/s] (driven mesh vertices add theirs each
@@ -785,8 +808,51 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                 "mesh wall {m} has a prescribed motion and cannot be driven"
             )));
         }
+        // the last evaluation's forces act over the coming step, in which the wall moves
+        // with the new velocities: their power, which the trapezoidal booking of the wall
+        // work and of the dashpots' dissipation pairs with this step's, is re-priced at them
+        let (power, dashpot) = wall.contact_power();
         wall.drive(x, v)
-            .map_err(|e| DemError::InvalidParameter(format!("mesh wall {m}: {e}")))
+            .map_err(|e| DemError::InvalidParameter(format!("mesh wall {m}: {e}")))?;
+        if T::LEDGER {
+            let (new_power, new_dashpot) = wall.contact_power();
+            self.wall_power += new_power - power;
+            self.dashpot_power += new_dashpot - dashpot;
+        }
+        Ok(())
+    }
+
+    fn apply_wall_impulses(&mut self, m: usize, impulses: &[WallImpulse]) -> Result<f64, DemError> {
+        let n = self.particles.len();
+        let wall = self.walls.meshes.get_mut(m).ok_or_else(|| {
+            DemError::InvalidParameter(format!("there is no mesh wall {m} to take impulses"))
+        })?;
+        let triangles = wall.mesh.triangle_count();
+        if let Some(k) = impulses.iter().find(|k| {
+            k.particle as usize >= n
+                || k.triangle as usize >= triangles
+                || !k.impulse.iter().all(|j| j.is_finite())
+        }) {
+            return Err(DemError::InvalidParameter(format!(
+                "mesh wall {m}: impulse {:?} on particle {} of {n} at triangle {} of {triangles}",
+                k.impulse.as_slice(),
+                k.particle,
+                k.triangle
+            )));
+        }
+        wall.book_impulses(impulses);
+        let p = &mut self.particles;
+        let mut work = 0.0;
+        for k in impulses {
+            let i = k.particle as usize;
+            let m_i = p.mass(i);
+            let v = p.velocity[i];
+            let v_new = v + k.impulse / m_i;
+            work += 0.5 * m_i * (v_new.norm_squared() - v.norm_squared());
+            p.velocity[i] = v_new;
+        }
+        self.wall_work += work;
+        Ok(work)
     }
 
     fn insert(&mut self, templates: &[Template]) -> Result<(), DemError> {

@@ -251,12 +251,6 @@ pub fn impact_overlap(c: &ContactClass, normal: NormalChoice) -> f64 {
     impact(c, normal).1
 }
 
-/// Normal damping coefficient γ_n [kg/s] of a class at its largest overlap at impact (the
-/// dashpot a deformable wall's surface takes through the contact impulse).
-pub fn impact_normal_damping(c: &ContactClass, normal: NormalChoice) -> f64 {
-    modes(c, normal, impact_overlap(c, normal))[0].2
-}
-
 /// Contact time [s] and largest overlap [m] of a class at its speed.
 fn impact(c: &ContactClass, normal: NormalChoice) -> (f64, f64) {
     let p = &c.coefficients;

@@ -115,6 +115,19 @@ impl SparsityPattern {
             .collect()
     }
 
+    /// Values on this pattern of the diagonal matrix with diagonal `diag` (one per free
+    /// DOF).
+    pub fn diagonal_values(&self, diag: &[f64]) -> Vec<f64> {
+        let mut values = vec![0.0; self.nnz()];
+        for (j, d) in diag.iter().enumerate() {
+            if let Some(p) = (self.col_ptr[j]..self.col_ptr[j + 1]).find(|&p| self.row_idx[p] == j)
+            {
+                values[p] = *d;
+            }
+        }
+        values
+    }
+
     /// Stored entries (lower triangle).
     pub fn nnz(&self) -> usize {
         self.row_idx.len()

@@ -36,6 +36,19 @@ pub fn natural_frequencies_with(
     count: usize,
     tol: f64,
 ) -> Result<Modes> {
+    natural_frequencies_of(model, factor, model.mass_values(), count, tol)
+}
+
+/// As [`natural_frequencies_with`] for the mass matrix with `mass` values on the model's
+/// pattern \[kg\] (the lumped diagonal, say, of an integrator that carries it): the modes
+/// are normalised to that mass.
+pub fn natural_frequencies_of(
+    model: &FemModel,
+    factor: &Factorization,
+    mass: &[f64],
+    count: usize,
+    tol: f64,
+) -> Result<Modes> {
     let n = model.dofs().n_free();
     if count == 0 || count > n {
         return Err(FemError::InvalidInput(format!(
@@ -44,7 +57,7 @@ pub fn natural_frequencies_with(
     }
     let p = (2 * count).max(count + 8).min(n);
     let pat = model.pattern();
-    let mv = model.mass_values();
+    let mv = mass;
     // deterministic start block: a constant column plus pseudo-random columns
     let mut x: Vec<f64> = (0..n * p)
         .map(|i| {

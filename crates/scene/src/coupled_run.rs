@@ -77,6 +77,8 @@ pub struct PlateCouplingSummary {
     pub strain_energy: f64,
     /// Energy the plate's Rayleigh damping dissipated \[J\].
     pub damping_dissipated: f64,
+    /// Energy the plate side of the contact dashpots dissipated (`explicit`, `modal`) \[J\].
+    pub contact_damping_dissipated: f64,
     /// Work of the particles on the plate as the DEM booked it \[J\].
     pub interface_work: f64,
     /// |E_end − E_start − inserted| / scale of the coupled system (DEM ledger + plate).
@@ -102,10 +104,11 @@ struct PlateOutputs {
 }
 
 /// Columns the coupled `energy.csv` adds to the DEM ledger's.
-const PLATE_COLUMNS: [&str; 6] = [
+const PLATE_COLUMNS: [&str; 7] = [
     "plate_kinetic",
     "plate_strain",
     "plate_damping",
+    "plate_contact_damping",
     "interface_work",
     "coupled_total",
     "balance_error",
@@ -202,6 +205,7 @@ impl PlateOutputs {
             kinetic_energy: energy.plate.kinetic,
             strain_energy: energy.plate.strain,
             damping_dissipated: energy.plate.damping,
+            contact_damping_dissipated: energy.plate.contact_damping,
             interface_work: energy.interface_work(),
             energy_balance_error: self.balance_error,
         }
@@ -274,6 +278,7 @@ impl Observe<DemRun<'_, Coupling>> for PlateOutputs {
                 e.plate.kinetic,
                 e.plate.strain,
                 e.plate.damping,
+                e.plate.contact_damping,
                 e.interface_work(),
                 total,
                 self.balance_error,

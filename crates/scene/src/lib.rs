@@ -45,7 +45,6 @@ mod dem_run;
 mod driver;
 pub mod error;
 pub mod forecast;
-mod interface_bound;
 mod overlap;
 pub mod overrides;
 mod paths;

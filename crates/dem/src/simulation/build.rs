@@ -265,6 +265,8 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             wall_work: 0.0,
             wall_power: 0.0,
             mesh_power: 0.0,
+            dashpot_power: 0.0,
+            mesh_dashpot_power: 0.0,
             reach: 0.0,
             wall_speed,
             critical_dt,

@@ -46,7 +46,9 @@ pub(super) struct MeshCandidates<H> {
 }
 
 /// One mesh contact's result: the contact, the law's result, force and torque on the
-/// particle and the power of the moving wall [W].
+/// particle, the power of the moving wall [W], the normal dashpot left to the wall's
+/// structure [kg/s] and the dissipation rate of the law's dashpot through the wall's normal
+/// velocity [W] (see `with_structure_dashpot`).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct MeshContactOut {
     contact: MeshContact,
@@ -54,6 +56,8 @@ pub(super) struct MeshContactOut {
     force: V3,
     torque: V3,
     power: f64,
+    dashpot: f64,
+    dashpot_power: f64,
 }
 
 /// Two contact normals closer than this cosine (30°) continue the same contact history.
@@ -90,10 +94,13 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             power += part.power;
             deepest = Deepest::deeper(deepest, part.deepest);
         }
+        let dashpot_power = std::mem::take(&mut self.mesh_dashpot_power);
         if dt_history > 0.0 {
             self.wall_work += h * (self.wall_power + power);
+            self.dissipated_damping += h * (self.dashpot_power + dashpot_power);
         }
         self.wall_power = power;
+        self.dashpot_power = dashpot_power;
         (energy, deepest)
     }
 
@@ -109,6 +116,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
             mesh_scratch,
             mesh_triangle_forces,
             mesh_power,
+            mesh_dashpot_power,
             list,
             ledger_forces,
             ..
@@ -120,7 +128,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
         let mut deepest = None;
         for (m, wall) in walls.meshes.iter_mut().enumerate() {
             let wall_spin = wall.angular_velocity();
-            let surface = &*wall;
+            let structure_dashpot = wall.structure_dashpot();
             let mesh = &wall.mesh;
             let coeffs = &mesh_coeffs[m];
             let cand = &mut mesh_candidates[m];
@@ -155,11 +163,15 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                             let n = contact.normal;
                             let ci = -(r - 0.5 * contact.overlap) * n;
                             let vw = mesh.velocity_at(contact.triangle, &contact.barycentric);
+                            // a structure that integrates the dashpot's wall side takes the
+                            // wall's velocity out of the law (docs/coupling.md, "The dashpot
+                            // in the plate's step")
+                            let vw_seen = if structure_dashpot { V3::zeros() } else { vw };
                             let kin = Kinematics {
                                 overlap: contact.overlap,
                                 normal: n,
                                 relative_velocity: p.velocity[i] + p.angular_velocity[i].cross(&ci)
-                                    - vw,
+                                    - vw_seen,
                                 relative_spin: p.angular_velocity[i] - wall_spin,
                                 r_i: r,
                                 r_j: None,
@@ -167,36 +179,37 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                 m_eff: m_i,
                                 rolling_inertia: 1.4 * m_i * r * r,
                             };
-                            let mut roots = law.roots(c, &kin);
-                            // a surface of mass M_c under the dashpot γ_n, its side taken
-                            // backward Euler over the step: γ_n / (1 + γ_n Δt / M_c), a gain
-                            // per step below 1 for any M_c and γ_n itself as M_c → ∞ or
-                            // Δt → 0 (docs/coupling.md, "The interface bound"; its one-step
-                            // delay is not cured: "The contact dashpot pumps the plate")
-                            let w = surface
-                                .inverse_contact_mass(contact.triangle, &contact.barycentric);
-                            let kin = if w > 0.0 {
-                                let gamma = law.normal.damping(c, &roots);
-                                let f = 1.0 / (1.0 + gamma * dt * w);
-                                roots = law.normal.with_damping_scaled(roots, f);
-                                // the partial-window dashpot of Hertz scales with √m*
-                                Kinematics {
-                                    m_eff: m_i * f * f,
-                                    ..kin
-                                }
-                            } else {
-                                kin
-                            };
+                            let roots = law.roots(c, &kin);
                             if let Some(f) =
                                 law.resolve(c, &kin, &roots, &mut history, dt, dt_history)
                             {
                                 let force = f.normal * n + f.tangential;
+                                // the dashpot of a closed contact that pushes (not one that
+                                // the no-attraction clamp released)
+                                let pushes = contact.overlap > 0.0 && f.normal + f.cohesion > 0.0;
+                                let (dashpot, power, dashpot_power) = if structure_dashpot {
+                                    // the wall's normal velocity does the work of the normal
+                                    // force, and the law's dashpot dissipates along it too:
+                                    // F_d n · (v_p − v_w), of which the law booked F_d n · v_p
+                                    let vn = n.dot(&vw);
+                                    let gamma = if pushes {
+                                        law.normal.damping(c, &roots)
+                                    } else {
+                                        0.0
+                                    };
+                                    (gamma, f.normal * vn, f.damping * vn)
+                                } else {
+                                    let power = force.dot(&vw) + f.rolling_torque.dot(&wall_spin);
+                                    (0.0, power, 0.0)
+                                };
                                 out[k] = Some(MeshContactOut {
                                     contact: *contact,
                                     law: f,
                                     force,
                                     torque: ci.cross(&f.tangential) + f.rolling_torque,
-                                    power: force.dot(&vw) + f.rolling_torque.dot(&wall_spin),
+                                    power,
+                                    dashpot,
+                                    dashpot_power,
                                 });
                             }
                             slots[k] = MeshSlot { normal: n, history };
@@ -214,6 +227,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         acc.ledger[i].add(&o.contact.normal, &law.ledger_parts(&o.law));
                         energy += o.law.energy;
                         *mesh_power += o.power;
+                        *mesh_dashpot_power += o.dashpot_power;
                     }
                     let owners = wall.mesh.owners(&o.contact);
                     let share = 1.0 / owners.len() as f64;
@@ -221,7 +235,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         tri_force[t as usize] -= share * o.force;
                         tri_normal[t as usize] += share * o.law.normal;
                     }
-                    wall.log_contact(&o.contact, -o.force);
+                    wall.log_contact(&o.contact, -o.force, i as u32, (o.law.damping, o.dashpot));
                     let (d, r) = (o.contact.overlap, p.radius[i]);
                     if Deepest::deeper_than(deepest, d + reach, r) {
                         deepest = Some(Deepest::new(i, None, d, reach, r));

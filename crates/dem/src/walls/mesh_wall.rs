@@ -26,7 +26,7 @@ type V3 = Vector3<f64>;
 
 /// One particle contact on a mesh wall at the last force evaluation (walls built with
 /// [`MeshWall::log_contacts`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactLoad {
     /// Triangle the contact is reported on (one of the owners of its feature; the point is the
     /// same on every owner).
@@ -35,6 +35,32 @@ pub struct ContactLoad {
     pub barycentric: [f64; 3],
     /// Force of the particle on the wall [N].
     pub force: V3,
+    /// Index of the particle at this evaluation.
+    pub particle: u32,
+    /// Contact normal, from the wall toward the particle.
+    pub normal: V3,
+    /// Damping part of the normal force on the particle, repulsive positive [N] (what the
+    /// contact law's dashpot gave, [`crate::contact::ContactForce::damping`]).
+    pub damping: f64,
+    /// Normal dashpot coefficient γ_n of the contact [kg/s] on a wall whose structure
+    /// integrates the dashpot's wall side ([`MeshWall::with_structure_dashpot`]); zero
+    /// otherwise, and for a contact open at this evaluation.
+    pub dashpot: f64,
+}
+
+/// An impulse the structure behind a mesh wall gives one particle between two steps
+/// ([`Simulation::apply_wall_impulses`](crate::Simulation::apply_wall_impulses)): the
+/// particle takes `impulse`, the wall's triangle the opposite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallImpulse {
+    /// Index of the particle (at the last evaluation).
+    pub particle: u32,
+    /// Triangle of the wall that books the opposite impulse.
+    pub triangle: u32,
+    /// Contact normal, from the wall toward the particle (for the normal-impulse ledger).
+    pub normal: V3,
+    /// Impulse on the particle [N s].
+    pub impulse: V3,
 }
 
 /// A triangle-mesh wall with its material, motion and per-triangle impulse ledger.
@@ -63,9 +89,9 @@ pub struct MeshWall {
     driven_travel: f64,
     /// Largest vertex speed set by [`Simulation::drive_mesh_wall`](crate::Simulation::drive_mesh_wall) [m/s].
     driven_speed: f64,
-    /// 1/M of each vertex [1/kg] of a wall whose vertices carry mass (a deformable plate's
-    /// surface nodes); `None`: the wall is infinitely heavy.
-    inverse_vertex_mass: Option<Vec<f64>>,
+    /// Whether the structure behind the wall integrates the wall's side of the normal
+    /// dashpots ([`MeshWall::with_structure_dashpot`]).
+    structure_dashpot: bool,
 }
 
 impl MeshWall {
@@ -89,7 +115,7 @@ impl MeshWall {
             contact_log: None,
             driven_travel: 0.0,
             driven_speed: 0.0,
-            inverse_vertex_mass: None,
+            structure_dashpot: false,
         };
         wall.set_motion_velocities();
         wall
@@ -103,47 +129,59 @@ impl MeshWall {
         self
     }
 
-    /// The same wall with a mass at each vertex [kg] (`f64::INFINITY` for one that does not
-    /// move): the mass a contact's force moves within a step (a deformable plate's surface
-    /// nodes), which limits the contact's dashpot ([`MeshWall::inverse_contact_mass`]).
-    pub fn with_vertex_masses(mut self, masses: &[f64]) -> Result<Self, MeshError> {
-        if masses.len() != self.mesh.vertices().len() {
-            return Err(MeshError::LengthMismatch {
-                expected: self.mesh.vertices().len(),
-                got: masses.len(),
-            });
-        }
-        if let Some((vertex, &mass)) = masses
-            .iter()
-            .enumerate()
-            .find(|(_, m)| m.is_nan() || **m <= 0.0)
-        {
-            return Err(MeshError::NonPositiveMass { vertex, mass });
-        }
-        self.inverse_vertex_mass = Some(masses.iter().map(|m| 1.0 / m).collect());
-        Ok(self)
+    /// The same wall, its structure integrating the wall's side of every contact's normal
+    /// dashpot (a deformable plate; docs/coupling.md, "The dashpot in the plate's step"): the
+    /// contact law sees the particle's velocity alone, not the wall's, which would reach it a
+    /// step late; the normal force does its work along the wall's normal velocity, and the
+    /// law's dashpot dissipates along it too (F_d n · (v_p − v_w)). The log carries each
+    /// contact's γ_n, normal and particle, from which the structure damps its own motion and
+    /// returns the impulse
+    /// ([`Simulation::apply_wall_impulses`](crate::Simulation::apply_wall_impulses)). The
+    /// friction does not see the wall's tangential velocity (the plate's surface moves
+    /// in-plane by its bending rotation times half its thickness, far slower than grains
+    /// slide). The wall also logs its contacts.
+    #[must_use]
+    pub fn with_structure_dashpot(mut self) -> Self {
+        self.structure_dashpot = true;
+        self.log_contacts()
     }
 
-    /// 1/M_c = Σ_a b_a²/M_a [1/kg] of a contact at the point with `barycentric` coordinates
-    /// in `triangle`: the inverse of the surface mass its force moves; 0 for a wall without
-    /// vertex masses (infinitely heavy).
-    #[inline]
-    pub fn inverse_contact_mass(&self, triangle: u32, barycentric: &[f64; 3]) -> f64 {
-        match &self.inverse_vertex_mass {
-            None => 0.0,
-            Some(inverse) => {
-                let tri = self.mesh.triangles()[triangle as usize];
-                (0..3)
-                    .map(|k| barycentric[k] * barycentric[k] * inverse[tri[k] as usize])
-                    .sum()
-            }
-        }
+    /// Whether the structure behind the wall integrates the wall's side of the normal
+    /// dashpots ([`MeshWall::with_structure_dashpot`]).
+    pub fn structure_dashpot(&self) -> bool {
+        self.structure_dashpot
     }
 
     /// The contacts of the last evaluation, in a fixed order (empty unless logged): their
     /// forces sum to [`MeshWall::force`].
     pub fn contact_loads(&self) -> &[ContactLoad] {
         self.contact_log.as_deref().unwrap_or(&[])
+    }
+
+    /// Books on the triangles the opposite of the particle impulses `impulses`.
+    pub(crate) fn book_impulses(&mut self, impulses: &[WallImpulse]) {
+        for k in impulses {
+            let t = k.triangle as usize;
+            self.triangle_impulse[t] -= k.impulse;
+            self.triangle_normal_impulse[t] += k.impulse.dot(&k.normal);
+        }
+    }
+
+    /// The power of the logged contacts on the particles at the wall's present vertex
+    /// velocities [W], and the dissipation rate of their dashpots through the wall's normal
+    /// velocity (walls with [`MeshWall::with_structure_dashpot`]) [W]: as the evaluation
+    /// booked them, so that a driven wall's new velocities can re-price the last evaluation's
+    /// forces over the step they move with.
+    pub(crate) fn contact_power(&self) -> (f64, f64) {
+        self.contact_loads().iter().fold((0.0, 0.0), |(p, d), c| {
+            let vw = self.mesh.velocity_at(c.triangle, &c.barycentric);
+            if self.structure_dashpot {
+                let vn = c.normal.dot(&vw);
+                (p - c.force.dot(&c.normal) * vn, d + c.damping * vn)
+            } else {
+                (p - c.force.dot(&vw), d)
+            }
+        })
     }
 
     /// Starts the contact log of an evaluation.
@@ -153,14 +191,26 @@ impl MeshWall {
         }
     }
 
-    /// Logs a contact and the force of the particle on the wall [N], if the wall logs.
+    /// Logs a contact of `particle`, the force of the particle on the wall [N], the damping
+    /// part of the normal force on the particle [N] and the contact's dashpot coefficient
+    /// [kg/s], if the wall logs.
     #[inline]
-    pub(crate) fn log_contact(&mut self, contact: &MeshContact, force: V3) {
+    pub(crate) fn log_contact(
+        &mut self,
+        contact: &MeshContact,
+        force: V3,
+        particle: u32,
+        (damping, dashpot): (f64, f64),
+    ) {
         if let Some(log) = &mut self.contact_log {
             log.push(ContactLoad {
                 triangle: contact.triangle,
                 barycentric: contact.barycentric,
                 force,
+                particle,
+                normal: contact.normal,
+                damping,
+                dashpot,
             });
         }
     }
@@ -215,6 +265,10 @@ impl MeshWall {
             w.u32(c.triangle);
             c.barycentric.iter().for_each(|&b| w.f64(b));
             save_v3(w, &c.force);
+            w.u32(c.particle);
+            save_v3(w, &c.normal);
+            w.f64(c.damping);
+            w.f64(c.dashpot);
         }
         w.f64(self.driven_travel);
         w.f64(self.driven_speed);
@@ -231,7 +285,7 @@ impl MeshWall {
         if r.bool()? != self.contact_log.is_some() {
             return Err(r.error(format!("mesh wall {}: the contact log differs", self.name)));
         }
-        let count = r.len(52)?;
+        let count = r.len(96)?;
         let mut log = Vec::with_capacity(count);
         for _ in 0..count {
             let triangle = r.u32()?;
@@ -240,10 +294,18 @@ impl MeshWall {
             }
             let barycentric = [r.f64()?, r.f64()?, r.f64()?];
             let force = restore_v3(r)?;
+            let particle = r.u32()?;
+            let normal = restore_v3(r)?;
+            let damping = r.f64()?;
+            let dashpot = r.f64()?;
             log.push(ContactLoad {
                 triangle,
                 barycentric,
                 force,
+                particle,
+                normal,
+                damping,
+                dashpot,
             });
         }
         if let Some(l) = &mut self.contact_log {

@@ -16,7 +16,7 @@ mod wall;
 use crate::checkpoint::{restore_v3, save_v3, CheckpointError, StateReader, StateWriter};
 pub use cylinder::CylinderWall;
 pub use material::WallMaterial;
-pub use mesh_wall::{ContactLoad, MeshWall};
+pub use mesh_wall::{ContactLoad, MeshWall, WallImpulse};
 pub use motion::MeshMotion;
 pub use plane::PlaneWall;
 pub use shape::WallShape;

@@ -6,7 +6,7 @@
 //! [`damped_critical_time_step`] with damping.
 
 use super::sealed::HasStepState;
-use super::{RayleighDamping, StepState, TimeIntegrator};
+use super::{DamperKick, RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -110,6 +110,50 @@ impl CentralDifference {
             r[i] = (r[i] - ku[i] - self.damping.alpha * m[i] * v[i]) / m[i];
         }
         (r, power)
+    }
+
+    /// Lets a damper of coefficient `gamma` \[kg/s\] act alone for `tau` \[s\] on the velocity
+    /// w = gᵀv of the weighted DOFs `g` (full DOF index, weight; constrained DOFs do not
+    /// move): M v̇ = −γ g (gᵀv) with the lumped mass, solved exactly at the present time
+    /// (the forces already queued for the next step included in its velocity),
+    /// w → w e^{−γ s τ} with s = gᵀM⁻¹g over the free DOFs (the half-step velocity and the
+    /// reported velocity change alike).
+    /// Unconditionally stable and dissipative: the kinetic energy falls by ½(w₀² − w₁²)/s.
+    pub fn damp_along(
+        &mut self,
+        model: &FemModel,
+        g: &[(usize, f64)],
+        gamma: f64,
+        tau: f64,
+    ) -> DamperKick {
+        let (dofs, m) = (model.dofs(), model.lumped_mass());
+        let free = || {
+            g.iter()
+                .filter(|(dof, _)| !dofs.is_constrained(*dof))
+                .map(|&(dof, w)| (dof, dofs.equation(dof), w))
+        };
+        // the velocity at the step's time, v½ + Δt/2 (a + q/m) with the forces q queued for
+        // the coming step, which act at this time; a change of v½ is the same change of it
+        let half = 0.5 * self.state.dt;
+        let queue = &self.state.queue;
+        let (w0, s) = free().fold((0.0, 0.0), |(w, s), (dof, e, g)| {
+            let v = self.v_half[e] + half * (self.a[e] + queue[dof] / m[e]);
+            (w + g * v, s + g * g / m[e])
+        });
+        if s == 0.0 {
+            return DamperKick::default();
+        }
+        let w1 = w0 * (-gamma * s * tau).exp();
+        let impulse = (w1 - w0) / s;
+        for (dof, e, g) in free() {
+            let dv = g * impulse / m[e];
+            self.v_half[e] += dv;
+            self.state.v_full[dof] += dv;
+        }
+        DamperKick {
+            impulse,
+            dissipated: 0.5 * (w0 * w0 - w1 * w1) / s,
+        }
     }
 
     /// Sets displacement `u0` \[m\], velocity `v0` \[m/s\] and load `f0` \[N\] at the current time.

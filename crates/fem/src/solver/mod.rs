@@ -70,6 +70,17 @@ impl Factorization {
     }
 }
 
+/// What a damper acting alone along weighted DOFs g did over its interval
+/// ([`CentralDifference::damp_along`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DamperKick {
+    /// Impulse λ per unit weight: DOF j received g_j λ \[N s\] (constrained DOFs through
+    /// their support).
+    pub impulse: f64,
+    /// Kinetic energy the damper removed \[J\].
+    pub dissipated: f64,
+}
+
 /// Rayleigh damping `C = α M + β K`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RayleighDamping {

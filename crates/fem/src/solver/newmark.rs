@@ -3,7 +3,7 @@
 //! it is refactorised (same symbolic analysis) only when Δt changes.
 
 use super::sealed::HasStepState;
-use super::{Factorization, RayleighDamping, StepState, TimeIntegrator};
+use super::{DamperKick, Factorization, RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -16,36 +16,129 @@ pub struct Newmark {
     state: StepState,
     damping: RayleighDamping,
     factor: Factorization,
+    /// The mass matrix on the model's pattern (consistent, or the lumped diagonal).
+    mass: Vec<f64>,
+    /// The lumped diagonal when the mass is lumped \[kg\].
+    lumped: Option<Vec<f64>>,
     u: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
+    /// Velocity changes of [`Newmark::damp_along`] whose damping force is not yet in `a`.
+    kicked: Vec<f64>,
 }
 
-fn effective_values(model: &FemModel, dt: f64, damping: RayleighDamping) -> Vec<f64> {
+fn effective_values(model: &FemModel, mass: &[f64], dt: f64, damping: RayleighDamping) -> Vec<f64> {
     let a0 = 1.0 / (BETA * dt * dt);
     let a1 = GAMMA / (BETA * dt);
     let (ck, cm) = (1.0 + damping.beta * a1, a0 + damping.alpha * a1);
     model
         .stiffness_values()
         .iter()
-        .zip(model.mass_values())
+        .zip(mass)
         .map(|(k, m)| ck * k + cm * m)
         .collect()
 }
 
 impl Newmark {
-    /// Starts at rest (u = prescribed, v = a = 0, t = 0) with step `dt` \[s\]; factorises `K_eff`.
+    /// Starts at rest (u = prescribed, v = a = 0, t = 0) with step `dt` \[s\] and the
+    /// consistent mass; factorises `K_eff`.
     pub fn try_new(model: &FemModel, dt: f64, damping: RayleighDamping) -> Result<Self> {
+        Self::with_mass(model, model.mass_values().to_vec(), None, dt, damping)
+    }
+
+    /// The same with the lumped mass ([`FemModel::lumped_mass`]), whose kinetic energy a
+    /// damper along a few DOFs changes by a closed form ([`Newmark::damp_along`]).
+    pub fn try_new_lumped(model: &FemModel, dt: f64, damping: RayleighDamping) -> Result<Self> {
+        let lumped = model.lumped_mass().to_vec();
+        let mass = model.pattern().diagonal_values(&lumped);
+        Self::with_mass(model, mass, Some(lumped), dt, damping)
+    }
+
+    fn with_mass(
+        model: &FemModel,
+        mass: Vec<f64>,
+        lumped: Option<Vec<f64>>,
+        dt: f64,
+        damping: RayleighDamping,
+    ) -> Result<Self> {
         let n = model.dofs().n_free();
-        let factor = model.factorize(&effective_values(model, dt, damping))?;
+        let factor = model.factorize(&effective_values(model, &mass, dt, damping))?;
         Ok(Self {
             state: StepState::at_rest(model, dt),
             damping,
             factor,
+            mass,
+            lumped,
             u: vec![0.0; n],
             v: vec![0.0; n],
             a: vec![0.0; n],
+            kicked: vec![0.0; n],
         })
+    }
+
+    /// The mass matrix the integrator uses, on the model's pattern \[kg\].
+    pub fn mass_values(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Lets a damper of coefficient `gamma` \[kg/s\] act alone for `tau` \[s\] on the velocity
+    /// w = gᵀv of the weighted DOFs `g` (full DOF index, weight; constrained DOFs do not
+    /// move), exactly with the lumped mass: w → w e^{−γ s τ}, s = gᵀM⁻¹g over the free DOFs,
+    /// an impulse at the present time (the kinetic energy falls by ½(w₀² − w₁²)/s). The
+    /// damping force of the velocity change enters the acceleration at
+    /// [`Newmark::settle_kicks`], due before the next step. Needs [`Newmark::try_new_lumped`].
+    pub fn damp_along(
+        &mut self,
+        model: &FemModel,
+        g: &[(usize, f64)],
+        gamma: f64,
+        tau: f64,
+    ) -> DamperKick {
+        let dofs = model.dofs();
+        let m = self
+            .lumped
+            .as_deref()
+            .expect("a damper along DOFs needs the lumped mass");
+        let free = || {
+            g.iter()
+                .filter(|(dof, _)| !dofs.is_constrained(*dof))
+                .map(|&(dof, w)| (dof, dofs.equation(dof), w))
+        };
+        let (w0, s) = free().fold((0.0, 0.0), |(w, s), (_, e, g)| {
+            (w + g * self.v[e], s + g * g / m[e])
+        });
+        if s == 0.0 {
+            return DamperKick::default();
+        }
+        let w1 = w0 * (-gamma * s * tau).exp();
+        let impulse = (w1 - w0) / s;
+        for (dof, e, g) in free() {
+            let dv = g * impulse / m[e];
+            self.v[e] += dv;
+            self.kicked[e] += dv;
+            self.state.v_full[dof] += dv;
+        }
+        DamperKick {
+            impulse,
+            dissipated: 0.5 * (w0 * w0 - w1 * w1) / s,
+        }
+    }
+
+    /// Takes the Rayleigh damping force of the velocity changes of [`Newmark::damp_along`]
+    /// into the acceleration, a −= M⁻¹ C Δv, so that the equation of motion holds again at
+    /// the present time.
+    pub fn settle_kicks(&mut self, model: &FemModel) {
+        let Some(m) = self.lumped.as_deref() else {
+            return;
+        };
+        let dv = std::mem::take(&mut self.kicked);
+        let (al, be) = (self.damping.alpha, self.damping.beta);
+        let kdv = (be != 0.0).then(|| model.pattern().sym_mul(model.stiffness_values(), &dv));
+        for i in 0..dv.len() {
+            let kv = kdv.as_ref().map_or(0.0, |k| k[i]);
+            self.a[i] -= al * dv[i] + be * kv / m[i];
+        }
+        self.kicked = vec![0.0; dv.len()];
     }
 
     /// Sets the state at the current time: full displacement `u0` \[m\], velocity `v0` \[m/s\]
@@ -64,12 +157,12 @@ impl Newmark {
         let p = model.pattern();
         let mut r = model.effective_load(f0);
         let ku = p.sym_mul(model.stiffness_values(), &self.u);
-        let mv = p.sym_mul(model.mass_values(), &self.v);
+        let mv = p.sym_mul(&self.mass, &self.v);
         let kv = p.sym_mul(model.stiffness_values(), &self.v);
         for i in 0..r.len() {
             r[i] -= ku[i] + self.damping.alpha * mv[i] + self.damping.beta * kv[i];
         }
-        model.factorize(model.mass_values())?.solve_in_place(&mut r);
+        model.factorize(&self.mass)?.solve_in_place(&mut r);
         self.a = r;
         self.state.set(model, &self.u, &self.v);
         Ok(())
@@ -78,8 +171,10 @@ impl Newmark {
     /// Changes the time step \[s\], refactorising `K_eff` if it differs.
     pub fn set_dt(&mut self, model: &FemModel, dt: f64) -> Result<()> {
         if dt != self.state.dt {
-            self.factor
-                .refactor(model.pattern(), &effective_values(model, dt, self.damping))?;
+            self.factor.refactor(
+                model.pattern(),
+                &effective_values(model, &self.mass, dt, self.damping),
+            )?;
             self.state.dt = dt;
         }
         Ok(())
@@ -113,7 +208,7 @@ impl TimeIntegrator for Newmark {
             xk[i] = be * c;
         }
         let p = model.pattern();
-        p.sym_mul_add(model.mass_values(), &xm, &mut rhs);
+        p.sym_mul_add(&self.mass, &xm, &mut rhs);
         if be != 0.0 {
             p.sym_mul_add(model.stiffness_values(), &xk, &mut rhs);
         }
@@ -135,7 +230,7 @@ impl TimeIntegrator for Newmark {
             };
             let mut power = 0.0;
             if al != 0.0 {
-                power += al * dot(model.mass_values());
+                power += al * dot(&self.mass);
             }
             if be != 0.0 {
                 power += be * dot(model.stiffness_values());

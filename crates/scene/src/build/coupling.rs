@@ -3,7 +3,6 @@
 use super::Builder;
 use crate::coupled::{CoupledPlate, CoupledScene};
 use crate::error::SceneError;
-use crate::interface_bound::interface_warning;
 use crate::plate::DEFAULT_SAFETY;
 use crate::schema::{self, CouplingDto, CouplingName, PlateDto, SceneDto};
 use tephra_couple::prelude::{LoadedSurface, Schedule};
@@ -85,8 +84,7 @@ impl Builder<'_> {
                 every: quasi_static.every.0 as u32,
             },
         };
-        let (mut scene, material, classes) =
-            self.build_on(dto, sources, Some((&surface, &wall_material)))?;
+        let (scene, material) = self.build_on(dto, sources, Some((&surface, &wall_material)))?;
         let plate = CoupledPlate {
             model,
             fixed,
@@ -97,9 +95,6 @@ impl Builder<'_> {
             schedule,
             probes,
         };
-        if let Some(w) = interface_warning(&scene, &plate, &surface, &classes) {
-            scene.warnings.push(w);
-        }
         Ok(CoupledScene { scene, plate })
     }
 }

@@ -17,7 +17,6 @@ use std::path::Path;
 use tephra_couple::prelude::LoadedSurface;
 use tephra_dem::insertion::InsertionRegion;
 use tephra_dem::prelude::*;
-use tephra_dem::time_step::ContactClass;
 
 /// Name of the plate's mesh wall in a coupled scene (as `tephra-couple` names it).
 pub const PLATE_WALL: &str = "plate";
@@ -96,14 +95,13 @@ impl Builder<'_> {
     /// The particle scene of `dto` with its `sources`, on the loaded `plate` surface (with
     /// the name of its DEM material) if given: the surface is a mesh wall `plate` while the
     /// sources are placed and the time step is bounded, and is left out of the scene's walls
-    /// (the coupled run adds it); returns the plate wall's material and the contact classes
-    /// on it ([`crate::time_step::contact_classes`]).
+    /// (the coupled run adds it); returns the plate wall's material.
     pub(crate) fn build_on(
         &self,
         dto: SceneDto,
         sources: Vec<schema::SourceDto>,
         plate: Option<(&LoadedSurface, &str)>,
-    ) -> Result<(Scene, Option<WallMaterial>, Vec<ContactClass>), SceneError> {
+    ) -> Result<(Scene, Option<WallMaterial>), SceneError> {
         let time = self.required(&dto.time, "time", "{step: auto, duration: …}")?;
         let output = self.required(&dto.output, "output", "{every: …}")?;
         let mut names = self.material_names(&dto)?;
@@ -219,20 +217,12 @@ impl Builder<'_> {
         if scene.time_step.skin > crate::time_step::SKIN_RADIUS_FRACTION * r_max {
             scene.config.skin = Some(scene.time_step.skin);
         }
-        // the contact classes on the plate's surface, for its interface bound
-        let plate_classes = match plate_material {
-            Some(_) => {
-                let suffix = format!("(wall {PLATE_WALL})");
-                let classes = crate::time_step::contact_classes(&scene);
-                scene.walls.meshes.pop();
-                classes
-                    .into_iter()
-                    .filter(|c| c.label.ends_with(&suffix))
-                    .collect()
-            }
-            None => Vec::new(),
-        };
-        Ok((scene, plate_material, plate_classes))
+        // the plate's wall was the scene's while its time step was bounded; the coupled run
+        // adds its own
+        if plate_material.is_some() {
+            scene.walls.meshes.pop();
+        }
+        Ok((scene, plate_material))
     }
 
     /// The scene's `threads`, which must be at least 1.

@@ -103,14 +103,6 @@ pub enum MeshError {
         /// Length given.
         got: usize,
     },
-    /// A vertex mass is not positive.
-    #[error("vertex {vertex}: mass {mass:e} kg is not positive")]
-    NonPositiveMass {
-        /// Index of the vertex.
-        vertex: usize,
-        /// The mass given [kg].
-        mass: f64,
-    },
 }
 
 /// A triangle-mesh wall surface: positions, velocities, normals, areas, adjacency and index.
