@@ -477,13 +477,12 @@ mod tests {
     #[test]
     fn another_version_is_refused_by_number() {
         let mut bytes = sample();
-        bytes[8..12].copy_from_slice(&2u32.to_le_bytes());
+        let other = FORMAT_VERSION + 1;
+        bytes[8..12].copy_from_slice(&other.to_le_bytes());
         let err = Checkpoint::from_bytes(Path::new("c.bin"), &bytes).unwrap_err();
-        assert!(
-            err.to_string()
-                .contains("format version 2, this tephra reads version 1"),
-            "{err}"
-        );
+        let expected =
+            format!("format version {other}, this tephra reads version {FORMAT_VERSION}");
+        assert!(err.to_string().contains(&expected), "{err}");
     }
 
     /// A section read past its end, or with bytes left over, is an error naming it.

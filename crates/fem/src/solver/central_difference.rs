@@ -6,7 +6,7 @@
 //! [`damped_critical_time_step`] with damping.
 
 use super::sealed::HasStepState;
-use super::{DamperKick, RayleighDamping, StepState, TimeIntegrator};
+use super::{damper_kick, DamperKick, RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -126,34 +126,18 @@ impl CentralDifference {
         gamma: f64,
         tau: f64,
     ) -> DamperKick {
-        let (dofs, m) = (model.dofs(), model.lumped_mass());
-        let free = || {
-            g.iter()
-                .filter(|(dof, _)| !dofs.is_constrained(*dof))
-                .map(|&(dof, w)| (dof, dofs.equation(dof), w))
-        };
+        let m = model.lumped_mass();
         // the velocity at the step's time, v½ + Δt/2 (a + q/m) with the forces q queued for
         // the coming step, which act at this time; a change of v½ is the same change of it
         let half = 0.5 * self.state.dt;
-        let queue = &self.state.queue;
-        let (w0, s) = free().fold((0.0, 0.0), |(w, s), (dof, e, g)| {
-            let v = self.v_half[e] + half * (self.a[e] + queue[dof] / m[e]);
-            (w + g * v, s + g * g / m[e])
-        });
-        if s == 0.0 {
-            return DamperKick::default();
-        }
-        let w1 = w0 * (-gamma * s * tau).exp();
-        let impulse = (w1 - w0) / s;
-        for (dof, e, g) in free() {
-            let dv = g * impulse / m[e];
+        let (queue, v_half, a) = (&self.state.queue, &self.v_half, &self.a);
+        let velocity = |dof: usize, e: usize| v_half[e] + half * (a[e] + queue[dof] / m[e]);
+        let (kick, changes) = damper_kick(model, m, (g, gamma, tau), velocity);
+        for (dof, e, dv) in changes {
             self.v_half[e] += dv;
             self.state.v_full[dof] += dv;
         }
-        DamperKick {
-            impulse,
-            dissipated: 0.5 * (w0 * w0 - w1 * w1) / s,
-        }
+        kick
     }
 
     /// Sets displacement `u0` \[m\], velocity `v0` \[m/s\] and load `f0` \[N\] at the current time.

@@ -81,6 +81,41 @@ pub struct DamperKick {
     pub dissipated: f64,
 }
 
+/// The exact damper of coefficient `gamma` \[kg/s\] acting alone for `tau` \[s\] on
+/// w = gᵀv along the weighted DOFs `g` (full DOF, weight) with the lumped mass `m` (free
+/// DOFs), the velocity of each free DOF given by `velocity(dof, equation)`: the kick and each
+/// free DOF's velocity change (full DOF, equation, Δv) \[m/s\].
+fn damper_kick(
+    model: &FemModel,
+    m: &[f64],
+    (g, gamma, tau): (&[(usize, f64)], f64, f64),
+    velocity: impl Fn(usize, usize) -> f64,
+) -> (DamperKick, Vec<(usize, usize, f64)>) {
+    let dofs = model.dofs();
+    let free: Vec<(usize, usize, f64)> = g
+        .iter()
+        .filter(|(dof, _)| !dofs.is_constrained(*dof))
+        .map(|&(dof, w)| (dof, dofs.equation(dof), w))
+        .collect();
+    let (w0, s) = free.iter().fold((0.0, 0.0), |(w, s), &(dof, e, g)| {
+        (w + g * velocity(dof, e), s + g * g / m[e])
+    });
+    if s == 0.0 {
+        return (DamperKick::default(), Vec::new());
+    }
+    let w1 = w0 * (-gamma * s * tau).exp();
+    let impulse = (w1 - w0) / s;
+    let changes = free
+        .into_iter()
+        .map(|(dof, e, g)| (dof, e, g * impulse / m[e]))
+        .collect();
+    let kick = DamperKick {
+        impulse,
+        dissipated: 0.5 * (w0 * w0 - w1 * w1) / s,
+    };
+    (kick, changes)
+}
+
 /// Rayleigh damping `C = α M + β K`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RayleighDamping {

@@ -3,7 +3,7 @@
 //! it is refactorised (same symbolic analysis) only when Δt changes.
 
 use super::sealed::HasStepState;
-use super::{DamperKick, Factorization, RayleighDamping, StepState, TimeIntegrator};
+use super::{damper_kick, DamperKick, Factorization, RayleighDamping, StepState, TimeIntegrator};
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -94,34 +94,18 @@ impl Newmark {
         gamma: f64,
         tau: f64,
     ) -> DamperKick {
-        let dofs = model.dofs();
         let m = self
             .lumped
             .as_deref()
             .expect("a damper along DOFs needs the lumped mass");
-        let free = || {
-            g.iter()
-                .filter(|(dof, _)| !dofs.is_constrained(*dof))
-                .map(|&(dof, w)| (dof, dofs.equation(dof), w))
-        };
-        let (w0, s) = free().fold((0.0, 0.0), |(w, s), (_, e, g)| {
-            (w + g * self.v[e], s + g * g / m[e])
-        });
-        if s == 0.0 {
-            return DamperKick::default();
-        }
-        let w1 = w0 * (-gamma * s * tau).exp();
-        let impulse = (w1 - w0) / s;
-        for (dof, e, g) in free() {
-            let dv = g * impulse / m[e];
+        let v = &self.v;
+        let (kick, changes) = damper_kick(model, m, (g, gamma, tau), |_, e| v[e]);
+        for (dof, e, dv) in changes {
             self.v[e] += dv;
             self.kicked[e] += dv;
             self.state.v_full[dof] += dv;
         }
-        DamperKick {
-            impulse,
-            dissipated: 0.5 * (w0 * w0 - w1 * w1) / s,
-        }
+        kick
     }
 
     /// Takes the Rayleigh damping force of the velocity changes of [`Newmark::damp_along`]
