@@ -103,7 +103,8 @@ pub struct PlateEnergy {
     /// Energy the Rayleigh damping dissipated since the start (zero without damping) [J].
     pub damping: f64,
     /// Energy the plate side of the contacts' normal dashpots dissipated since the start
-    /// (`explicit` and `modal`, which integrate it in the plate's steps; zero otherwise) [J].
+    /// (`explicit`, `implicit` and `modal`, which integrate it in the plate's steps; zero for
+    /// `rigid` and `quasi_static`) [J].
     pub contact_damping: f64,
 }
 
@@ -409,8 +410,8 @@ impl Coupling {
         std::mem::swap(&mut self.force, &mut self.next_force);
     }
 
-    /// Advances the plate over the interval under its mean nodal force and, for `explicit`
-    /// and `modal`, the wall side of the last evaluation's contact dashpots
+    /// Advances the plate over the interval under its mean nodal force and, for the
+    /// schedules with inertia, the wall side of the interval's contact dashpots
     /// ([`Dashpots`]); takes the new surface state, books the interval's mean support
     /// reaction and gives the particles the dampers' impulses.
     fn advance_structure(&mut self) -> Result<(), CoupleError> {

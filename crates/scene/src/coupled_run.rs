@@ -77,7 +77,8 @@ pub struct PlateCouplingSummary {
     pub strain_energy: f64,
     /// Energy the plate's Rayleigh damping dissipated \[J\].
     pub damping_dissipated: f64,
-    /// Energy the plate side of the contact dashpots dissipated (`explicit`, `modal`) \[J\].
+    /// Energy the plate side of the contact dashpots dissipated (`explicit`, `implicit`,
+    /// `modal`) \[J\].
     pub contact_damping_dissipated: f64,
     /// Work of the particles on the plate as the DEM booked it \[J\].
     pub interface_work: f64,

@@ -38,6 +38,7 @@ impl Coupling {
         for c in &self.dashpot_contacts {
             w.u32(c.triangle);
             c.barycentric.iter().for_each(|&b| w.f64(b));
+            w.u32(c.particle);
             w.u32(c.particle_id);
             save_v3(w, &c.normal);
             w.f64(c.gamma);
@@ -82,7 +83,7 @@ impl Coupling {
         }
         self.last_load = restore_f64s_of(r, self.last_load.len(), "last load")?;
         self.contact_damping = r.f64()?;
-        let count = r.len(72)?;
+        let count = r.len(76)?;
         let triangles = self.surface.triangles().len();
         self.dashpot_contacts = Vec::with_capacity(count);
         for _ in 0..count {
@@ -93,6 +94,7 @@ impl Coupling {
             self.dashpot_contacts.push(DashpotContact {
                 triangle,
                 barycentric: [r.f64()?, r.f64()?, r.f64()?],
+                particle: r.u32()?,
                 particle_id: r.u32()?,
                 normal: restore_v3(r)?,
                 gamma: r.f64()?,

@@ -22,7 +22,9 @@ pub(super) struct DashpotContact {
     /// Wall triangle and barycentric coordinates of the contact point.
     pub(super) triangle: u32,
     pub(super) barycentric: [f64; 3],
-    /// Id of the particle ([`tephra_dem::particles::Particles::id`]).
+    /// Index of the particle when it was booked, and its id
+    /// ([`tephra_dem::particles::Particles::id`]), which finds it after a re-sort.
+    pub(super) particle: u32,
     pub(super) particle_id: u32,
     /// Contact normal, from the wall toward the particle.
     pub(super) normal: V3,
@@ -46,6 +48,7 @@ impl DashpotContact {
             .map(move |c| DashpotContact {
                 triangle: c.triangle,
                 barycentric: c.barycentric,
+                particle: c.particle,
                 particle_id: ids[c.particle as usize],
                 normal: c.normal,
                 gamma: c.dashpot,
@@ -155,22 +158,32 @@ impl Dashpots {
     }
 
     /// The particles' impulses: the opposite of what each damper gave the plate, to the
-    /// particle of each contact found by its id in `ids` (index → id, ascending or not); a
-    /// particle that left the domain within the interval takes none.
+    /// particle of each contact (`ids`: index → id; where a rebuild has re-sorted the
+    /// particles since the contact was booked, found by its id); a particle that left the
+    /// domain within the interval takes none.
     pub(super) fn particle_impulses(&self, ids: &[u32]) -> Vec<WallImpulse> {
-        let mut by_id: Vec<(u32, u32)> = ids
-            .iter()
-            .enumerate()
-            .map(|(i, &id)| (id, i as u32))
-            .collect();
-        by_id.sort_unstable();
+        let mut by_id: Option<Vec<(u32, u32)>> = None;
         self.items
             .iter()
             .filter_map(|d| {
                 let c = &d.contact;
-                let k = by_id.binary_search_by_key(&c.particle_id, |e| e.0).ok()?;
+                let particle = if ids.get(c.particle as usize) == Some(&c.particle_id) {
+                    c.particle
+                } else {
+                    let by_id = by_id.get_or_insert_with(|| {
+                        let mut map: Vec<(u32, u32)> = ids
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &id)| (id, i as u32))
+                            .collect();
+                        map.sort_unstable();
+                        map
+                    });
+                    let k = by_id.binary_search_by_key(&c.particle_id, |e| e.0).ok()?;
+                    by_id[k].1
+                };
                 Some(WallImpulse {
-                    particle: by_id[k].1,
+                    particle,
                     triangle: c.triangle,
                     normal: c.normal,
                     impulse: -d.impulse * c.normal,

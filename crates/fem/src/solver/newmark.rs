@@ -115,14 +115,14 @@ impl Newmark {
         let Some(m) = self.lumped.as_deref() else {
             return;
         };
-        let dv = std::mem::take(&mut self.kicked);
+        let dv = &self.kicked;
         let (al, be) = (self.damping.alpha, self.damping.beta);
-        let kdv = (be != 0.0).then(|| model.pattern().sym_mul(model.stiffness_values(), &dv));
+        let kdv = (be != 0.0).then(|| model.pattern().sym_mul(model.stiffness_values(), dv));
         for i in 0..dv.len() {
             let kv = kdv.as_ref().map_or(0.0, |k| k[i]);
             self.a[i] -= al * dv[i] + be * kv / m[i];
         }
-        self.kicked = vec![0.0; dv.len()];
+        self.kicked.fill(0.0);
     }
 
     /// Sets the state at the current time: full displacement `u0` \[m\], velocity `v0` \[m/s\]
