@@ -30,7 +30,7 @@ pub const MAGIC: [u8; 8] = *b"TEPHRACK";
 
 /// The version of the layout and of every section's content; a checkpoint of another
 /// version is refused.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// What reading or matching a checkpoint can fail with; every variant names the file.
 #[derive(Debug, thiserror::Error)]

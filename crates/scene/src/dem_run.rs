@@ -3,6 +3,7 @@
 use crate::driver::Stepped;
 use crate::run::RunError;
 use crate::scene::Scene;
+use std::time::Instant;
 use tephra_dem::insertion::{Boundaries, Stream, Template};
 use tephra_dem::particles::{mass_coefficient, sphere_mass};
 use tephra_dem::prelude::*;
@@ -60,11 +61,16 @@ pub(crate) struct DemRun<'s, D> {
     pub(crate) inserted_energy: f64,
     /// Σ over the steps of the particles present.
     pub(crate) particle_steps: u64,
+    /// When this process started the run.
+    started: Instant,
+    /// Wall-clock time of the processes that ran it before a resume \[s\].
+    earlier_seconds: f64,
 }
 
 impl<'s, D: Dem> DemRun<'s, D> {
-    /// The run of `engine`, built from `scene`, with the scene's streams.
-    pub(crate) fn new(scene: &'s Scene, engine: D) -> Result<Self, DemError> {
+    /// The run of `engine`, built from `scene`, with the scene's streams; its wall clock
+    /// counts from `started`.
+    pub(crate) fn new(scene: &'s Scene, engine: D, started: Instant) -> Result<Self, DemError> {
         let streams = scene
             .streams
             .iter()
@@ -84,11 +90,18 @@ impl<'s, D: Dem> DemRun<'s, D> {
             streams,
             inserted_energy: 0.0,
             particle_steps: 0,
+            started,
+            earlier_seconds: 0.0,
         })
     }
 
+    /// Wall-clock time of the run so far, the processes before a resume included \[s\].
+    pub(crate) fn wall_clock_seconds(&self) -> f64 {
+        self.earlier_seconds + self.started.elapsed().as_secs_f64()
+    }
+
     /// Appends the run's state to a checkpoint section: the engine's, every stream's, the
-    /// last shortfall reasons and the counters.
+    /// last shortfall reasons, the counters and the wall clock so far.
     pub(crate) fn save_state(&self, w: &mut StateWriter) {
         self.engine.save_state(w);
         w.len(self.streams.len());
@@ -98,6 +111,7 @@ impl<'s, D: Dem> DemRun<'s, D> {
         }
         w.f64(self.inserted_energy);
         w.u64(self.particle_steps);
+        w.f64(self.wall_clock_seconds());
     }
 
     /// Restores the state written by [`DemRun::save_state`] into this run, built from the
@@ -112,6 +126,7 @@ impl<'s, D: Dem> DemRun<'s, D> {
         }
         self.inserted_energy = r.f64()?;
         self.particle_steps = r.u64()?;
+        self.earlier_seconds = r.f64()?;
         Ok(())
     }
 

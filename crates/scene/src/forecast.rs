@@ -149,8 +149,8 @@ fn probe<D: Dem>(
     max_steps: u64,
     max_seconds: f64,
 ) -> Result<(u64, u64, f64), RunError> {
-    let mut run = DemRun::new(scene, engine)?;
     let start = Instant::now();
+    let mut run = DemRun::new(scene, engine, start)?;
     while run.steps() < max_steps && start.elapsed().as_secs_f64() < max_seconds {
         let n = run
             .steps_to_event()

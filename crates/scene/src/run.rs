@@ -198,7 +198,7 @@ pub struct Summary {
     pub rayleigh_time: f64,
     /// Hertz time T_H \[s\] (null without relative speed).
     pub hertz_time: Option<f64>,
-    /// Wall-clock time of the stepping and output \[s\].
+    /// Wall-clock time of the stepping and output, over every process of a resumed run \[s\].
     pub wall_clock_seconds: f64,
     /// Number of particles.
     pub particle_count: usize,
@@ -659,7 +659,7 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         r.finish()?;
     }
     let dt = scene.time_step.step;
-    let mut run = DemRun::new(scene, engine)?;
+    let mut run = DemRun::new(scene, engine, start)?;
     let resume = match control.resume {
         Some(cp) => {
             let mut r = cp.section("system")?;
@@ -704,7 +704,7 @@ pub(crate) fn run_dem<'s, D: Dem, E: Observe<DemRun<'s, D>>, F: FnMut(Progress)>
         run.inserted_energy,
         run.particle_steps,
     );
-    let wall_clock_seconds = start.elapsed().as_secs_f64();
+    let wall_clock_seconds = run.wall_clock_seconds();
     let mut warnings = scene.warnings.clone();
     let mut sources: Vec<SourceSummary> = scene
         .packs

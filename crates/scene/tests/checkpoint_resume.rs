@@ -115,6 +115,13 @@ fn physics(dir: &Path) -> Value {
     v
 }
 
+/// `wall_clock_seconds` of `dir`'s `summary.json` [s].
+fn wall_clock(dir: &Path) -> f64 {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let v: Value = serde_json::from_str(&text).unwrap();
+    v["wall_clock_seconds"].as_f64().unwrap()
+}
+
 /// The files of `dir` whose names end in `suffix`, sorted.
 fn files(dir: &Path, suffix: &str) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
@@ -126,15 +133,25 @@ fn files(dir: &Path, suffix: &str) -> Vec<String> {
     names
 }
 
+/// Wall clocks of a stopped and resumed run [s].
+struct Clocks {
+    /// `wall_clock_seconds` of the interrupted run's summary.
+    interrupted: f64,
+    /// `wall_clock_seconds` of the resumed run's summary.
+    resumed: f64,
+    /// The resumed process's own time, measured around its run.
+    resume_process: f64,
+}
+
 /// Runs `text` uninterrupted on 1 thread and stopped at half on `threads_first`, resumed on
-/// `threads_resume`; asserts the outputs bitwise equal. Returns the uninterrupted summary
-/// and the steps taken before the stop.
+/// `threads_resume`; asserts the outputs bitwise equal. Returns the uninterrupted summary,
+/// the steps taken before the stop and the wall clocks.
 fn stop_and_resume(
     name: &str,
     text: &str,
     threads_first: usize,
     threads_resume: usize,
-) -> (Value, u64) {
+) -> (Value, u64, Clocks) {
     let file = folder(name, text);
     let base = file.parent().unwrap();
     let (whole, parts) = (base.join("whole"), base.join("parts"));
@@ -158,11 +175,13 @@ fn stop_and_resume(
         panic!("{name}: the run was not interrupted: {stopped:?}");
     };
     assert!(time > 0.02 && time < 0.04, "{name}: stopped at {time} s");
+    let interrupted_clock = wall_clock(&parts);
     let interrupted = physics(&parts);
     assert_eq!(interrupted["status"], "interrupted");
     let stop = interrupted["steps"].as_u64().unwrap();
     println!("{name}: stopped after {stop} steps");
     let Resume { scene, checkpoint } = read_resume(&parts).unwrap();
+    let resume_start = std::time::Instant::now();
     let resumed = run(
         scene,
         &parts,
@@ -171,6 +190,11 @@ fn stop_and_resume(
         Some(&checkpoint),
     )
     .unwrap();
+    let clocks = Clocks {
+        interrupted: interrupted_clock,
+        resumed: resumed.wall_clock_seconds,
+        resume_process: resume_start.elapsed().as_secs_f64(),
+    };
     assert_eq!(resumed.status, "ok");
     assert_eq!(resumed.steps, summary.steps);
     let csvs = files(&whole, ".csv");
@@ -213,12 +237,12 @@ fn stop_and_resume(
     let (a, b) = (physics(&whole), physics(&parts));
     assert_eq!(a, b, "{name}: summary.json differs");
     std::fs::remove_dir_all(base).unwrap();
-    (a, stop)
+    (a, stop, clocks)
 }
 
 #[test]
 fn a_coupled_run_with_a_stream_and_a_mesh_wall_resumes_bitwise() {
-    let (summary, stop) = stop_and_resume("coupled", &scene(PLATE), 1, 1);
+    let (summary, stop, _) = stop_and_resume("coupled", &scene(PLATE), 1, 1);
     assert_ne!(stop % 7, 0, "the stop falls inside a coupling interval");
     // the scene does what it is meant to test: particles inserted, on the paddle and the plate
     let mesh = summary["mesh_walls"].as_array().unwrap();
@@ -238,7 +262,19 @@ fn a_coupled_run_with_a_stream_and_a_mesh_wall_resumes_bitwise() {
 
 #[test]
 fn a_dem_run_stopped_on_two_threads_resumes_bitwise_on_one() {
-    let (summary, _) = stop_and_resume("dem", &scene(PLANE), 2, 1);
+    let (summary, _, clocks) = stop_and_resume("dem", &scene(PLANE), 2, 1);
+    // the resumed summary's wall clock includes the first process's: the checkpoint, written
+    // as that process stopped, carries its time (without it, the resumed run's clock is less
+    // than its own process's time, and particle_steps_per_second counts the whole run's
+    // particle-steps over the second half's time)
+    let earlier = clocks.resumed - clocks.resume_process;
+    assert!(
+        earlier > 0.5 * clocks.interrupted && earlier <= clocks.interrupted,
+        "resumed {} s, of which its own process {} s; the interrupted run {} s",
+        clocks.resumed,
+        clocks.resume_process,
+        clocks.interrupted
+    );
     assert!(
         summary["particle_count"].as_u64().unwrap() > 40,
         "{summary}"
