@@ -34,9 +34,12 @@ else
   done
   wait
 fi
+# each variant in a folder of its own, its table with its own densities (by material index,
+# materials numbered by name)
 for v in sand_impact_two_sizes sand_rubber; do
-  nice -n 10 "$tephra" run "$root/examples/$v.yaml" --threads 1 --quiet --out "$out/variants/$v" || true
+  nice -n 10 "$tephra" run "$root/examples/$v.yaml" --threads 1 --quiet --out "$out/variants/$v/$v" || true
 done
 python3 "$root/scripts/thesis_table.py" "$out/tephra" "$out/liggghts" > "$out/table.md"
-python3 "$root/scripts/thesis_table.py" "$out/variants" "" --density 2700,1200,2700 >> "$out/table.md" || true
+python3 "$root/scripts/thesis_table.py" "$out/variants/sand_impact_two_sizes" "" --density 2700,2700 >> "$out/table.md" || true
+python3 "$root/scripts/thesis_table.py" "$out/variants/sand_rubber" "" --density 2700,1200,2700 >> "$out/table.md" || true
 cat "$out/table.md"

@@ -13,8 +13,10 @@
 //! the plate by one interval: the staggering error of a partitioned scheme, O(kΔt) in the
 //! energy exchanged. The wall's side of each contact's normal dashpot does not go through the
 //! booked impulse, which would apply it a step late: the plate integrates it in its own steps
-//! and returns its impulse to the particle (`coupling/dashpot.rs`, docs/coupling.md, "The dashpot in the
-//! plate's step").
+//! and returns its impulse to the particle (`coupling/dashpot.rs`, docs/coupling.md, "The
+//! dashpot in the plate's step"). For `implicit`, whose Newmark step cannot resolve the
+//! surface nodes, the contact springs' response to the plate's own motion is solved with the
+//! step too (`coupling/spring.rs`, "The contact spring in the plate's solve").
 use crate::error::CoupleError;
 use crate::reaction::SupportRows;
 use crate::surface::LoadedSurface;
@@ -37,11 +39,15 @@ use tephra_fem::solver::{
 type V3 = Vector3<f64>;
 
 mod checkpoint;
+mod contacts;
 mod dashpot;
 mod modal;
+mod spring;
 
-use dashpot::{DashpotContact, Dashpots};
+use contacts::PlateContact;
+use dashpot::Dashpots;
 use modal::ModalPlate;
+use spring::Springs;
 
 /// How the plate advances with the particles.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -190,9 +196,6 @@ pub struct Coupling {
     damping: RayleighDamping,
     /// The constrained rows of K and M, summed per direction.
     supports: SupportRows,
-    /// Full-DOF nodal force of the last interval [N] (Newmark's equation holds with it at the
-    /// interval's start).
-    last_load: Vec<f64>,
     /// Mean support reaction over the last interval [N].
     support_reaction: V3,
     /// Impulse of the support reactions since the start [N s].
@@ -200,8 +203,9 @@ pub struct Coupling {
     /// Energy the plate side of the contact dashpots dissipated since the start: what the
     /// dampers took from the plate less the work their impulses did on the particles [J].
     contact_damping: f64,
-    /// The contacts with a dashpot booked in the current interval.
-    dashpot_contacts: Vec<DashpotContact>,
+    /// The contacts on the plate booked in the current interval (for `implicit` also those of
+    /// the last interval's last evaluation, whose force is half in this interval's impulse).
+    plate_contacts: Vec<PlateContact>,
 }
 
 impl Coupling {
@@ -304,11 +308,10 @@ impl Coupling {
             drive: (vec![V3::zeros(); nv], vec![V3::zeros(); nv]),
             damping,
             supports,
-            last_load: vec![0.0; n_dofs],
             support_reaction: V3::zeros(),
             support_impulse: V3::zeros(),
             contact_damping: 0.0,
-            dashpot_contacts: Vec::new(),
+            plate_contacts: Vec::new(),
         })
     }
 
@@ -390,17 +393,24 @@ impl Coupling {
         Ok(self.sim.drive_mesh_wall(self.wall, x, v)?)
     }
 
-    /// Books the impulse of the step just taken, Δt/2 (F_old + F_new), node by node.
+    /// Books the impulse of the step just taken, Δt/2 (F_old + F_new), node by node, and
+    /// its contacts on the plate.
     fn book_contacts(&mut self) {
-        let h = 0.5 * self.sim.time_step();
+        let dt = self.sim.time_step();
+        let h = 0.5 * dt;
         self.next_force.fill(V3::zeros());
         let wall = &self.sim.walls().meshes[self.wall];
         let loads = wall.contact_loads();
         self.surface.add_nodal_forces(loads, &mut self.next_force);
         if wall.structure_dashpot() {
             let ids = &self.sim.particles().id;
-            let contacts = DashpotContact::of_loads(loads, ids, self.sim.time_step());
-            self.dashpot_contacts.extend(contacts);
+            // the evaluation at the end of step j of k: its force is in the trapezoids of
+            // steps j and j + 1
+            let j = self.in_interval + 1;
+            let theta = j as f64 / self.every as f64;
+            let weight = if j < self.every { dt } else { h };
+            let contacts = PlateContact::of_loads(loads, ids, (dt, theta, weight));
+            self.plate_contacts.extend(contacts);
         }
         for k in 0..self.force.len() {
             let j = h * (self.force[k] + self.next_force[k]);
@@ -427,8 +437,18 @@ impl Coupling {
             add_nodal_force(&mut load, &[n], *f);
         }
         let total_force: V3 = forces.iter().map(|f| V3::from(*f)).sum();
-        let mut dashpots = Dashpots::new(&self.surface, &self.dashpot_contacts);
-        self.dashpot_contacts.clear();
+        let contacts = std::mem::take(&mut self.plate_contacts);
+        let mut dashpots = Dashpots::new(&self.surface, &contacts);
+        let mut springs = Springs::default();
+        if matches!(self.structure, Structure::Implicit(_)) {
+            springs = Springs::new(&self.surface, &contacts);
+            // the last evaluation's other half falls in the next interval, at its start
+            self.plate_contacts = contacts
+                .iter()
+                .filter(|c| c.theta == 1.0)
+                .map(PlateContact::carried)
+                .collect();
+        }
         let damping = self.damping;
         let model = &self.model;
         let (u0, v0, u_mean) = match &mut self.structure {
@@ -436,7 +456,7 @@ impl Coupling {
                 self.impulse_to_structure += self.interval_impulse.iter().sum::<V3>();
                 self.interval_impulse.fill(V3::zeros());
                 // a rigid plate rests on its supports: they take the whole load
-                self.book_reaction(-total_force, interval, load);
+                self.book_reaction(-total_force, interval);
                 return Ok(());
             }
             Structure::Modal(plate) => {
@@ -453,7 +473,7 @@ impl Coupling {
                 let rate = plate.mean_momentum_rate(&q0, &qd0, interval, damping.alpha);
                 let damper_force = dashpots.total_impulse() / interval;
                 dashpots.add_mean_force(&mut load, interval);
-                self.book_reaction(rate - total_force - damper_force, interval, load);
+                self.book_reaction(rate - total_force - damper_force, interval);
                 return self.return_dashpot_impulses(dashpots);
             }
             Structure::QuasiStatic(solver, u) => {
@@ -466,7 +486,7 @@ impl Coupling {
                     self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
                 }
                 let reaction = self.supports.static_reaction(u, &load);
-                self.book_reaction(reaction, interval, load);
+                self.book_reaction(reaction, interval);
                 return Ok(());
             }
             Structure::Explicit(cd) => {
@@ -484,14 +504,22 @@ impl Coupling {
             }
             Structure::Implicit(nm) => {
                 let start = (nm.displacement().to_vec(), nm.velocity().to_vec());
-                let mut u_mean = vec![0.0; start.0.len()];
-                nm.apply_nodal_forces(nodes, &forces);
-                self.impulse_to_structure +=
-                    Self::sub_step(nm, model, &forces, &self.zero_load, (1.0, &mut u_mean[..]))?;
+                let states = (&self.previous[..], &self.current[..]);
+                let mut loaded = forces.clone();
+                springs.add_known_forces(states, interval, &mut loaded);
+                nm.apply_nodal_forces(nodes, &loaded);
+                nm.step_with_springs(model, &self.zero_load, &springs.ground_springs(interval))?;
+                let u = nm.displacement();
+                let next: Vec<V3> = nodes
+                    .iter()
+                    .map(|&n| V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]))
+                    .collect();
+                springs.settle((states.0, states.1, &next));
+                self.impulse_to_structure += total_force * interval;
                 // the dampers act over the interval after the step (Lie splitting)
                 dashpots.act(1.0, |g, gamma, tau| nm.damp_along(model, g, gamma, tau));
                 nm.settle_kicks(model);
-                (start.0, start.1, u_mean)
+                (start.0, start.1, Vec::new())
             }
         };
         self.interval_impulse.fill(V3::zeros());
@@ -506,16 +534,18 @@ impl Coupling {
             self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
         }
         dashpots.add_mean_force(&mut load, interval);
+        springs.add_mean_force(&mut load, interval);
         let reaction = if matches!(self.structure, Structure::Explicit(_)) {
             let ends = (&u0[..], u);
             let supports = &self.supports;
             supports.central_difference_mean(&u_mean, ends, interval, &load, damping)
         } else {
+            // the lumped Newmark holds the load over its step
             let (start, end) = ((&u0[..], &v0[..]), (u, v));
-            let loads = (&self.last_load[..], &load[..]);
-            self.supports.newmark_mean(start, end, loads, damping)
+            self.supports.newmark_mean(start, end, &load, damping)
         };
-        self.book_reaction(reaction, interval, load);
+        self.book_reaction(reaction, interval);
+        self.return_spring_impulses(springs)?;
         self.return_dashpot_impulses(dashpots)
     }
 
@@ -553,12 +583,23 @@ impl Coupling {
         Ok(())
     }
 
-    /// Books the mean support `reaction` [N] of an interval of `interval` [s] under the full
-    /// nodal `load` [N].
-    fn book_reaction(&mut self, reaction: V3, interval: f64, load: Vec<f64>) {
+    /// Books the mean support `reaction` [N] of an interval of `interval` [s].
+    fn book_reaction(&mut self, reaction: V3, interval: f64) {
         self.support_reaction = reaction;
         self.support_impulse += reaction * interval;
-        self.last_load = load;
+    }
+
+    /// Books the springs' impulses on the plate and gives the particles the opposite (whose
+    /// work the DEM books as the wall's).
+    fn return_spring_impulses(&mut self, springs: Springs) -> Result<(), CoupleError> {
+        if springs.is_empty() {
+            return Ok(());
+        }
+        springs.add_nodal_impulses(&mut self.nodal_impulse);
+        self.impulse_to_structure += springs.total_impulse();
+        let impulses = springs.particle_impulses(&self.sim.particles().id);
+        self.sim.apply_wall_impulses(self.wall, &impulses)?;
+        Ok(())
     }
 
     /// Sets what stops the DEM side ([`Simulation::set_limits`]).

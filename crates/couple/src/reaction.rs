@@ -60,14 +60,14 @@ impl SupportRows {
 
     /// Mean reaction [N] over a Newmark average-acceleration step with the
     /// lumped mass from the full displacement and velocity `start` to `end` ([m], [m/s])
-    /// under the full nodal loads `loads` [N] at its start and end: the trapezoidal mean of
-    /// the end values, which the scheme's equation holds at, with ū = (u₀ + u₁)/2 and
-    /// v̄ = (v₀ + v₁)/2; the lumped mass has no M a or α M v at the constrained rows.
+    /// under the full nodal `load` [N] held over it: the trapezoidal mean of the end values,
+    /// which the scheme's equation holds at, with ū = (u₀ + u₁)/2 and v̄ = (v₀ + v₁)/2; the
+    /// lumped mass has no M a or α M v at the constrained rows.
     pub fn newmark_mean(
         &self,
         start: (&[f64], &[f64]),
         end: (&[f64], &[f64]),
-        loads: (&[f64], &[f64]),
+        load: &[f64],
         damping: RayleighDamping,
     ) -> V3 {
         let mid = |a: &[f64], b: &[f64]| -> Vec<f64> {
@@ -78,7 +78,7 @@ impl SupportRows {
             displacement: Some(&u),
             velocity: Some(&v),
         };
-        self.reaction(&state, &mid(loads.0, loads.1), damping)
+        self.reaction(&state, load, damping)
     }
 
     /// Mean reaction [N] over central-difference sub-steps of total length `tau` [s] under

@@ -98,7 +98,6 @@ fn damped_reaction_decays_to_the_load_within_the_modal_envelope() {
         })
     };
     let mut nm = Newmark::try_new_lumped(&model, dt, damping).unwrap();
-    let zero = vec![0.0; f.len()];
     // e^{−αt/2} = 1e-10
     let steps = (2.0 * 10.0 * std::f64::consts::LN_10 / damping.alpha / dt).ceil() as usize;
     let (mut worst_balance, mut worst_envelope) = (0.0f64, 0.0f64);
@@ -107,17 +106,14 @@ fn damped_reaction_decays_to_the_load_within_the_modal_envelope() {
         let start = (nm.displacement().to_vec(), nm.velocity().to_vec());
         nm.step(&model, &f).unwrap();
         let end = (nm.displacement(), nm.velocity());
-        let previous_load = if n == 0 { &zero } else { &f };
-        let reaction =
-            supports.newmark_mean((&start.0, &start.1), end, (previous_load, &f), damping);
-        let mean_load = if n == 0 { 0.5 * total } else { total };
+        // the lumped Newmark holds the load over each step, the first included
+        let reaction = supports.newmark_mean((&start.0, &start.1), end, &f, damping);
         let balance = (momentum(end.1) - momentum(&start.1)) / dt
             + damping.alpha * 0.5 * (momentum(end.1) + momentum(&start.1))
-            - mean_load;
+            - total;
         worst_balance = worst_balance.max((reaction - balance).norm() / total.norm());
         let envelope = amplitude * (-0.5 * damping.alpha * n as f64 * dt).exp();
-        // the first step ramps the load in (Newmark's equation holds at its start unloaded)
-        for x in (0..3).filter(|_| n > 0) {
+        for x in 0..3 {
             let transient = (reaction[x] + total[x]).abs();
             worst_envelope = worst_envelope.max(transient / envelope);
         }

@@ -17,11 +17,7 @@ fn scene(coupling: &str) -> String {
 time: {{step: 1.0e-5, duration: 0.02}}
 gravity: [0, 0, -9.81]
 {materials}
-walls:
-  - {{name: x_min, plane: {{point: [0, 0, 0], normal: [1, 0, 0]}}, material: aluminium}}
-  - {{name: x_max, plane: {{point: [0.2, 0, 0], normal: [-1, 0, 0]}}, material: aluminium}}
-  - {{name: y_min, plane: {{point: [0, 0, 0], normal: [0, 1, 0]}}, material: aluminium}}
-  - {{name: y_max, plane: {{point: [0, 0.2, 0], normal: [0, -1, 0]}}, material: aluminium}}
+{walls}
 particles:
   - lattice: {{material: sand, radius: 0.02, origin: [0.0205, 0.0205, 0.0305], spacing: 0.05,
               counts: [4, 2, 1], velocity: [0.3, 0, -2]}}
@@ -30,6 +26,7 @@ coupling: {coupling}
 output: {{every: 0.005, vtk: false}}
 ",
         materials = common::sand_and_aluminium((0.2, 0.7), (0.1, 0.6)),
+        walls = common::side_walls(0.2),
         plate = common::clamped_plate([4, 4, 1], "tet4"),
     )
 }

@@ -1,7 +1,7 @@
 //! A coupling's state in a checkpoint: the DEM's, the plate's (integrator, modal
 //! coordinates or static displacement), the interval's impulses and counters, the wall's
 //! trajectory and the support ledger.
-use super::{Coupling, DashpotContact, Structure};
+use super::{Coupling, PlateContact, Structure};
 use tephra_dem::checkpoint::{
     restore_f64s_of, restore_v3, restore_v3s_of, save_v3, save_v3s, CheckpointError, StateReader,
     StateWriter,
@@ -12,7 +12,7 @@ impl Coupling {
     /// Appends the complete state of the coupled step to a checkpoint section: the DEM's
     /// ([`tephra_dem::simulation::Simulation::save_state`]), the plate's, the sub-step
     /// counter, the pending and booked impulses, the wall's last two surface states, the
-    /// support ledger, the contact dashpots' dissipation and the interval's dashpot contacts.
+    /// support ledger, the contact dashpots' dissipation and the interval's plate contacts.
     pub fn save_state(&self, w: &mut StateWriter) {
         self.sim.save_state(w);
         w.u32(self.in_interval);
@@ -32,17 +32,17 @@ impl Coupling {
         ] {
             save_v3(w, v);
         }
-        w.f64s(&self.last_load);
         w.f64(self.contact_damping);
-        w.len(self.dashpot_contacts.len());
-        for c in &self.dashpot_contacts {
+        w.len(self.plate_contacts.len());
+        for c in &self.plate_contacts {
             w.u32(c.triangle);
             c.barycentric.iter().for_each(|&b| w.f64(b));
             w.u32(c.particle);
             w.u32(c.particle_id);
             save_v3(w, &c.normal);
-            w.f64(c.gamma);
-            w.f64(c.duration);
+            for x in [c.gamma, c.duration, c.stiffness, c.theta, c.weight] {
+                w.f64(x);
+            }
         }
         match &self.structure {
             Structure::Rigid => {}
@@ -81,17 +81,16 @@ impl Coupling {
         ] {
             *v = restore_v3(r)?;
         }
-        self.last_load = restore_f64s_of(r, self.last_load.len(), "last load")?;
         self.contact_damping = r.f64()?;
-        let count = r.len(76)?;
+        let count = r.len(100)?;
         let triangles = self.surface.triangles().len();
-        self.dashpot_contacts = Vec::with_capacity(count);
+        self.plate_contacts = Vec::with_capacity(count);
         for _ in 0..count {
             let triangle = r.u32()?;
             if triangle as usize >= triangles {
-                return Err(r.error(format!("a dashpot on triangle {triangle} of {triangles}")));
+                return Err(r.error(format!("a contact on triangle {triangle} of {triangles}")));
             }
-            self.dashpot_contacts.push(DashpotContact {
+            self.plate_contacts.push(PlateContact {
                 triangle,
                 barycentric: [r.f64()?, r.f64()?, r.f64()?],
                 particle: r.u32()?,
@@ -99,6 +98,9 @@ impl Coupling {
                 normal: restore_v3(r)?,
                 gamma: r.f64()?,
                 duration: r.f64()?,
+                stiffness: r.f64()?,
+                theta: r.f64()?,
+                weight: r.f64()?,
             });
         }
         match &mut self.structure {

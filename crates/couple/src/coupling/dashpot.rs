@@ -11,60 +11,18 @@
 //! for each contact alone (w = gᵀv → w e^{−γ s τ}, g the contact's face-node weights times
 //! its normal), so that it only ever removes energy; the particle takes the opposite of the
 //! impulse the damper gave, after the plate's advance.
+use super::contacts::{FaceDofs, ParticleLookup, PlateContact};
 use super::V3;
 use crate::surface::LoadedSurface;
-use tephra_dem::walls::{ContactLoad, WallImpulse};
+use tephra_dem::walls::WallImpulse;
 use tephra_fem::solver::DamperKick;
-
-/// A contact with a dashpot on the plate, booked at one DEM step of the interval.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct DashpotContact {
-    /// Wall triangle and barycentric coordinates of the contact point.
-    pub(super) triangle: u32,
-    pub(super) barycentric: [f64; 3],
-    /// Index of the particle when it was booked, and its id
-    /// ([`tephra_dem::particles::Particles::id`]), which finds it after a re-sort.
-    pub(super) particle: u32,
-    pub(super) particle_id: u32,
-    /// Contact normal, from the wall toward the particle.
-    pub(super) normal: V3,
-    /// γ_n [kg/s].
-    pub(super) gamma: f64,
-    /// How long it acts: the DEM step it was booked at [s].
-    pub(super) duration: f64,
-}
-
-impl DashpotContact {
-    /// The contacts of `loads` with a positive γ_n, each acting for `duration` [s], their
-    /// particles named by `ids` (index → id).
-    pub(super) fn of_loads<'a>(
-        loads: &'a [ContactLoad],
-        ids: &'a [u32],
-        duration: f64,
-    ) -> impl Iterator<Item = DashpotContact> + 'a {
-        loads
-            .iter()
-            .filter(|c| c.dashpot > 0.0)
-            .map(move |c| DashpotContact {
-                triangle: c.triangle,
-                barycentric: c.barycentric,
-                particle: c.particle,
-                particle_id: ids[c.particle as usize],
-                normal: c.normal,
-                gamma: c.dashpot,
-                duration,
-            })
-    }
-}
 
 /// The wall side of one contact's normal dashpot.
 #[derive(Debug)]
 struct Dashpot {
-    contact: DashpotContact,
-    /// Wall vertex and shape-function weight of each face node.
-    vertices: Vec<(u32, f64)>,
-    /// Weighted DOFs g: mesh DOF and weight × normal component.
-    dofs: Vec<(usize, f64)>,
+    contact: PlateContact,
+    /// Its face nodes and weighted DOFs.
+    face: FaceDofs,
     /// Impulse per unit weight the plate has received from it so far [N s].
     impulse: f64,
 }
@@ -78,31 +36,15 @@ pub(super) struct Dashpots {
 }
 
 impl Dashpots {
-    /// The dashpots of `contacts`, in their order.
-    pub(super) fn new(surface: &LoadedSurface, contacts: &[DashpotContact]) -> Self {
+    /// The dashpots of `contacts` (those with a positive γ_n), in their order.
+    pub(super) fn new(surface: &LoadedSurface, contacts: &[PlateContact]) -> Self {
         let items = contacts
             .iter()
-            .map(|&c| {
-                let (face, weights) = surface.weights(c.triangle, &c.barycentric);
-                let vertices: Vec<(u32, f64)> = surface
-                    .face_vertices(face)
-                    .iter()
-                    .zip(weights)
-                    .map(|(&v, w)| (v, w))
-                    .collect();
-                let dofs = vertices
-                    .iter()
-                    .flat_map(|&(v, w)| {
-                        let node = surface.nodes()[v as usize];
-                        (0..3).map(move |d| (3 * node + d, w * c.normal[d]))
-                    })
-                    .collect();
-                Dashpot {
-                    contact: c,
-                    vertices,
-                    dofs,
-                    impulse: 0.0,
-                }
+            .filter(|c| c.gamma > 0.0)
+            .map(|&c| Dashpot {
+                contact: c,
+                face: c.face_dofs(surface),
+                impulse: 0.0,
             })
             .collect();
         Self {
@@ -124,7 +66,7 @@ impl Dashpots {
         mut damp: impl FnMut(&[(usize, f64)], f64, f64) -> DamperKick,
     ) {
         for d in &mut self.items {
-            let kick = damp(&d.dofs, d.contact.gamma, fraction * d.contact.duration);
+            let kick = damp(&d.face.dofs, d.contact.gamma, fraction * d.contact.duration);
             d.impulse += kick.impulse;
             self.dissipated += kick.dissipated;
         }
@@ -142,7 +84,7 @@ impl Dashpots {
     /// Adds each damper's impulse to the wall vertices' `nodal` impulses [N s].
     pub(super) fn add_nodal_impulses(&self, nodal: &mut [V3]) {
         for d in &self.items {
-            for &(v, w) in &d.vertices {
+            for &(v, w) in &d.face.vertices {
                 nodal[v as usize] += w * d.impulse * d.contact.normal;
             }
         }
@@ -151,7 +93,7 @@ impl Dashpots {
     /// Adds the dampers' mean force over an interval of `tau` [s] to the full-DOF `load` [N].
     pub(super) fn add_mean_force(&self, load: &mut [f64], tau: f64) {
         for d in &self.items {
-            for &(dof, g) in &d.dofs {
+            for &(dof, g) in &d.face.dofs {
                 load[dof] += g * d.impulse / tau;
             }
         }
@@ -162,28 +104,13 @@ impl Dashpots {
     /// particles since the contact was booked, found by its id); a particle that left the
     /// domain within the interval takes none.
     pub(super) fn particle_impulses(&self, ids: &[u32]) -> Vec<WallImpulse> {
-        let mut by_id: Option<Vec<(u32, u32)>> = None;
+        let mut lookup = ParticleLookup::new(ids);
         self.items
             .iter()
             .filter_map(|d| {
                 let c = &d.contact;
-                let particle = if ids.get(c.particle as usize) == Some(&c.particle_id) {
-                    c.particle
-                } else {
-                    let by_id = by_id.get_or_insert_with(|| {
-                        let mut map: Vec<(u32, u32)> = ids
-                            .iter()
-                            .enumerate()
-                            .map(|(i, &id)| (id, i as u32))
-                            .collect();
-                        map.sort_unstable();
-                        map
-                    });
-                    let k = by_id.binary_search_by_key(&c.particle_id, |e| e.0).ok()?;
-                    by_id[k].1
-                };
                 Some(WallImpulse {
-                    particle,
+                    particle: lookup.find(c)?,
                     triangle: c.triangle,
                     normal: c.normal,
                     impulse: -d.impulse * c.normal,

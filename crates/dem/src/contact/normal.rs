@@ -41,6 +41,9 @@ pub trait NormalModel: Copy + Send + Sync + 'static {
     /// Normal damping coefficient γ_n [kg/s] of `roots`.
     fn damping(&self, c: &PairCoefficients, roots: &Self::Roots) -> f64;
 
+    /// Tangent normal stiffness dF_e/dδ [N/m] of the elastic force at `roots`' overlap.
+    fn tangent_stiffness(&self, c: &PairCoefficients, roots: &Self::Roots) -> f64;
+
     /// `roots` with their damping (normal and tangential) scaled by `factor`, mass and
     /// stiffness unchanged.
     fn with_damping_scaled(&self, roots: Self::Roots, factor: f64) -> Self::Roots;
@@ -124,6 +127,12 @@ impl NormalModel for Hertz {
     #[inline(always)]
     fn damping(&self, c: &PairCoefficients, roots: &HertzRoots) -> f64 {
         2.0 * SQRT_5_6 * c.damping_ratio_normal * roots.root_sn_m
+    }
+
+    /// S_n = 2 Y* √(R* δ).
+    #[inline(always)]
+    fn tangent_stiffness(&self, c: &PairCoefficients, roots: &HertzRoots) -> f64 {
+        2.0 * c.youngs_eff * roots.q
     }
 
     #[inline(always)]
@@ -222,6 +231,11 @@ impl NormalModel for Hooke {
     #[inline(always)]
     fn damping(&self, c: &PairCoefficients, roots: &HookeRoots) -> f64 {
         2.0 * c.damping_ratio_normal * roots.root_mk
+    }
+
+    #[inline(always)]
+    fn tangent_stiffness(&self, _: &PairCoefficients, roots: &HookeRoots) -> f64 {
+        roots.stiffness
     }
 
     #[inline(always)]

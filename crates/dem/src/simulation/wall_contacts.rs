@@ -46,8 +46,8 @@ pub(super) struct MeshCandidates<H> {
 }
 
 /// One mesh contact's result: the contact, the law's result, force and torque on the
-/// particle, the power of the moving wall [W], the normal dashpot left to the wall's
-/// structure [kg/s] and the dissipation rate of the law's dashpot through the wall's normal
+/// particle, the power of the moving wall [W], what the wall's structure takes of the
+/// contact and the dissipation rate of the law's dashpot through the wall's normal
 /// velocity [W] (see `with_structure_dashpot`).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct MeshContactOut {
@@ -56,7 +56,8 @@ pub(super) struct MeshContactOut {
     force: V3,
     torque: V3,
     power: f64,
-    dashpot: f64,
+    /// γ_n [kg/s] and tangent normal stiffness [N/m] for the structure behind the wall.
+    structure: (f64, f64),
     dashpot_power: f64,
 }
 
@@ -192,15 +193,19 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                     // force, and the law's dashpot dissipates along it too:
                                     // F_d n · (v_p − v_w), of which the law booked F_d n · v_p
                                     let vn = n.dot(&vw);
-                                    let gamma = if pushes {
-                                        law.normal.damping(c, &roots)
+                                    let (gamma, stiffness) = if pushes {
+                                        let normal = &law.normal;
+                                        (
+                                            normal.damping(c, &roots),
+                                            normal.tangent_stiffness(c, &roots),
+                                        )
                                     } else {
-                                        0.0
+                                        (0.0, 0.0)
                                     };
-                                    (gamma, f.normal * vn, f.damping * vn)
+                                    ((gamma, stiffness), f.normal * vn, f.damping * vn)
                                 } else {
                                     let power = force.dot(&vw) + f.rolling_torque.dot(&wall_spin);
-                                    (0.0, power, 0.0)
+                                    ((0.0, 0.0), power, 0.0)
                                 };
                                 out[k] = Some(MeshContactOut {
                                     contact: *contact,
@@ -208,7 +213,7 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                                     force,
                                     torque: ci.cross(&f.tangential) + f.rolling_torque,
                                     power,
-                                    dashpot,
+                                    structure: dashpot,
                                     dashpot_power,
                                 });
                             }
@@ -235,7 +240,9 @@ impl<N: NormalModel, T: TangentialModel, C: CohesionModel, R: RollingModel> Engi
                         tri_force[t as usize] -= share * o.force;
                         tri_normal[t as usize] += share * o.law.normal;
                     }
-                    wall.log_contact(&o.contact, -o.force, i as u32, (o.law.damping, o.dashpot));
+                    let (gamma, stiffness) = o.structure;
+                    let parts = (o.law.damping, gamma, stiffness);
+                    wall.log_contact(&o.contact, -o.force, i as u32, parts);
                     let (d, r) = (o.contact.overlap, p.radius[i]);
                     if Deepest::deeper_than(deepest, d + reach, r) {
                         deepest = Some(Deepest::new(i, None, d, reach, r));

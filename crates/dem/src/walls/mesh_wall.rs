@@ -46,6 +46,10 @@ pub struct ContactLoad {
     /// integrates the dashpot's wall side ([`MeshWall::with_structure_dashpot`]); zero
     /// otherwise, and for a contact open at this evaluation.
     pub dashpot: f64,
+    /// Tangent normal stiffness dF_e/dδ of the contact [N/m] on such a wall (from which the
+    /// structure takes the spring's response to its own motion); zero otherwise, and for a
+    /// contact open at this evaluation.
+    pub stiffness: f64,
 }
 
 /// An impulse the structure behind a mesh wall gives one particle between two steps
@@ -200,7 +204,7 @@ impl MeshWall {
         contact: &MeshContact,
         force: V3,
         particle: u32,
-        (damping, dashpot): (f64, f64),
+        (damping, dashpot, stiffness): (f64, f64, f64),
     ) {
         if let Some(log) = &mut self.contact_log {
             log.push(ContactLoad {
@@ -211,6 +215,7 @@ impl MeshWall {
                 normal: contact.normal,
                 damping,
                 dashpot,
+                stiffness,
             });
         }
     }
@@ -269,6 +274,7 @@ impl MeshWall {
             save_v3(w, &c.normal);
             w.f64(c.damping);
             w.f64(c.dashpot);
+            w.f64(c.stiffness);
         }
         w.f64(self.driven_travel);
         w.f64(self.driven_speed);
@@ -298,6 +304,7 @@ impl MeshWall {
             let normal = restore_v3(r)?;
             let damping = r.f64()?;
             let dashpot = r.f64()?;
+            let stiffness = r.f64()?;
             log.push(ContactLoad {
                 triangle,
                 barycentric,
@@ -306,6 +313,7 @@ impl MeshWall {
                 normal,
                 damping,
                 dashpot,
+                stiffness,
             });
         }
         if let Some(l) = &mut self.contact_log {

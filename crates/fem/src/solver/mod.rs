@@ -16,7 +16,7 @@ mod newmark;
 mod static_solve;
 
 pub use central_difference::{critical_time_step, damped_critical_time_step, CentralDifference};
-pub use newmark::Newmark;
+pub use newmark::{GroundSpring, Newmark};
 pub use static_solve::{solve_static, StaticSolver};
 
 /// Sparse LLᵀ factorisation of a reduced symmetric positive definite matrix.

@@ -1,14 +1,33 @@
 //! Implicit Newmark, average acceleration (β = 1/4, γ = 1/2): unconditionally stable, no
 //! numerical damping. `K_eff = K + M/(βΔt²) + γ/(βΔt) C` is factorised once and reused;
-//! it is refactorised (same symbolic analysis) only when Δt changes.
+//! it is refactorised (same symbolic analysis) only when Δt changes. With the lumped mass the
+//! load is held constant over each step, and springs to ground along weighted DOFs
+//! ([`GroundSpring`]) can act on the step's end displacement, solved by conjugate gradients
+//! preconditioned with the factorisation.
 
 use super::sealed::HasStepState;
 use super::{damper_kick, DamperKick, Factorization, RayleighDamping, StepState, TimeIntegrator};
-use crate::error::Result;
+use crate::error::{FemError, Result};
 use crate::model::FemModel;
 
 const BETA: f64 = 0.25;
 const GAMMA: f64 = 0.5;
+
+/// Error, relative in K_eff's energy norm, at which the conjugate gradients of a step with
+/// springs stop.
+const SPRING_TOLERANCE: f64 = 1e-12;
+/// Iterations after which a step with springs gives up.
+const SPRING_ITERATIONS: usize = 200;
+
+/// A spring from the weighted DOFs g to ground: on the step's end displacement u it exerts
+/// −κ g (gᵀu), for a step with the lumped mass ([`Newmark::step_with_springs`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundSpring {
+    /// Weighted DOFs g: full DOF index and weight (constrained DOFs do not move).
+    pub dofs: Vec<(usize, f64)>,
+    /// Stiffness κ \[N/m\] per unit weight squared.
+    pub stiffness: f64,
+}
 
 /// Newmark average-acceleration integrator state.
 #[derive(Debug, Clone)]
@@ -16,12 +35,17 @@ pub struct Newmark {
     state: StepState,
     damping: RayleighDamping,
     factor: Factorization,
+    /// `K_eff` on the model's pattern, for the products of the conjugate gradients.
+    effective: Vec<f64>,
     /// The mass matrix on the model's pattern (consistent, or the lumped diagonal).
     mass: Vec<f64>,
     /// The lumped diagonal when the mass is lumped \[kg\].
     lumped: Option<Vec<f64>>,
     u: Vec<f64>,
     v: Vec<f64>,
+    /// Acceleration at the end of the last step; with the lumped mass without its load's
+    /// part M⁻¹f, which the next step's load replaces at its start (a load held over each
+    /// step).
     a: Vec<f64>,
     /// Velocity changes of [`Newmark::damp_along`] whose damping force is not yet in `a`.
     kicked: Vec<f64>,
@@ -47,7 +71,10 @@ impl Newmark {
     }
 
     /// The same with the lumped mass ([`FemModel::lumped_mass`]), whose kinetic energy a
-    /// damper along a few DOFs changes by a closed form ([`Newmark::damp_along`]).
+    /// damper along a few DOFs changes by a closed form ([`Newmark::damp_along`]). Each
+    /// step's load is held constant over it: its jump at the step's start enters the
+    /// acceleration there, so a step of Δt delivers exactly Δt times its load (the average
+    /// acceleration rule then conserves E − Σ f·Δu to rounding).
     pub fn try_new_lumped(model: &FemModel, dt: f64, damping: RayleighDamping) -> Result<Self> {
         let lumped = model.lumped_mass().to_vec();
         let mass = model.pattern().diagonal_values(&lumped);
@@ -62,11 +89,13 @@ impl Newmark {
         damping: RayleighDamping,
     ) -> Result<Self> {
         let n = model.dofs().n_free();
-        let factor = model.factorize(&effective_values(model, &mass, dt, damping))?;
+        let effective = effective_values(model, &mass, dt, damping);
+        let factor = model.factorize(&effective)?;
         Ok(Self {
             state: StepState::at_rest(model, dt),
             damping,
             factor,
+            effective,
             mass,
             lumped,
             u: vec![0.0; n],
@@ -126,8 +155,9 @@ impl Newmark {
     }
 
     /// Sets the state at the current time: full displacement `u0` \[m\], velocity `v0` \[m/s\]
-    /// and load `f0` \[N\]; the acceleration `M⁻¹(f0 − K u0 − C v0)` uses the consistent mass
-    /// (one extra factorisation).
+    /// and load `f0` \[N\]; the acceleration `M⁻¹(f0 − K u0 − C v0)` uses the integrator's
+    /// mass (one extra factorisation; with the lumped mass, whose load the next step sets,
+    /// `f0` is left out).
     pub fn set_initial_state(
         &mut self,
         model: &FemModel,
@@ -140,6 +170,9 @@ impl Newmark {
         self.v = dofs.restrict(v0);
         let p = model.pattern();
         let mut r = model.effective_load(f0);
+        if self.lumped.is_some() {
+            r.fill(0.0);
+        }
         let ku = p.sym_mul(model.stiffness_values(), &self.u);
         let mv = p.sym_mul(&self.mass, &self.v);
         let kv = p.sym_mul(model.stiffness_values(), &self.v);
@@ -155,18 +188,43 @@ impl Newmark {
     /// Changes the time step \[s\], refactorising `K_eff` if it differs.
     pub fn set_dt(&mut self, model: &FemModel, dt: f64) -> Result<()> {
         if dt != self.state.dt {
-            self.factor.refactor(
-                model.pattern(),
-                &effective_values(model, &self.mass, dt, self.damping),
-            )?;
+            self.effective = effective_values(model, &self.mass, dt, self.damping);
+            self.factor.refactor(model.pattern(), &self.effective)?;
             self.state.dt = dt;
         }
         Ok(())
     }
-}
 
-impl TimeIntegrator for Newmark {
-    fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()> {
+    /// One step like [`TimeIntegrator::step`] with the lumped mass, the `springs` adding
+    /// −Σ κ g (gᵀu) at the step's end displacement u to the load held over it; returns the
+    /// iterations the conjugate gradients took (0 without springs). The system
+    /// (K_eff + 2 Σ κ g gᵀ) u = r (the held load enters at both ends of the step) is solved
+    /// by conjugate gradients preconditioned with K_eff's factorisation, to 1e-12 of the
+    /// solution in K_eff's energy norm; an error if they do not get there in 200 iterations.
+    pub fn step_with_springs(
+        &mut self,
+        model: &FemModel,
+        f: &[f64],
+        springs: &[GroundSpring],
+    ) -> Result<usize> {
+        if self.lumped.is_none() && !springs.is_empty() {
+            return Err(FemError::InvalidInput(
+                "springs in a Newmark step need the lumped mass".into(),
+            ));
+        }
+        let dofs = model.dofs();
+        let free: Vec<(Vec<(usize, f64)>, f64)> = springs
+            .iter()
+            .map(|s| {
+                let g = s
+                    .dofs
+                    .iter()
+                    .filter(|(dof, _)| !dofs.is_constrained(*dof))
+                    .map(|&(dof, w)| (dofs.equation(dof), w))
+                    .collect();
+                (g, s.stiffness)
+            })
+            .collect();
         let dt = self.state.dt;
         let (a0, a1, a2) = (
             1.0 / (BETA * dt * dt),
@@ -178,11 +236,16 @@ impl TimeIntegrator for Newmark {
             GAMMA / BETA - 1.0,
             0.5 * dt * (GAMMA / BETA - 2.0),
         );
-        let mut rhs = model.effective_load(f);
-        rhs.iter_mut()
+        let mut load = model.effective_load(f);
+        load.iter_mut()
             .zip(self.state.take_queue(model))
             .for_each(|(r, q)| *r += q);
-        let n = rhs.len();
+        let n = load.len();
+        // a held load enters at the step's start too: a₀ → a₀ + M⁻¹ f there
+        let mut rhs = load.clone();
+        if self.lumped.is_some() {
+            rhs.iter_mut().for_each(|r| *r *= 2.0);
+        }
         let (al, be) = (self.damping.alpha, self.damping.beta);
         let mut xm = vec![0.0; n];
         let mut xk = vec![0.0; n];
@@ -196,12 +259,31 @@ impl TimeIntegrator for Newmark {
         if be != 0.0 {
             p.sym_mul_add(model.stiffness_values(), &xk, &mut rhs);
         }
-        self.factor.solve_in_place(&mut rhs);
+        let iterations = if free.is_empty() {
+            self.factor.solve_in_place(&mut rhs);
+            0
+        } else {
+            let (u, iterations) = self.solve_with_springs(model, &free, rhs)?;
+            rhs = u;
+            // the springs' force is part of the load held over the step
+            for (g, kappa) in &free {
+                let stretch: f64 = g.iter().map(|&(e, w)| w * rhs[e]).sum();
+                for &(e, w) in g {
+                    load[e] -= kappa * w * stretch;
+                }
+            }
+            iterations
+        };
+        let start_load = match &self.lumped {
+            Some(m) => load.iter().zip(m).map(|(f, m)| f / m).collect(),
+            None => vec![0.0; n],
+        };
         let v_start = (al != 0.0 || be != 0.0).then(|| self.v.clone());
         for i in 0..n {
-            let a_new = a0 * (rhs[i] - self.u[i]) - a2 * self.v[i] - a3 * self.a[i];
-            self.v[i] += dt * ((1.0 - GAMMA) * self.a[i] + GAMMA * a_new);
-            self.a[i] = a_new;
+            let a_start = self.a[i] + start_load[i];
+            let a_new = a0 * (rhs[i] - self.u[i]) - a2 * self.v[i] - a3 * a_start;
+            self.v[i] += dt * ((1.0 - GAMMA) * a_start + GAMMA * a_new);
+            self.a[i] = a_new - start_load[i];
         }
         self.u = rhs;
         if let Some(v0) = v_start {
@@ -222,7 +304,72 @@ impl TimeIntegrator for Newmark {
             self.state.damping_work += dt * power;
         }
         self.state.advance(model, &self.u, &self.v);
-        Ok(())
+        Ok(iterations)
+    }
+
+    /// Solves (K_eff + 2 Σ κ g gᵀ) x = `b` over the free DOFs (`springs`: equation and
+    /// weight, κ) by conjugate gradients preconditioned with K_eff's factorisation; returns x
+    /// and the iterations.
+    fn solve_with_springs(
+        &self,
+        model: &FemModel,
+        springs: &[(Vec<(usize, f64)>, f64)],
+        b: Vec<f64>,
+    ) -> Result<(Vec<f64>, usize)> {
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        // y += 2 Σ κ g (gᵀx)
+        let add_springs = |x: &[f64], y: &mut [f64]| {
+            for (g, kappa) in springs {
+                let stretch: f64 = g.iter().map(|&(e, w)| w * x[e]).sum();
+                for &(e, w) in g {
+                    y[e] += 2.0 * kappa * w * stretch;
+                }
+            }
+        };
+        let precondition = |r: &[f64]| {
+            let mut z = r.to_vec();
+            self.factor.solve_in_place(&mut z);
+            z
+        };
+        let mut x = precondition(&b);
+        // the error in K_eff's energy norm against the solution's: √(rᵀK_eff⁻¹r) / √(bᵀx)
+        let limit = SPRING_TOLERANCE * SPRING_TOLERANCE * dot(&b, &x);
+        // K_eff x = b: the residual is the springs' part alone
+        let mut r = vec![0.0; x.len()];
+        add_springs(&x, &mut r);
+        r.iter_mut().for_each(|r| *r = -*r);
+        let mut z = precondition(&r);
+        let mut p = z.clone();
+        let mut rz = dot(&r, &z);
+        for iteration in 0..SPRING_ITERATIONS {
+            if rz <= limit {
+                return Ok((x, iteration));
+            }
+            let mut ap = model.pattern().sym_mul(&self.effective, &p);
+            add_springs(&p, &mut ap);
+            let alpha = rz / dot(&p, &ap);
+            for i in 0..x.len() {
+                x[i] += alpha * p[i];
+                r[i] -= alpha * ap[i];
+            }
+            z = precondition(&r);
+            let rz_next = dot(&r, &z);
+            let beta = rz_next / rz;
+            rz = rz_next;
+            for i in 0..p.len() {
+                p[i] = z[i] + beta * p[i];
+            }
+        }
+        Err(FemError::LinearAlgebra(format!(
+            "the conjugate gradients of a Newmark step with {} springs did not reach a relative error of {SPRING_TOLERANCE:e} in {SPRING_ITERATIONS} iterations",
+            springs.len()
+        )))
+    }
+}
+
+impl TimeIntegrator for Newmark {
+    fn step(&mut self, model: &FemModel, f: &[f64]) -> Result<()> {
+        self.step_with_springs(model, f, &[]).map(|_| ())
     }
 }
 

@@ -28,3 +28,14 @@ pub fn clamped_plate(divisions: [u32; 3], element: &str) -> String {
   wall_material: aluminium"
     )
 }
+
+/// Four frictional aluminium side walls around the square [0, `side`]² (a `walls:` section).
+pub fn side_walls(side: f64) -> String {
+    format!(
+        "walls:
+  - {{name: x_min, plane: {{point: [0, 0, 0], normal: [1, 0, 0]}}, material: aluminium}}
+  - {{name: x_max, plane: {{point: [{side}, 0, 0], normal: [-1, 0, 0]}}, material: aluminium}}
+  - {{name: y_min, plane: {{point: [0, 0, 0], normal: [0, 1, 0]}}, material: aluminium}}
+  - {{name: y_max, plane: {{point: [0, {side}, 0], normal: [0, -1, 0]}}, material: aluminium}}"
+    )
+}
