@@ -1,5 +1,7 @@
 //! Scene text shared by the coupled tests: sand (physics.md §12) on the clamped 0.2 m
 //! aluminium plate.
+// each test target uses a part of this module
+#![allow(dead_code)]
 
 /// The `materials` and `pairs` sections: sand and aluminium, with restitution and friction
 /// `(e, μ)` for sand–sand and for sand–aluminium.
