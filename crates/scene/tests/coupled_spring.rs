@@ -69,3 +69,33 @@ fn a_bed_forming_on_the_plate_under_implicit_keeps_its_energy_balance() {
         );
     }
 }
+
+#[test]
+fn check_warns_of_an_implicit_interval_beyond_a_quarter_of_the_contact_time() {
+    // t_c = 2.87 (m*²/(R* Y*² v))^{1/5} of sand on sand at the stream's 8 m/s plus the fall:
+    // 8.39e-5 s (printed), so k = 1, 2 (0.12, 0.24 t_c) are quiet and k = 3 (0.36 t_c) is warned
+    let warning = |k: u32| {
+        let text = scene(&format!("{{implicit: {{every: {k}}}}}"));
+        let SceneFile::Coupled(scene) = SceneFile::parse(&text, Path::new("w.yaml")).unwrap()
+        else {
+            panic!("a coupled scene");
+        };
+        let t_c = scene.scene.time_step.hertz_time.unwrap();
+        let w = scene
+            .scene
+            .warnings
+            .iter()
+            .find(|w| w.starts_with("coupling: the implicit interval"))
+            .cloned();
+        (t_c, w)
+    };
+    for k in [1, 2] {
+        let (t_c, w) = warning(k);
+        assert!(w.is_none(), "k = {k}, t_c = {t_c:e}: {w:?}");
+    }
+    let (t_c, w) = warning(3);
+    eprintln!("t_c = {t_c:.4e} s");
+    let w = w.expect("k = 3 is warned");
+    assert!(w.contains("take every ≤ 2"), "{w}");
+    assert!((8e-5..1e-4).contains(&t_c), "t_c = {t_c:e}");
+}

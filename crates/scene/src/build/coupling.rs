@@ -5,6 +5,7 @@ use crate::coupled::{CoupledPlate, CoupledScene};
 use crate::error::SceneError;
 use crate::plate::DEFAULT_SAFETY;
 use crate::schema::{self, CouplingDto, CouplingName, PlateDto, SceneDto};
+use crate::time_step::TimeStep;
 use tephra_couple::prelude::{LoadedSurface, Schedule};
 use tephra_fem::prelude::RayleighDamping;
 
@@ -84,7 +85,11 @@ impl Builder<'_> {
                 every: quasi_static.every.0 as u32,
             },
         };
-        let (scene, material) = self.build_on(dto, sources, Some((&surface, &wall_material)))?;
+        let (mut scene, material) =
+            self.build_on(dto, sources, Some((&surface, &wall_material)))?;
+        if let Some(w) = implicit_interval_warning(schedule, &scene.time_step) {
+            scene.warnings.push(w);
+        }
         let plate = CoupledPlate {
             model,
             fixed,
@@ -97,4 +102,29 @@ impl Builder<'_> {
         };
         Ok(CoupledScene { scene, plate })
     }
+}
+
+/// The longest `implicit` interval, as a fraction of the Hertz contact time of the fastest
+/// expected impact, that the contact springs' correction holds (docs/coupling.md, "The
+/// contact spring in the plate's solve"): sand_on_plate at 1e-5 s closes its balance to
+/// 2.4e-3 at 0.12 t_c and 1.4e-2 at 0.37 t_c, and diverges at 0.61 t_c and 1.2 t_c.
+pub const IMPLICIT_CONTACT_FRACTION: f64 = 0.25;
+
+/// The warning for an `implicit` interval k Δt longer than [`IMPLICIT_CONTACT_FRACTION`] of
+/// the scene's Hertz contact time: a contact then opens and closes within a few plate steps,
+/// and the correction of its force to the plate's motion reaches the particle too late.
+fn implicit_interval_warning(schedule: Schedule, time_step: &TimeStep) -> Option<String> {
+    let Schedule::Implicit { every } = schedule else {
+        return None;
+    };
+    let t_c = time_step.hertz_time?;
+    let interval = every as f64 * time_step.step;
+    (interval > IMPLICIT_CONTACT_FRACTION * t_c).then(|| {
+        format!(
+            "coupling: the implicit interval k Δt = {every} × {:.4e} s = {interval:.4e} s is {:.2} of the Hertz contact time t_c = {t_c:.4e} s of the fastest expected impact, beyond {IMPLICIT_CONTACT_FRACTION}: the plate's correction of each contact's force reaches the particle an interval late (sand on the plate at the thesis step diverges at 0.61 t_c); take every ≤ {} or `explicit` or `modal`",
+            time_step.step,
+            interval / t_c,
+            ((IMPLICIT_CONTACT_FRACTION * t_c / time_step.step).floor() as u32).max(1),
+        )
+    })
 }
