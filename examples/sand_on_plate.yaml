@@ -4,10 +4,11 @@
 # by (0.2, 0.2) m against sand_impact.yaml, as the plate's box mesh spans [0, 0.4]².
 # Run: tephra run examples/sand_on_plate.yaml --out out/sand_on_plate
 # The contacts' dashpot is integrated in the plate's own steps (docs/coupling.md, "The dashpot
-# in the plate's step"): with `explicit` the run holds at this step (coupled balance 7.9e-3 at
-# 0.3 s; about 16 min for 0.3 s on 2 threads). Known limit: `implicit` still stops near
-# t = 0.24 s as the bed forms (the contact spring acts on the plate's position of the last
-# interval). `--set coupling=rigid` gives the rigid-wall reference.
+# in the plate's step"): with `explicit` the run holds at this step (coupled balance 9.0e-3 at
+# 0.5 s; about 25 min on 2 threads). `--set 'coupling={implicit: {every: 1}}'` holds too (the
+# contact springs' plate side in the Newmark step; balance 2.4e-3 at 0.3 s, as slow), and
+# `--set 'coupling={modal: {modes: 10, every: 10}}'` runs the 0.5 s in 30 s (its static
+# deflection 12 % low). `--set coupling=rigid` gives the rigid-wall reference (13 s).
 time: {step: 1.0e-5, duration: 0.5}
 gravity: [0, 0, -9.81]
 contact: {normal: hertz, tangential: history}
