@@ -44,7 +44,7 @@ mod dashpot;
 mod modal;
 mod spring;
 
-use contacts::PlateContact;
+use contacts::{ContactImpulses, PlateContact};
 use dashpot::Dashpots;
 use modal::ModalPlate;
 use spring::Springs;
@@ -471,8 +471,8 @@ impl Coupling {
                     self.current[k] = V3::from_fn(|d, _| plate.value(&plate.q, 3 * n + d));
                 }
                 let rate = plate.mean_momentum_rate(&q0, &qd0, interval, damping.alpha);
-                let damper_force = dashpots.total_impulse() / interval;
-                dashpots.add_mean_force(&mut load, interval);
+                let damper_force = dashpots.impulses.total_impulse() / interval;
+                dashpots.impulses.add_mean_force(&mut load, interval);
                 self.book_reaction(rate - total_force - damper_force, interval);
                 return self.return_dashpot_impulses(dashpots);
             }
@@ -533,8 +533,8 @@ impl Coupling {
         for (k, &n) in nodes.iter().enumerate() {
             self.current[k] = V3::new(u[3 * n], u[3 * n + 1], u[3 * n + 2]);
         }
-        dashpots.add_mean_force(&mut load, interval);
-        springs.add_mean_force(&mut load, interval);
+        dashpots.impulses.add_mean_force(&mut load, interval);
+        springs.impulses.add_mean_force(&mut load, interval);
         let reaction = if matches!(self.structure, Structure::Explicit(_)) {
             let ends = (&u0[..], u);
             let supports = &self.supports;
@@ -545,7 +545,7 @@ impl Coupling {
             self.supports.newmark_mean(start, end, &load, damping)
         };
         self.book_reaction(reaction, interval);
-        self.return_spring_impulses(springs)?;
+        self.return_impulses(&springs.impulses)?;
         self.return_dashpot_impulses(dashpots)
     }
 
@@ -572,13 +572,7 @@ impl Coupling {
     /// dissipation of the plate side of the dashpots is what the dampers took from the plate
     /// less the work their impulses did on the particles.
     fn return_dashpot_impulses(&mut self, dashpots: Dashpots) -> Result<(), CoupleError> {
-        if dashpots.is_empty() {
-            return Ok(());
-        }
-        dashpots.add_nodal_impulses(&mut self.nodal_impulse);
-        self.impulse_to_structure += dashpots.total_impulse();
-        let impulses = dashpots.particle_impulses(&self.sim.particles().id);
-        let work = self.sim.apply_wall_impulses(self.wall, &impulses)?;
+        let work = self.return_impulses(&dashpots.impulses)?;
         self.contact_damping += dashpots.dissipated - work;
         Ok(())
     }
@@ -589,17 +583,16 @@ impl Coupling {
         self.support_impulse += reaction * interval;
     }
 
-    /// Books the springs' impulses on the plate and gives the particles the opposite (whose
-    /// work the DEM books as the wall's).
-    fn return_spring_impulses(&mut self, springs: Springs) -> Result<(), CoupleError> {
-        if springs.is_empty() {
-            return Ok(());
+    /// Books the `impulses` on the plate and gives the particles the opposite; returns the
+    /// work they did on the particles, which the DEM books as the wall's [J].
+    fn return_impulses(&mut self, impulses: &ContactImpulses) -> Result<f64, CoupleError> {
+        if impulses.is_empty() {
+            return Ok(0.0);
         }
-        springs.add_nodal_impulses(&mut self.nodal_impulse);
-        self.impulse_to_structure += springs.total_impulse();
-        let impulses = springs.particle_impulses(&self.sim.particles().id);
-        self.sim.apply_wall_impulses(self.wall, &impulses)?;
-        Ok(())
+        impulses.add_nodal_impulses(&mut self.nodal_impulse);
+        self.impulse_to_structure += impulses.total_impulse();
+        let particles = impulses.particle_impulses(&self.sim.particles().id);
+        Ok(self.sim.apply_wall_impulses(self.wall, &particles)?)
     }
 
     /// Sets what stops the DEM side ([`Simulation::set_limits`]).

@@ -3,7 +3,7 @@
 //! (`spring.rs`), and returns the impulses to the particles.
 use super::V3;
 use crate::surface::LoadedSurface;
-use tephra_dem::walls::ContactLoad;
+use tephra_dem::walls::{ContactLoad, WallImpulse};
 
 /// A contact on the plate at one DEM evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,19 +98,19 @@ pub(super) struct FaceDofs {
 /// Finds the particles of contacts booked earlier in the interval: by index where it still
 /// holds the same id, else by id (a rebuild re-sorted the particles); `None` for a particle
 /// that has left.
-pub(super) struct ParticleLookup<'a> {
+struct ParticleLookup<'a> {
     ids: &'a [u32],
     by_id: Option<Vec<(u32, u32)>>,
 }
 
 impl<'a> ParticleLookup<'a> {
     /// The lookup over the particles' ids now (`ids`: index → id).
-    pub(super) fn new(ids: &'a [u32]) -> Self {
+    fn new(ids: &'a [u32]) -> Self {
         Self { ids, by_id: None }
     }
 
     /// The present index of `contact`'s particle.
-    pub(super) fn find(&mut self, contact: &PlateContact) -> Option<u32> {
+    fn find(&mut self, contact: &PlateContact) -> Option<u32> {
         if self.ids.get(contact.particle as usize) == Some(&contact.particle_id) {
             return Some(contact.particle);
         }
@@ -128,5 +128,94 @@ impl<'a> ParticleLookup<'a> {
             .binary_search_by_key(&contact.particle_id, |e| e.0)
             .ok()?;
         Some(by_id[k].1)
+    }
+}
+
+/// One contact's share of what the plate integrates itself, and the impulse along its
+/// normal it has given the plate.
+#[derive(Debug)]
+pub(super) struct ContactImpulse {
+    pub(super) contact: PlateContact,
+    /// Its face nodes and weighted DOFs.
+    pub(super) face: FaceDofs,
+    /// Impulse per unit weight the plate has received from it [N s].
+    pub(super) impulse: f64,
+}
+
+/// The impulses one of the plate's contact sub-models (the dashpots, the springs) gave the
+/// plate over an interval, contact by contact; the particles take the opposite.
+#[derive(Debug, Default)]
+pub(super) struct ContactImpulses {
+    pub(super) items: Vec<ContactImpulse>,
+}
+
+impl ContactImpulses {
+    /// The `contacts` that `keep` selects, in their order, with no impulse yet.
+    pub(super) fn new(
+        surface: &LoadedSurface,
+        contacts: &[PlateContact],
+        keep: impl Fn(&PlateContact) -> bool,
+    ) -> Self {
+        let items = contacts
+            .iter()
+            .filter(|c| keep(c))
+            .map(|&contact| ContactImpulse {
+                contact,
+                face: contact.face_dofs(surface),
+                impulse: 0.0,
+            })
+            .collect();
+        Self { items }
+    }
+
+    /// Whether there is no contact.
+    pub(super) fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Total impulse the plate received [N s] (the weights of a contact sum to one).
+    pub(super) fn total_impulse(&self) -> V3 {
+        self.items
+            .iter()
+            .map(|c| c.contact.normal * c.impulse)
+            .sum()
+    }
+
+    /// Adds each contact's impulse to the wall vertices' `nodal` impulses [N s].
+    pub(super) fn add_nodal_impulses(&self, nodal: &mut [V3]) {
+        for c in &self.items {
+            for &(v, w) in &c.face.vertices {
+                nodal[v as usize] += w * c.impulse * c.contact.normal;
+            }
+        }
+    }
+
+    /// Adds the mean force over an interval of `tau` [s] to the full-DOF `load` [N].
+    pub(super) fn add_mean_force(&self, load: &mut [f64], tau: f64) {
+        for c in &self.items {
+            for &(dof, g) in &c.face.dofs {
+                load[dof] += g * c.impulse / tau;
+            }
+        }
+    }
+
+    /// The particles' impulses: the opposite of what each contact gave the plate, to its
+    /// particle (`ids`: index → id; where a rebuild has re-sorted the particles since the
+    /// contact was booked, found by its id); a particle that left the domain within the
+    /// interval takes none.
+    pub(super) fn particle_impulses(&self, ids: &[u32]) -> Vec<WallImpulse> {
+        let mut lookup = ParticleLookup::new(ids);
+        self.items
+            .iter()
+            .filter_map(|i| {
+                let c = &i.contact;
+                Some(WallImpulse {
+                    particle: lookup.find(c)?,
+                    triangle: c.triangle,
+                    normal: c.normal,
+                    impulse: -i.impulse * c.normal,
+                })
+            })
+            .collect()
     }
 }
