@@ -8,6 +8,10 @@ type V3 = Vector3<f64>;
 const CELLS_PER_TRIANGLE: usize = 8;
 /// Relative padding of the bin boxes against rounding [fraction of the cell size].
 const BIN_PAD: f64 = 1e-9;
+/// Slack of a driven mesh's index [fraction of the cell size]: each triangle is registered
+/// with its box grown by it, so that the index stays valid until a vertex has travelled that
+/// far from where it was at the last build.
+pub(super) const DRIVEN_SLACK: f64 = 0.25;
 /// Relative padding of the bounding-disc rejection of [`TriangleMesh::sphere_contacts`]
 /// against rounding (far above it, far below any distance that matters).
 const DISC_PAD: f64 = 1e-9;
@@ -31,15 +35,24 @@ pub(super) struct BinIndex {
     /// Per cell, the union of the padded boxes of its triangles (empty: inverted): a query box
     /// that misses it skips the cell (a flat floor fills only a sliver of its cells).
     pub(super) cell_boxes: Vec<(V3, V3)>,
+    /// Slack of the registered boxes [fraction of the cell size]: 0 for a mesh that moves
+    /// only rigidly or not at all, [`DRIVEN_SLACK`] once it is driven vertex by vertex.
+    pub(super) slack_fraction: f64,
+    /// The vertex positions at the last build [m] (driven meshes).
+    pub(super) anchor: Vec<V3>,
 }
 
-/// Per-triangle data of the cheap tests of [`TriangleMesh::sphere_contacts`].
+/// Per-triangle data of the cheap tests of [`TriangleMesh::sphere_contacts`], for the
+/// triangle as it was at the last build (a driven triangle has since moved by at most the
+/// slack, which the tests add to the query radius).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct NearTest {
     /// Bounding disc: centre in the triangle's plane [m].
     centre: V3,
     /// Bounding disc radius, padded against rounding [m].
     radius: f64,
+    /// Unit normal of the triangle's plane.
+    normal: V3,
 }
 
 impl BinIndex {
@@ -77,11 +90,29 @@ impl BinIndex {
         }
     }
 
-    /// Bounding box of a triangle, padded against rounding.
+    /// The slack of the registered boxes [m].
+    fn slack(&self) -> f64 {
+        self.slack_fraction * self.cell
+    }
+
+    /// Bounding box of a triangle, padded against rounding and by the slack.
     fn triangle_box(&self, vertices: &[V3], tri: &[u32; 3]) -> (V3, V3) {
         let [a, b, c] = tri.map(|i| vertices[i as usize]);
-        let pad = V3::repeat(BIN_PAD * self.cell);
+        let pad = V3::repeat(BIN_PAD * self.cell + self.slack());
         (a.inf(&b).inf(&c) - pad, a.sup(&b).sup(&c) + pad)
+    }
+
+    /// Whether the index still holds for `vertices`: every one within the slack of where it
+    /// was at the last build (never for an index without slack). Every point of a triangle
+    /// has then moved by at most the slack too.
+    pub(super) fn holds_for(&self, vertices: &[V3]) -> bool {
+        let slack = self.slack();
+        slack > 0.0
+            && self.anchor.len() == vertices.len()
+            && vertices
+                .iter()
+                .zip(&self.anchor)
+                .all(|(v, a)| (v - a).norm() <= slack)
     }
 
     /// Chooses the grid for the current positions and registers the triangles.
@@ -104,7 +135,7 @@ impl BinIndex {
         let cap = CELLS_PER_TRIANGLE * triangles.len();
         loop {
             // Beyond the padded triangle boxes, so that none falls off the grid.
-            let margin = V3::repeat(2.0 * BIN_PAD * self.cell);
+            let margin = V3::repeat(2.0 * BIN_PAD * self.cell + self.slack());
             let size = hi - lo + 2.0 * margin;
             self.dims = [0, 1, 2].map(|k| ((size[k] / self.cell).ceil() as usize).max(1));
             if self.dims.iter().product::<usize>() <= cap {
@@ -122,8 +153,15 @@ impl BinIndex {
                 self.cell_range(&blo, &bhi)
                     .map_or([usize::MAX; 3], |(f, _)| f),
             );
-            let (centre, radius) = bounding_disc(tri.map(|i| vertices[i as usize]));
-            self.near.push(NearTest { centre, radius });
+            let corners = tri.map(|i| vertices[i as usize]);
+            let (centre, radius) = bounding_disc(corners);
+            let [a, b, c] = corners;
+            let normal = (b - a).cross(&(c - a)).normalize();
+            self.near.push(NearTest {
+                centre,
+                radius,
+                normal,
+            });
         }
         let mut bins = std::mem::take(&mut self.bins);
         bins.rebuild(cells, triangles.len(), |t, emit| {
@@ -167,6 +205,10 @@ impl BinIndex {
         });
         self.first = flags;
         self.bins = bins;
+        if self.slack_fraction > 0.0 {
+            self.anchor.clear();
+            self.anchor.extend_from_slice(vertices);
+        }
     }
 }
 
@@ -234,7 +276,8 @@ impl TriangleMesh {
         let Some((lo, hi)) = index.cell_range(&box_lo, &box_hi) else {
             return;
         };
-        let q = radius * (1.0 + DISC_PAD);
+        // the triangles as they were at the build, within the slack of where they are
+        let q = radius * (1.0 + DISC_PAD) + index.slack();
         let q2 = q * q;
         for z in lo[2]..=hi[2] {
             for y in lo[1]..=hi[1] {
@@ -265,7 +308,7 @@ impl TriangleMesh {
                         }
                         // Distance² to the triangle ≥ (height over its plane)² + (in-plane
                         // distance to its bounding disc)².
-                        let n = self.normals[t as usize];
+                        let n = near.normal;
                         let h = n.dot(&d);
                         let h2 = h * h;
                         if h2 > q2 {

@@ -57,7 +57,7 @@ mod sphere_contacts;
 #[cfg(test)]
 mod tests;
 
-use bin_index::BinIndex;
+use bin_index::{BinIndex, DRIVEN_SLACK};
 pub use closest_point::{closest_point_on_triangle, Feature};
 use csr::Csr;
 pub use sphere_contacts::MeshContact;
@@ -215,6 +215,8 @@ impl TriangleMesh {
                 first: Vec::new(),
                 near: Vec::new(),
                 cell_boxes: Vec::new(),
+                slack_fraction: 0.0,
+                anchor: Vec::new(),
             },
         };
         mesh.index.rebuild(&mesh.vertices, &mesh.triangles);
@@ -292,8 +294,10 @@ impl TriangleMesh {
         self.index.rebuild(&self.vertices, &self.triangles);
     }
 
-    /// Moves the vertices to `positions` [m] (a deforming surface), recomputing normals, areas
-    /// and the index. On error (wrong length, a degenerate triangle) the mesh is unchanged.
+    /// Moves the vertices to `positions` [m] (a deforming surface), recomputing normals and
+    /// areas. The index is built with a slack of a quarter cell on the first call and rebuilt
+    /// only once a vertex has travelled farther than that since the last build. On error
+    /// (wrong length, a degenerate triangle) the mesh is unchanged.
     pub fn set_vertex_positions(&mut self, positions: &[V3]) -> Result<(), MeshError> {
         self.check_length(positions)?;
         if let Err(e) = compute_geometry(
@@ -311,6 +315,11 @@ impl TriangleMesh {
             return Err(e);
         }
         self.vertices.copy_from_slice(positions);
+        if self.index.slack_fraction == 0.0 {
+            self.index.slack_fraction = DRIVEN_SLACK;
+        } else if self.index.holds_for(&self.vertices) {
+            return Ok(());
+        }
         self.index.rebuild(&self.vertices, &self.triangles);
         Ok(())
     }

@@ -444,6 +444,47 @@ fn index_matches_brute_force() {
 }
 
 #[test]
+fn a_driven_mesh_keeps_its_index_within_the_slack_and_finds_every_contact() {
+    // a bending surface driven vertex by vertex: the index is kept while every vertex stays
+    // within a quarter cell of where it was at the last build, and rebuilt beyond; either way
+    // the contacts are those of the brute-force search over all triangles
+    let mut mesh = bumpy(40, 20);
+    let (r_max, reach) = (0.02, 0.002);
+    mesh.build_index(r_max + reach);
+    let rest = mesh.vertices().to_vec();
+    let cell = mesh.index.cell;
+    let all: Vec<u32> = (0..mesh.triangle_count() as u32).collect();
+    let mut rng = Rng(777);
+    let (mut scratch, mut indexed, mut brute) = (Vec::new(), Vec::new(), Vec::new());
+    let mut kept = 0;
+    // an amplitude that reaches 0.6 cell: rebuilds happen, and many steps keep the index
+    for step in 1..=60 {
+        let amplitude = 0.01 * cell * step as f64;
+        let moved: Vec<V3> = rest
+            .iter()
+            .map(|p| p + v(0.0, 0.0, amplitude * (3.0 * p.x).sin() * (2.0 * p.y).cos()))
+            .collect();
+        let anchor = mesh.index.anchor.clone();
+        mesh.set_vertex_positions(&moved).unwrap();
+        kept += (mesh.index.anchor == anchor && step > 1) as usize;
+        for _ in 0..200 {
+            let p = moved[(rng.next() * moved.len() as f64) as usize % moved.len()];
+            let c = p + v(
+                0.01 * rng.next(),
+                0.01 * rng.next(),
+                0.03 * rng.next() - 0.01,
+            );
+            let r = r_max * (0.25 + 0.75 * rng.next());
+            mesh.sphere_contacts(&c, r, reach, &mut scratch, &mut indexed);
+            mesh.contacts_among(&c, r, reach, &all, &mut brute);
+            assert_eq!(indexed, brute, "step {step}: {c:?} {r}");
+        }
+    }
+    println!("index kept on {kept} of 59 moves (cell {cell:.4} m)");
+    assert!(kept > 20 && kept < 59, "kept on {kept} of 59 moves");
+}
+
+#[test]
 fn moving_the_mesh_moves_the_contacts() {
     let mut mesh = square();
     mesh.build_index(0.2);
