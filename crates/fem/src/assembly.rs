@@ -168,6 +168,106 @@ impl SparsityPattern {
     }
 }
 
+/// A symmetric matrix on a [`SparsityPattern`] stored by full rows (both triangles), for the
+/// products an explicit integrator takes at every step: rows are independent, so the product
+/// runs on the worker threads and each row's sum keeps one order, whatever the thread count.
+#[derive(Debug, Clone)]
+pub struct SymmetricRows {
+    row_ptr: Vec<usize>,
+    col: Vec<u32>,
+    values: Vec<f64>,
+}
+
+/// Rows per parallel task of [`SymmetricRows::mul`].
+const ROWS_PER_TASK: usize = 512;
+
+impl SymmetricRows {
+    /// The full rows of the symmetric matrix stored as the lower triangle `values` of
+    /// `pattern`, each row's columns ascending.
+    pub fn new(pattern: &SparsityPattern, values: &[f64]) -> Self {
+        let n = pattern.n;
+        let mut count = vec![0usize; n];
+        for j in 0..n {
+            for p in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[p];
+                count[i] += 1;
+                if i != j {
+                    count[j] += 1;
+                }
+            }
+        }
+        let mut row_ptr = vec![0usize; n + 1];
+        for i in 0..n {
+            row_ptr[i + 1] = row_ptr[i] + count[i];
+        }
+        let mut next = row_ptr[..n].to_vec();
+        let mut col = vec![0u32; row_ptr[n]];
+        let mut vals = vec![0.0; row_ptr[n]];
+        // column j of the lower triangle holds rows i ≥ j: row i gets (j, a_ij), and row j
+        // gets (i, a_ij) for i > j; visiting j ascending fills each row's columns ascending
+        for j in 0..n {
+            for p in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[p];
+                col[next[i]] = j as u32;
+                vals[next[i]] = values[p];
+                next[i] += 1;
+            }
+        }
+        let mut rows = Self {
+            row_ptr,
+            col,
+            values: vals,
+        };
+        // the upper part of each row (columns > i) was left out above: add it in order
+        rows.merge_upper(pattern, values);
+        rows
+    }
+
+    /// Completes each row with its entries right of the diagonal, keeping columns ascending.
+    fn merge_upper(&mut self, pattern: &SparsityPattern, values: &[f64]) {
+        let n = pattern.n;
+        let mut upper: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        for j in 0..n {
+            for p in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[p];
+                if i != j {
+                    upper[j].push((i as u32, values[p]));
+                }
+            }
+        }
+        for (j, entries) in upper.iter_mut().enumerate() {
+            entries.sort_unstable_by_key(|e| e.0);
+            let lower_len = self.row_ptr[j + 1] - self.row_ptr[j] - entries.len();
+            let start = self.row_ptr[j] + lower_len;
+            for (k, &(c, v)) in entries.iter().enumerate() {
+                self.col[start + k] = c;
+                self.values[start + k] = v;
+            }
+        }
+    }
+
+    /// `A x`, row by row on the worker threads.
+    pub fn mul(&self, x: &[f64]) -> Vec<f64> {
+        use rayon::prelude::*;
+        let mut y = vec![0.0; self.row_ptr.len() - 1];
+        y.par_chunks_mut(ROWS_PER_TASK)
+            .enumerate()
+            .for_each(|(chunk, out)| {
+                let first = chunk * ROWS_PER_TASK;
+                for (k, yi) in out.iter_mut().enumerate() {
+                    let i = first + k;
+                    let span = self.row_ptr[i]..self.row_ptr[i + 1];
+                    *yi = self.col[span.clone()]
+                        .iter()
+                        .zip(&self.values[span])
+                        .map(|(&c, v)| v * x[c as usize])
+                        .sum();
+                }
+            });
+        y
+    }
+}
+
 /// Global assembler: pattern plus, per element, the value slot of each local
 /// lower-triangle pair (`u32::MAX` if a DOF is constrained).
 #[derive(Debug, Clone)]
@@ -340,6 +440,35 @@ pub fn element_products(
 mod tests {
     use super::*;
     use crate::material::YoungPoisson;
+
+    #[test]
+    fn full_rows_give_the_symmetric_product_on_any_thread_count() {
+        let (model, _, _) = crate::solver::tests::tip_loaded_cantilever();
+        let (p, k) = (model.pattern(), model.stiffness_values());
+        let rows = SymmetricRows::new(p, k);
+        let x: Vec<f64> = (0..p.dim())
+            .map(|i| ((i * 7919) % 101) as f64 - 50.0)
+            .collect();
+        let (y, z) = (p.sym_mul(k, &x), rows.mul(&x));
+        let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in y.iter().zip(&z) {
+            assert!((a - b).abs() <= 1e-13 * scale, "{a} against {b}");
+        }
+        // each row's columns ascending, and the same bits on one thread and two
+        assert!(
+            (0..p.dim()).all(|i| rows.col[rows.row_ptr[i]..rows.row_ptr[i + 1]]
+                .windows(2)
+                .all(|w| w[0] < w[1]))
+        );
+        let on = |t: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+                .install(|| rows.mul(&x))
+        };
+        assert_eq!(on(1), on(2));
+    }
 
     #[test]
     fn rigid_modes_and_mass_totals() {

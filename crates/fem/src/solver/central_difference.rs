@@ -7,6 +7,7 @@
 
 use super::sealed::HasStepState;
 use super::{damper_kick, DamperKick, RayleighDamping, StepState, TimeIntegrator};
+use crate::assembly::SymmetricRows;
 use crate::error::Result;
 use crate::model::FemModel;
 
@@ -70,6 +71,8 @@ fn highest_frequency(model: &FemModel) -> f64 {
 pub struct CentralDifference {
     state: StepState,
     damping: RayleighDamping,
+    /// K by full rows, for the product of every step.
+    stiffness: SymmetricRows,
     u: Vec<f64>,
     v_half: Vec<f64>,
     a: Vec<f64>,
@@ -82,6 +85,7 @@ impl CentralDifference {
         Self {
             state: StepState::at_rest(model, dt),
             damping,
+            stiffness: SymmetricRows::new(model.pattern(), model.stiffness_values()),
             u: vec![0.0; n],
             v_half: vec![0.0; n],
             a: vec![0.0; n],
@@ -91,12 +95,10 @@ impl CentralDifference {
     /// The acceleration M⁻¹(r − K u − C v) with the lumped mass, and the power of the damping
     /// force vᵀ C v \[W\] (zero without damping).
     fn acceleration(&self, model: &FemModel, mut r: Vec<f64>, v: &[f64]) -> (Vec<f64>, f64) {
-        let p = model.pattern();
-        let k = model.stiffness_values();
-        let mut ku = p.sym_mul(k, &self.u);
+        let mut ku = self.stiffness.mul(&self.u);
         let mut power = 0.0;
         if self.damping.beta != 0.0 {
-            let kv = p.sym_mul(k, v);
+            let kv = self.stiffness.mul(v);
             power += self.damping.beta * v.iter().zip(&kv).map(|(a, b)| a * b).sum::<f64>();
             ku.iter_mut()
                 .zip(kv)
