@@ -5,7 +5,7 @@
 # Run: tephra run examples/sand_on_plate.yaml --out out/sand_on_plate
 # The contacts' dashpot is integrated in the plate's own steps (docs/coupling.md, "The dashpot
 # in the plate's step"): with `explicit` the run holds at this step (coupled balance 9.0e-3 at
-# 0.5 s; about 25 min on 2 threads). `--set 'coupling={implicit: {every: 1}}'` holds too (the
+# 0.5 s; 0.3 s took 504 s on 2 threads). `--set 'coupling={implicit: {every: 1}}'` holds too (the
 # contact springs' plate side in the Newmark step; balance 2.4e-3 at 0.3 s, as slow), and
 # `--set 'coupling={modal: {modes: 10, every: 10}}'` runs the 0.5 s in about 20 s (its static
 # deflection 12 % low). `--set coupling=rigid` gives the rigid-wall reference (13 s).
