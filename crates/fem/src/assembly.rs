@@ -186,63 +186,43 @@ impl SymmetricRows {
     /// `pattern`, each row's columns ascending.
     pub fn new(pattern: &SparsityPattern, values: &[f64]) -> Self {
         let n = pattern.n;
-        let mut count = vec![0usize; n];
+        let mut row_ptr = vec![0usize; n + 1];
         for j in 0..n {
-            for p in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-                let i = pattern.row_idx[p];
-                count[i] += 1;
+            for &i in &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
+                row_ptr[i + 1] += 1;
                 if i != j {
-                    count[j] += 1;
+                    row_ptr[j + 1] += 1;
                 }
             }
         }
-        let mut row_ptr = vec![0usize; n + 1];
         for i in 0..n {
-            row_ptr[i + 1] = row_ptr[i] + count[i];
+            row_ptr[i + 1] += row_ptr[i];
         }
         let mut next = row_ptr[..n].to_vec();
         let mut col = vec![0u32; row_ptr[n]];
         let mut vals = vec![0.0; row_ptr[n]];
-        // column j of the lower triangle holds rows i ≥ j: row i gets (j, a_ij), and row j
-        // gets (i, a_ij) for i > j; visiting j ascending fills each row's columns ascending
-        for j in 0..n {
-            for p in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-                let i = pattern.row_idx[p];
-                col[next[i]] = j as u32;
-                vals[next[i]] = values[p];
-                next[i] += 1;
-            }
-        }
-        let mut rows = Self {
-            row_ptr,
-            col,
-            values: vals,
+        // column j holds rows i ≥ j ascending, the diagonal first: a_ij goes to row i at
+        // column j and, off the diagonal, to row j at column i. Visiting the columns in
+        // order fills every row's columns ascending: those left of the diagonal from the
+        // earlier columns, then the diagonal and those right of it from its own column.
+        let mut put = |row: usize, c: usize, v: f64| {
+            col[next[row]] = c as u32;
+            vals[next[row]] = v;
+            next[row] += 1;
         };
-        // the upper part of each row (columns > i) was left out above: add it in order
-        rows.merge_upper(pattern, values);
-        rows
-    }
-
-    /// Completes each row with its entries right of the diagonal, keeping columns ascending.
-    fn merge_upper(&mut self, pattern: &SparsityPattern, values: &[f64]) {
-        let n = pattern.n;
-        let mut upper: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
         for j in 0..n {
             for p in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
                 let i = pattern.row_idx[p];
+                put(i, j, values[p]);
                 if i != j {
-                    upper[j].push((i as u32, values[p]));
+                    put(j, i, values[p]);
                 }
             }
         }
-        for (j, entries) in upper.iter_mut().enumerate() {
-            entries.sort_unstable_by_key(|e| e.0);
-            let lower_len = self.row_ptr[j + 1] - self.row_ptr[j] - entries.len();
-            let start = self.row_ptr[j] + lower_len;
-            for (k, &(c, v)) in entries.iter().enumerate() {
-                self.col[start + k] = c;
-                self.values[start + k] = v;
-            }
+        Self {
+            row_ptr,
+            col,
+            values: vals,
         }
     }
 
