@@ -8,7 +8,8 @@
 //!   the integrator's O(Δt²) energy error, measured 1.8e-7).
 //! - As the plate's Young's modulus grows (×1, 10, 100, 1000 over aluminium's, `implicit`
 //!   k = 1), the rebound deficit 1 − v_out/v₀ falls monotonically to below 1e-4 (a plate 1000
-//!   times stiffer than the contact; measured 1.5e-5) and the contact time reaches the rigid
+//!   times stiffer than the contact; measured 3e-7, 1.0e-5 before the elastic contact's spring
+//!   entered the plate's Newmark step) and the contact time reaches the rigid
 //!   run's within one step.
 //! - A compliant plate (×0.1) holds the sphere longer (more than 10 steps, measured +31) and
 //!   returns less of its speed than aluminium, which returns less than the rigid wall.
@@ -17,7 +18,7 @@
 //!   (issue 24; measured 0.10 % for aluminium, 0.30 % for the ×0.1 plate).
 //! - `modal` (issue 24, item 4): with 5, 20 and 80 of the plate's modes, the rebound speed
 //!   approaches that of `implicit` on the full plate monotonically, to within 2e-4 at 80 modes
-//!   (both with the lumped mass; measured 1.07e-2, 6.3e-4, 7.3e-5; with the consistent mass,
+//!   (both with the lumped mass; measured 1.07e-2, 6.2e-4, 6.8e-5; with the consistent mass,
 //!   before 2026-12-25, 4.8e-3, 4.5e-4, 9.6e-5, and 5.2e-5 at 160 modes, the remainder
 //!   Newmark's own time-step error against the modes' exact update).
 mod common;

@@ -30,7 +30,8 @@ pub(super) struct PlateContact {
 }
 
 impl PlateContact {
-    /// The closed contacts of `loads` (positive γ_n), their particles named by `ids`
+    /// The closed contacts of `loads` (a positive γ_n or stiffness: an elastic contact has no
+    /// dashpot but its spring), their particles named by `ids`
     /// (index → id), evaluated at fraction `theta` of the interval with trapezoidal `weight`
     /// [s], after a DEM step of `step` [s].
     pub(super) fn of_loads<'a>(
@@ -40,7 +41,7 @@ impl PlateContact {
     ) -> impl Iterator<Item = PlateContact> + 'a {
         loads
             .iter()
-            .filter(|c| c.dashpot > 0.0)
+            .filter(|c| c.dashpot > 0.0 || c.stiffness > 0.0)
             .map(move |c| PlateContact {
                 triangle: c.triangle,
                 barycentric: c.barycentric,
